@@ -1,0 +1,47 @@
+// cli/main.cpp — the `arenite` command: parses the subcommand, runs it, and maps errors
+// to exit codes (io/errors.hpp): 2 bad input, 3 numerical instability, 1 anything else.
+#include <cstdio>
+#include <exception>
+#include <iostream>
+
+#include "arenite/cli/commands.hpp"
+#include "arenite/io/errors.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Arenite — bonded-particle DEM laboratory for cemented granular rock"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("arenite ") + ARENITE_VERSION);
+
+  arenite::cli::CommandRunner runner;
+  arenite::cli::register_bench_command(app, runner);
+  arenite::cli::register_lab_command(app, runner);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return arenite::kExitBadInput;
+  } catch (const arenite::InputError& e) {
+    std::cerr << "arenite: error: " << e.what() << '\n';
+    return arenite::kExitBadInput;
+  }
+  if (!runner) return arenite::kExitFailure;
+  try {
+    return runner();
+  } catch (const arenite::InputError& e) {
+    std::cerr << "arenite: error: " << e.what() << '\n';
+    return arenite::kExitBadInput;
+  } catch (const arenite::InstabilityError& e) {
+    std::cerr << "arenite: simulation unstable: " << e.what() << '\n';
+    return arenite::kExitUnstable;
+  } catch (const std::exception& e) {
+    std::cerr << "arenite: failed: " << e.what() << '\n';
+    return arenite::kExitFailure;
+  }
+}

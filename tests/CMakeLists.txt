@@ -1,0 +1,37 @@
+# One GoogleTest executable per pipeline stage: tests/<stage>/*_test.cpp.
+# New test files are picked up without editing this list.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB ARENITE_TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${ARENITE_TEST_DIRS})
+  if(IS_DIRECTORY ${dir})
+    get_filename_component(stage ${dir} NAME)
+    file(GLOB stage_sources CONFIGURE_DEPENDS ${dir}/*_test.cpp)
+    if(stage_sources)
+      add_executable(test_${stage} ${stage_sources})
+      if(TARGET arenite_${stage})
+        set(stage_lib arenite_${stage})
+      else()
+        set(stage_lib arenite_core)
+      endif()
+      target_link_libraries(test_${stage} PRIVATE ${stage_lib} GTest::gtest_main GTest::gmock)
+      target_compile_definitions(test_${stage} PRIVATE
+        ARENITE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+        ARENITE_BINARY="$<TARGET_FILE:arenite>")
+      if(stage STREQUAL "cli")
+        add_dependencies(test_${stage} arenite)
+      endif()
+      gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 60
+        PROPERTIES LABELS ${stage})
+    endif()
+  endif()
+endforeach()
+
+# Scripted end-to-end checks (CLI behaviour, outputs read back by real readers).
+file(GLOB ARENITE_SCRIPT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(script ${ARENITE_SCRIPT_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:arenite> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(cli.${name} PROPERTIES LABELS cli)
+endforeach()
