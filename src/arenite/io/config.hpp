@@ -13,6 +13,9 @@
 // `includable` may hold `file = "other.toml"`: that file's table of the same name is read
 // first (path relative to the including file) and the including section's own keys
 // override it — this is how a run config points at a material file.
+//
+// Every spec member has a default member initializer so that designated initializers
+// (KeySpec{.name = "porosity", .min = 0.0}) compile cleanly under -Wextra.
 #pragma once
 
 #include <cstdint>
@@ -38,25 +41,25 @@ using ConfigValue =
                  std::vector<std::string>>;
 
 struct KeySpec {
-  std::string name;         ///< key inside its section, e.g. "bond_normal_strength_mean_mpa"
+  std::string name{};       ///< key inside its section, e.g. "bond_normal_strength_mean_mpa"
   ValueType type = ValueType::Float;
   bool required = false;
-  ConfigValue default_value;  ///< used when not required and absent (monostate = no default)
-  std::optional<double> min;  ///< numeric range (also applied to each array element)
-  std::optional<double> max;
+  ConfigValue default_value{};  ///< used when not required and absent (monostate = no default)
+  std::optional<double> min{};  ///< numeric range (also applied to each array element)
+  std::optional<double> max{};
   bool min_exclusive = false;
   bool max_exclusive = false;
-  std::vector<std::string> allowed;  ///< allowed strings (empty = any)
-  std::string description;           ///< one line, with the unit: shown in errors and docs
+  std::vector<std::string> allowed{};  ///< allowed strings (empty = any)
+  std::string description{};         ///< one line, with the unit: shown in errors and docs
 };
 
 struct SectionSpec {
-  std::string name;  ///< dotted table name, e.g. "material" or "sample.clump_mix"
-  std::vector<KeySpec> keys;
+  std::string name{};  ///< dotted table name, e.g. "material" or "sample.clump_mix"
+  std::vector<KeySpec> keys{};
   bool required = false;
   bool repeated = false;    ///< [[name]] array of tables
   bool includable = false;  ///< may hold `file = "..."` (see header comment)
-  std::string description;
+  std::string description{};
 };
 
 struct Schema {
