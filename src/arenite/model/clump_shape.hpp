@@ -33,6 +33,16 @@ struct MassProperties {
 MassProperties union_mass_properties(const std::vector<MemberSphere>& spheres,
                                      double relative_tolerance = 1e-5);
 
+/// The octree quadrature alone (no one-/two-sphere fast paths), for checks against the
+/// exact formulas and for unions of three or more spheres. Same errors as above; also
+/// throws std::invalid_argument when relative_tolerance is not in (0, 0.1].
+MassProperties union_mass_properties_octree(const std::vector<MemberSphere>& spheres,
+                                            double relative_tolerance = 1e-5);
+
+/// Leaf level of the octree that union_mass_properties_octree uses for this tolerance
+/// (leaf edge = bounding-cube edge / 2^level; clamped to [3, 11]).
+int octree_leaf_level(const std::vector<MemberSphere>& spheres, double relative_tolerance);
+
 /// Exact mass properties of two overlapping spheres (union), independent of the
 /// quadrature; the pair's axis is along x after placing centres at (0,0,0) and (d,0,0).
 MassProperties two_sphere_union_exact(double radius_a, double radius_b, double distance);
