@@ -76,7 +76,7 @@ TEST_F(GnuplotTest, RendersRealPngOfRequestedSize) {
              "set xlabel \"axial strain\"\nset ylabel \"stress (MPa)\"\n"
              "plot $curve using 1:2 with lines title \"" +
                  gnuplot_quote("UCS \"K = 2.5\" \\ run") + "\"",
-             "640,480");
+             " 640 , 480 ");
   const std::string bytes = slurp(png);
   ASSERT_GT(bytes.size(), 1000u);
   EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
@@ -130,6 +130,9 @@ TEST_F(GnuplotTest, UnwritableDirectoryFails) {
 
 TEST_F(GnuplotTest, BadArgumentsAreRefusedBeforeRunning) {
   EXPECT_THROW(render_png(dir_ / "a.png", {}, "plot x", "big"), std::invalid_argument);
+  EXPECT_THROW(render_png(dir_ / "a.png", {}, "plot x", ",650"), std::invalid_argument);
+  EXPECT_THROW(render_png(dir_ / "a.png", {}, "plot x", "900,650,3"), std::invalid_argument);
+  EXPECT_THROW(render_png(dir_ / "a.png", {}, "plot x", "1234567,10"), std::invalid_argument);
   EXPECT_THROW(render_png(dir_ / "a.png", {}, "plot x", "900,650\nset output '/tmp/x'"),
                std::invalid_argument);
   EXPECT_THROW(render_png(dir_ / "a.png", {DataBlock{"bad name", {{1}}}}, "plot x"),

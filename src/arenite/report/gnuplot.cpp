@@ -12,14 +12,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iterator>
-#include <regex>
 #include <stdexcept>
+#include <string_view>
 #include <system_error>
 
 extern char** environ;
@@ -138,6 +139,34 @@ void fsync_file(const fs::path& p) {
   ::close(fd);
 }
 
+/// "W,H" with 1-5 digits each (spaces allowed around the numbers).
+bool is_pixel_size(std::string_view s) {
+  int numbers = 0;
+  std::size_t i = 0;
+  const auto skip_spaces = [&] {
+    while (i < s.size() && s[i] == ' ') ++i;
+  };
+  for (; numbers < 2; ++numbers) {
+    skip_spaces();
+    const std::size_t start = i;
+    while (i < s.size() && s[i] >= '0' && s[i] <= '9') ++i;
+    if (i == start || i - start > 5) return false;
+    skip_spaces();
+    if (numbers == 0) {
+      if (i >= s.size() || s[i] != ',') return false;
+      ++i;
+    }
+  }
+  return i == s.size();
+}
+
+bool is_identifier(std::string_view s) {
+  if (s.empty() || (s[0] >= '0' && s[0] <= '9')) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+  });
+}
+
 }  // namespace
 
 std::string gnuplot_quote(const std::string& text) {
@@ -158,13 +187,11 @@ std::string gnuplot_quote(const std::string& text) {
 
 void render_png(const fs::path& png, const std::vector<DataBlock>& data, const std::string& body,
                 const std::string& size) {
-  static const std::regex size_re(R"(\s*\d{1,5}\s*,\s*\d{1,5}\s*)");
-  static const std::regex name_re(R"([A-Za-z_][A-Za-z0-9_]*)");
-  if (!std::regex_match(size, size_re))
+  if (!is_pixel_size(size))
     throw std::invalid_argument(
         fmt::format("render_png: size '{}' is not WIDTH,HEIGHT in pixels", size));
   for (const auto& block : data) {
-    if (!std::regex_match(block.name, name_re))
+    if (!is_identifier(block.name))
       throw std::invalid_argument(
           fmt::format("render_png: data block name '{}' is not an identifier", block.name));
     for (const auto& col : block.columns)
