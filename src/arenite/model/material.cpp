@@ -150,9 +150,9 @@ std::string material_to_toml(const Material& m,
   quoted += '"';
   line("name", quoted);
   for (const auto& k : kKeys) {
-    // %.17g keeps full precision; integers are written with a decimal point so the
+    // Shortest round-trip representation; integers are written with a decimal point so the
     // value stays a TOML float.
-    std::string v = fmt::format("{:.17g}", m.*k.field / k.to_si);
+    std::string v = fmt::format("{}", m.*k.field / k.to_si);
     if (v.find_first_of(".eEn") == std::string::npos) v += ".0";
     line(k.name, v);
   }

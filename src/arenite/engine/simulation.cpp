@@ -1,0 +1,1175 @@
+// engine/simulation.cpp — time stepping of the bonded-particle model (see simulation.hpp).
+//
+// One step:  [rebuild neighbours if a sphere or wall moved more than half the skin]
+//            forces: contacts, bonds (breakage → crack events), walls — each interaction
+//                    writes its own result; grains then sum theirs in a fixed order
+//            integrate: local damping, central difference (clumps: angular momentum in
+//                    the world frame, orientation by Fincham's leapfrog in the principal
+//                    frame), sphere positions
+//            walls: servo velocities, motion, boundary work
+// Equations and sources: docs/physics.md.
+#include "arenite/engine/simulation.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "arenite/engine/parallel.hpp"
+#include "arenite/io/errors.hpp"
+
+namespace arenite::engine {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+inline double sgn(double x) { return (x > 0.0) - (x < 0.0); }
+
+std::string vec_str(const Vec3& v) { return fmt::format("({:.6g}, {:.6g}, {:.6g}) m", v.x(), v.y(), v.z()); }
+
+void require_finite_positive(double v, const char* what) {
+  if (!(std::isfinite(v) && v > 0.0)) {
+    throw std::invalid_argument(fmt::format("{} must be finite and > 0 (got {})", what, v));
+  }
+}
+
+// Interleaves the low 21 bits of x, y, z (Morton / Z-order key).
+std::uint64_t spread_bits(std::uint64_t x) {
+  x &= 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffffULL;
+  x = (x | x << 16) & 0x1f0000ff0000ffULL;
+  x = (x | x << 8) & 0x100f00f00f00f00fULL;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+  x = (x | x << 2) & 0x1249249249249249ULL;
+  return x;
+}
+
+template <class T>
+void permute(std::vector<T>& v, const std::vector<std::uint32_t>& new_to_old) {
+  std::vector<T> out(v.size());
+  for (std::size_t i = 0; i < new_to_old.size(); ++i) out[i] = v[new_to_old[i]];
+  v.swap(out);
+}
+
+}  // namespace
+
+GrainSpec sphere_grain(const Vec3& position, double radius, double density_kg_m3) {
+  require_finite_positive(radius, "sphere radius");
+  require_finite_positive(density_kg_m3, "grain density");
+  GrainSpec g;
+  g.position = position;
+  g.mass = density_kg_m3 * 4.0 / 3.0 * kPi * radius * radius * radius;
+  const double i = 0.4 * g.mass * radius * radius;
+  g.principal_inertia = Vec3(i, i, i);
+  g.spheres.push_back({Vec3::Zero(), radius});
+  return g;
+}
+
+double EnergyBudget::closure_error() const {
+  const double imbalance = stored() + dissipated() - initial - boundary_work;
+  const double scale = std::max({std::fabs(boundary_work), stored(), 1e-300});
+  return imbalance / scale;
+}
+
+Simulation::Simulation(model::Material material, EngineOptions options)
+    : material_(std::move(material)), options_(options) {
+  material_.validate();
+  if (!(options_.timestep_safety > 0.0 && options_.timestep_safety <= 1.0)) {
+    throw std::invalid_argument("engine: timestep_safety must be in (0, 1]");
+  }
+  if (!(options_.skin_fraction > 0.0 && options_.skin_fraction <= 2.0)) {
+    throw std::invalid_argument("engine: skin_fraction must be in (0, 2]");
+  }
+  if (!(options_.density_scaling >= 1.0)) {
+    throw std::invalid_argument("engine: density_scaling must be >= 1");
+  }
+  if (options_.fixed_timestep_s < 0.0 || !std::isfinite(options_.fixed_timestep_s)) {
+    throw std::invalid_argument("engine: fixed_timestep_s must be >= 0");
+  }
+  if (options_.threads > 0) omp_set_num_threads(options_.threads);
+}
+
+std::uint32_t Simulation::add_grain(const GrainSpec& spec) {
+  require_finite_positive(spec.mass, "grain mass");
+  for (int k = 0; k < 3; ++k) require_finite_positive(spec.principal_inertia[k], "grain principal inertia");
+  if (spec.spheres.empty()) throw std::invalid_argument("a grain needs at least one sphere");
+  if (!all_finite(spec.position) || !all_finite(spec.velocity) || !all_finite(spec.angular_velocity)) {
+    throw std::invalid_argument("grain position and velocities must be finite");
+  }
+  const std::uint32_t g = static_cast<std::uint32_t>(grain_pos_.size());
+  const Quat q = spec.orientation.normalized();
+  grain_pos_.push_back(spec.position);
+  grain_pos0_.push_back(spec.position);
+  grain_vel_.push_back(spec.velocity);
+  grain_angvel_.push_back(spec.angular_velocity);
+  grain_force_.push_back(Vec3::Zero());
+  grain_torque_.push_back(Vec3::Zero());
+  grain_fext_.push_back(Vec3::Zero());
+  grain_inertia_.push_back(spec.principal_inertia);
+  grain_q_.push_back(q);
+  grain_mass_.push_back(spec.mass);
+  grain_first_sphere_.push_back(static_cast<std::uint32_t>(sphere_pos_.size()));
+  grain_nsph_.push_back(static_cast<std::uint32_t>(spec.spheres.size()));
+  grain_id_.push_back(g);
+  grain_fixed_.push_back(spec.fixed ? 1 : 0);
+  // angular momentum in the world frame: L = R I_b Rᵀ ω
+  const Mat3 R = q.toRotationMatrix();
+  const Vec3 wb = R.transpose() * spec.angular_velocity;
+  grain_angmom_.push_back(R * (options_.density_scaling * spec.principal_inertia.cwiseProduct(wb)));
+  for (const auto& s : spec.spheres) {
+    require_finite_positive(s.radius, "sphere radius");
+    if (!all_finite(s.offset)) throw std::invalid_argument("sphere offset must be finite");
+    const Vec3 x = spec.position + R * s.offset;
+    sphere_pos_.push_back(x);
+    sphere_ref_pos_.push_back(x);
+    sphere_offset_.push_back(s.offset);
+    sphere_rad_.push_back(s.radius);
+    sphere_grain_.push_back(g);
+    min_radius_ = min_radius_ == 0.0 ? s.radius : std::min(min_radius_, s.radius);
+    max_radius_ = std::max(max_radius_, s.radius);
+  }
+  rebuilds_ = 0;  // force a neighbour rebuild before the next step
+  pair_csr_start_.clear();
+  bond_csr_start_.clear();
+  dt_set_ = false;
+  return g;
+}
+
+std::uint32_t Simulation::add_bond(std::uint32_t sa, std::uint32_t sb, double sigma_c, double tau_c) {
+  if (sa >= sphere_count() || sb >= sphere_count()) {
+    throw std::invalid_argument(fmt::format("bond between spheres {} and {}: only {} spheres exist",
+                                            sa, sb, sphere_count()));
+  }
+  if (sphere_grain_[sa] == sphere_grain_[sb]) {
+    throw std::invalid_argument("a bond must join spheres of two different grains");
+  }
+  if (!(std::isfinite(sigma_c) && sigma_c > 0.0 && std::isfinite(tau_c) && tau_c > 0.0)) {
+    throw std::invalid_argument(fmt::format("bond strengths must be finite and > 0 (got {} / {} Pa)",
+                                            sigma_c, tau_c));
+  }
+  const double ra = sphere_rad_[sa], rb = sphere_rad_[sb];
+  const double kn = material_.bond_modulus_pa / (ra + rb);
+  bond_a_.push_back(sa);
+  bond_b_.push_back(sb);
+  bond_intact_.push_back(1);
+  bond_radius_.push_back(material_.bond_radius_multiplier * std::min(ra, rb));
+  bond_kn_.push_back(kn);
+  bond_ks_.push_back(kn / material_.stiffness_ratio);
+  bond_sigma_c_.push_back(sigma_c);
+  bond_tau_c_.push_back(tau_c);
+  bond_state_.push_back({});
+  bond_sigma_.push_back(0.0);
+  bond_tau_.push_back(0.0);
+  bond_force_.push_back(Vec3::Zero());
+  bond_torque_a_.push_back(Vec3::Zero());
+  bond_torque_b_.push_back(Vec3::Zero());
+  ++intact_bonds_;
+  bond_csr_start_.clear();
+  dt_set_ = false;
+  return static_cast<std::uint32_t>(bond_a_.size() - 1);
+}
+
+std::size_t Simulation::add_plane_wall(const model::PlaneWall& wall) {
+  if (!all_finite(wall.point) || !all_finite(wall.normal) || wall.normal.norm() < 1e-12) {
+    throw std::invalid_argument("plane wall needs a finite point and a non-zero normal");
+  }
+  if (wall.friction_coefficient < 0.0) throw std::invalid_argument("wall friction must be >= 0");
+  planes_.push_back(wall);
+  planes_.back().normal.normalize();
+  rebuilds_ = 0;
+  return planes_.size() - 1;
+}
+
+std::size_t Simulation::add_cylinder_wall(const model::CylinderWall& wall) {
+  require_finite_positive(wall.radius_m, "cylinder wall radius");
+  if (wall.axis.norm() < 1e-12) throw std::invalid_argument("cylinder wall needs a non-zero axis");
+  if (wall.friction_coefficient < 0.0) throw std::invalid_argument("wall friction must be >= 0");
+  cylinders_.push_back(wall);
+  cylinders_.back().axis.normalize();
+  rebuilds_ = 0;
+  return cylinders_.size() - 1;
+}
+
+void Simulation::set_domain(const Vec3& lo, const Vec3& hi) {
+  domain_lo_ = lo;
+  domain_hi_ = hi;
+}
+
+void Simulation::set_grain_angular_velocity(std::size_t g, const Vec3& w) {
+  grain_angvel_[g] = w;
+  const Mat3 R = grain_q_[g].toRotationMatrix();
+  grain_angmom_[g] =
+      R * (options_.density_scaling * grain_inertia_[g].cwiseProduct(R.transpose() * w));
+}
+
+Vec3 Simulation::grain_angular_momentum(std::size_t g) const {
+  if (grain_nsph_[g] > 1) return grain_angmom_[g];
+  return options_.density_scaling * grain_inertia_[g].x() * grain_angvel_[g];
+}
+
+// ---------------------------------------------------------------------------------------
+// neighbour search
+
+bool Simulation::needs_rebuild() const {
+  if (rebuilds_ == 0 || pair_csr_start_.empty() || bond_csr_start_.empty()) return true;
+  double wall_motion = 0.0;
+  for (double m : wall_motion_since_rebuild_) wall_motion = std::max(wall_motion, m);
+  return max_sphere_motion_ + wall_motion > 0.5 * skin_;
+}
+
+void Simulation::rebuild_neighbours() {
+  if (sphere_count() == 0) {
+    throw std::invalid_argument("simulation has no grains");
+  }
+  if (options_.resort_every_rebuilds > 0 && rebuilds_ % options_.resort_every_rebuilds == 0) {
+    resort_spatially();
+  }
+  skin_ = options_.skin_fraction * min_radius_;
+  const std::size_t n = sphere_count();
+  Vec3 lo = sphere_pos_[0], hi = sphere_pos_[0];
+  for (const auto& x : sphere_pos_) {
+    lo = lo.cwiseMin(x);
+    hi = hi.cwiseMax(x);
+  }
+  double h = 2.0 * max_radius_ + skin_;
+  // keep the grid at most ~2 cells per sphere
+  auto dims_for = [&](double cell) {
+    std::array<std::int64_t, 3> d{};
+    for (int k = 0; k < 3; ++k) d[k] = std::max<std::int64_t>(1, static_cast<std::int64_t>((hi[k] - lo[k]) / cell) + 1);
+    return d;
+  };
+  auto dims = dims_for(h);
+  while (static_cast<double>(dims[0]) * dims[1] * dims[2] > 2.0 * n + 64) {
+    h *= 1.25;
+    dims = dims_for(h);
+  }
+  const std::int64_t nx = dims[0], ny = dims[1], nz = dims[2];
+  const std::size_t ncells = static_cast<std::size_t>(nx * ny * nz);
+  std::vector<std::uint32_t> cell_of(n), cell_start(ncells + 1, 0), cell_items(n);
+  auto cell_coord = [&](const Vec3& x, int k) {
+    return std::clamp<std::int64_t>(static_cast<std::int64_t>((x[k] - lo[k]) / h), 0, dims[k] - 1);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& x = sphere_pos_[i];
+    const std::int64_t c = (cell_coord(x, 2) * ny + cell_coord(x, 1)) * nx + cell_coord(x, 0);
+    cell_of[i] = static_cast<std::uint32_t>(c);
+    ++cell_start[c + 1];
+  }
+  for (std::size_t c = 0; c < ncells; ++c) cell_start[c + 1] += cell_start[c];
+  {
+    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) cell_items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  // pass 1: count partners j > i per sphere; pass 2: fill; both deterministic per sphere
+  std::vector<std::uint32_t> count(n + 1, 0);
+  auto visit = [&](std::size_t i, auto&& emit) {
+    const Vec3& xi = sphere_pos_[i];
+    const double ri = sphere_rad_[i];
+    const std::uint32_t gi = sphere_grain_[i];
+    const std::int64_t cx = cell_coord(xi, 0), cy = cell_coord(xi, 1), cz = cell_coord(xi, 2);
+    for (std::int64_t z = std::max<std::int64_t>(0, cz - 1); z <= std::min(nz - 1, cz + 1); ++z)
+      for (std::int64_t y = std::max<std::int64_t>(0, cy - 1); y <= std::min(ny - 1, cy + 1); ++y)
+        for (std::int64_t x = std::max<std::int64_t>(0, cx - 1); x <= std::min(nx - 1, cx + 1); ++x) {
+          const std::size_t c = static_cast<std::size_t>((z * ny + y) * nx + x);
+          for (std::uint32_t k = cell_start[c]; k < cell_start[c + 1]; ++k) {
+            const std::uint32_t j = cell_items[k];
+            if (j <= i || sphere_grain_[j] == gi) continue;
+            const double reach = ri + sphere_rad_[j] + skin_;
+            if ((sphere_pos_[j] - xi).squaredNorm() < reach * reach) emit(j);
+          }
+        }
+  };
+  parallel_chunks(n, [&](std::size_t, std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      std::uint32_t c = 0;
+      visit(i, [&](std::uint32_t) { ++c; });
+      count[i + 1] = c;
+    }
+  });
+  for (std::size_t i = 0; i < n; ++i) count[i + 1] += count[i];
+  const std::size_t npairs = count[n];
+  std::vector<std::uint32_t> new_a(npairs), new_b(npairs);
+  parallel_chunks(n, [&](std::size_t, std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      std::uint32_t at = count[i];
+      visit(i, [&](std::uint32_t j) {
+        new_a[at] = static_cast<std::uint32_t>(i);
+        new_b[at++] = j;
+      });
+      std::sort(new_b.begin() + count[i], new_b.begin() + count[i + 1]);
+    }
+  });
+  // carry the shear history of pairs that survive (both lists sorted by (a, b))
+  std::vector<Vec3> new_shear(npairs, Vec3::Zero());
+  {
+    std::size_t o = 0;
+    for (std::size_t k = 0; k < npairs && o < pair_a_.size(); ++k) {
+      while (o < pair_a_.size() &&
+             (pair_a_[o] < new_a[k] || (pair_a_[o] == new_a[k] && pair_b_[o] < new_b[k]))) {
+        ++o;
+      }
+      if (o < pair_a_.size() && pair_a_[o] == new_a[k] && pair_b_[o] == new_b[k]) {
+        new_shear[k] = pair_shear_[o];
+      }
+    }
+  }
+  pair_a_.swap(new_a);
+  pair_b_.swap(new_b);
+  pair_shear_.swap(new_shear);
+  pair_force_.assign(npairs, Vec3::Zero());
+  pair_torque_a_.assign(npairs, Vec3::Zero());
+  pair_torque_b_.assign(npairs, Vec3::Zero());
+  pair_fn_.assign(npairs, 0.0);
+
+  // wall candidates, sorted by (wall, sphere), history carried over
+  std::vector<WallContact> walls;
+  for (std::size_t w = 0; w < planes_.size(); ++w) {
+    const auto& p = planes_[w];
+    for (std::size_t i = 0; i < n; ++i) {
+      if ((sphere_pos_[i] - p.point).dot(p.normal) < sphere_rad_[i] + skin_) {
+        WallContact c;
+        c.wall = static_cast<std::uint32_t>(w);
+        c.sphere = static_cast<std::uint32_t>(i);
+        walls.push_back(c);
+      }
+    }
+  }
+  for (std::size_t w = 0; w < cylinders_.size(); ++w) {
+    const auto& cyl = cylinders_[w];
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec3 d = sphere_pos_[i] - cyl.axis_point;
+      d -= d.dot(cyl.axis) * cyl.axis;
+      if (cyl.radius_m - d.norm() < sphere_rad_[i] + skin_) {
+        WallContact c;
+        c.wall = static_cast<std::uint32_t>(planes_.size() + w);
+        c.sphere = static_cast<std::uint32_t>(i);
+        walls.push_back(c);
+      }
+    }
+  }
+  {
+    std::size_t o = 0;
+    for (auto& c : walls) {
+      while (o < wall_contacts_.size() &&
+             (wall_contacts_[o].wall < c.wall ||
+              (wall_contacts_[o].wall == c.wall && wall_contacts_[o].sphere < c.sphere))) {
+        ++o;
+      }
+      if (o < wall_contacts_.size() && wall_contacts_[o].wall == c.wall &&
+          wall_contacts_[o].sphere == c.sphere) {
+        c.shear = wall_contacts_[o].shear;
+      }
+    }
+  }
+  wall_contacts_.swap(walls);
+  wall_motion_since_rebuild_.assign(planes_.size() + cylinders_.size(), 0.0);
+  sphere_ref_pos_ = sphere_pos_;
+  max_sphere_motion_ = 0.0;
+  ++rebuilds_;
+  build_grain_interaction_index();
+  if (options_.fixed_timestep_s <= 0.0 || !dt_set_) update_timestep();
+}
+
+void Simulation::build_grain_interaction_index() {
+  const std::size_t ng = grain_count();
+  auto build = [&](const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b,
+                   std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& items) {
+    start.assign(ng + 1, 0);
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      ++start[sphere_grain_[a[k]] + 1];
+      ++start[sphere_grain_[b[k]] + 1];
+    }
+    for (std::size_t g = 0; g < ng; ++g) start[g + 1] += start[g];
+    items.assign(start[ng], 0);
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      items[fill[sphere_grain_[a[k]]]++] = static_cast<std::uint32_t>(k << 1);
+      items[fill[sphere_grain_[b[k]]]++] = static_cast<std::uint32_t>(k << 1 | 1u);
+    }
+  };
+  build(pair_a_, pair_b_, pair_csr_start_, pair_csr_);
+  build(bond_a_, bond_b_, bond_csr_start_, bond_csr_);
+}
+
+void Simulation::resort_spatially() {
+  const std::size_t ng = grain_count();
+  if (ng < 2) return;
+  Vec3 lo = grain_pos_[0], hi = grain_pos_[0];
+  for (const auto& x : grain_pos_) {
+    lo = lo.cwiseMin(x);
+    hi = hi.cwiseMax(x);
+  }
+  const double h = std::max(2.0 * max_radius_, 1e-300);
+  std::vector<std::uint64_t> key(ng);
+  for (std::size_t g = 0; g < ng; ++g) {
+    const Vec3 c = (grain_pos_[g] - lo) / h;
+    key[g] = spread_bits(static_cast<std::uint64_t>(c.x())) |
+             spread_bits(static_cast<std::uint64_t>(c.y())) << 1 |
+             spread_bits(static_cast<std::uint64_t>(c.z())) << 2;
+  }
+  std::vector<std::uint32_t> order(ng);
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  bool identity = true;
+  for (std::size_t g = 0; g < ng && identity; ++g) identity = order[g] == g;
+  if (identity) return;
+  // sphere order follows grain order
+  std::vector<std::uint32_t> sphere_order;
+  sphere_order.reserve(sphere_count());
+  std::vector<std::uint32_t> new_first(ng);
+  for (std::size_t g = 0; g < ng; ++g) {
+    new_first[g] = static_cast<std::uint32_t>(sphere_order.size());
+    const std::uint32_t og = order[g];
+    for (std::uint32_t s = 0; s < grain_nsph_[og]; ++s) sphere_order.push_back(grain_first_sphere_[og] + s);
+  }
+  std::vector<std::uint32_t> old_to_new_sphere(sphere_count()), old_to_new_grain(ng);
+  for (std::size_t i = 0; i < sphere_order.size(); ++i) old_to_new_sphere[sphere_order[i]] = static_cast<std::uint32_t>(i);
+  for (std::size_t g = 0; g < ng; ++g) old_to_new_grain[order[g]] = static_cast<std::uint32_t>(g);
+
+  permute(grain_pos_, order); permute(grain_vel_, order); permute(grain_angvel_, order);
+  permute(grain_angmom_, order); permute(grain_force_, order); permute(grain_torque_, order);
+  permute(grain_fext_, order); permute(grain_inertia_, order); permute(grain_pos0_, order);
+  permute(grain_q_, order); permute(grain_mass_, order); permute(grain_nsph_, order);
+  permute(grain_id_, order); permute(grain_fixed_, order);
+  grain_first_sphere_ = new_first;
+  permute(sphere_pos_, sphere_order); permute(sphere_offset_, sphere_order);
+  permute(sphere_ref_pos_, sphere_order); permute(sphere_rad_, sphere_order);
+  permute(sphere_grain_, sphere_order);
+  for (auto& g : sphere_grain_) g = old_to_new_grain[g];
+  for (auto& s : bond_a_) s = old_to_new_sphere[s];
+  for (auto& s : bond_b_) s = old_to_new_sphere[s];
+  // pairs: remap, keep a < b (the stored shear force is the force on a: flip it on swap)
+  std::vector<std::uint32_t> idx(pair_a_.size());
+  for (std::size_t k = 0; k < pair_a_.size(); ++k) {
+    std::uint32_t a = old_to_new_sphere[pair_a_[k]], b = old_to_new_sphere[pair_b_[k]];
+    if (a > b) {
+      std::swap(a, b);
+      pair_shear_[k] = -pair_shear_[k];
+    }
+    pair_a_[k] = a;
+    pair_b_[k] = b;
+  }
+  std::iota(idx.begin(), idx.end(), 0u);
+  std::sort(idx.begin(), idx.end(), [&](std::uint32_t x, std::uint32_t y) {
+    return pair_a_[x] < pair_a_[y] || (pair_a_[x] == pair_a_[y] && pair_b_[x] < pair_b_[y]);
+  });
+  permute(pair_a_, idx); permute(pair_b_, idx); permute(pair_shear_, idx);
+  for (auto& c : wall_contacts_) c.sphere = old_to_new_sphere[c.sphere];
+  std::sort(wall_contacts_.begin(), wall_contacts_.end(), [](const WallContact& x, const WallContact& y) {
+    return x.wall < y.wall || (x.wall == y.wall && x.sphere < y.sphere);
+  });
+  bond_csr_start_.clear();
+}
+
+// ---------------------------------------------------------------------------------------
+// time step
+
+double Simulation::update_timestep() {
+  if (options_.fixed_timestep_s > 0.0) {
+    dt_ = options_.fixed_timestep_s;
+    dt_set_ = true;
+    return dt_;
+  }
+  const std::size_t ng = grain_count();
+  std::vector<double> k_tran(ng, 0.0), k_rot(ng, 0.0);
+  const double E = material_.contact_modulus_pa, K = material_.stiffness_ratio;
+  auto lever2 = [&](std::uint32_t s) {
+    const double r = sphere_rad_[s];
+    return (sphere_pos_[s] - grain_pos_[sphere_grain_[s]]).squaredNorm() + r * r;
+  };
+  for (std::size_t k = 0; k < pair_a_.size(); ++k) {
+    const std::uint32_t a = pair_a_[k], b = pair_b_[k];
+    const double kn = physics::contact_normal_stiffness(sphere_rad_[a], sphere_rad_[b], E);
+    k_tran[sphere_grain_[a]] += kn;
+    k_tran[sphere_grain_[b]] += kn;
+    k_rot[sphere_grain_[a]] += kn / K * lever2(a);
+    k_rot[sphere_grain_[b]] += kn / K * lever2(b);
+  }
+  for (std::size_t k = 0; k < bond_a_.size(); ++k) {
+    if (!bond_intact_[k]) continue;
+    const auto sec = physics::BondSection::of_radius(bond_radius_[k]);
+    const double kn = bond_kn_[k] * sec.area;
+    const double krot = bond_kn_[k] * sec.inertia + bond_ks_[k] * sec.polar;
+    for (std::uint32_t s : {bond_a_[k], bond_b_[k]}) {
+      k_tran[sphere_grain_[s]] += kn;
+      k_rot[sphere_grain_[s]] += krot + bond_ks_[k] * sec.area * lever2(s);
+    }
+  }
+  for (const auto& c : wall_contacts_) {
+    const double kn = physics::wall_normal_stiffness(sphere_rad_[c.sphere], E);
+    k_tran[sphere_grain_[c.sphere]] += kn;
+    k_rot[sphere_grain_[c.sphere]] += kn / K * lever2(c.sphere);
+  }
+  double dt = std::numeric_limits<double>::infinity();
+  for (std::size_t g = 0; g < ng; ++g) {
+    if (grain_fixed_[g]) continue;
+    const double m = inertial_mass(g);
+    const double imin = options_.density_scaling * grain_inertia_[g].minCoeff();
+    if (k_tran[g] > 0.0) dt = std::min(dt, std::sqrt(m / k_tran[g]));
+    if (k_rot[g] > 0.0) dt = std::min(dt, std::sqrt(imin / k_rot[g]));
+  }
+  if (!std::isfinite(dt)) {
+    // no interaction yet: the stiffest possible single contact of the smallest grain
+    double mmin = std::numeric_limits<double>::infinity();
+    for (std::size_t g = 0; g < ng; ++g) mmin = std::min(mmin, inertial_mass(g));
+    const double kn = physics::wall_normal_stiffness(max_radius_, E);
+    dt = std::sqrt(mmin / (12.0 * kn));
+  }
+  dt_ = options_.timestep_safety * dt;
+  dt_set_ = true;
+  return dt_;
+}
+
+// ---------------------------------------------------------------------------------------
+// forces
+
+Vec3 Simulation::sphere_velocity_at(std::uint32_t s, const Vec3& point, Vec3* grain_w) const {
+  const std::uint32_t g = sphere_grain_[s];
+  if (grain_w) *grain_w = grain_angvel_[g];
+  return grain_vel_[g] + grain_angvel_[g].cross(point - grain_pos_[g]);
+}
+
+void Simulation::compute_forces() {
+  const double dt = dt_;
+  const double E = material_.contact_modulus_pa;
+  const double K = material_.stiffness_ratio;
+  const double mu = material_.friction_coefficient;
+  const double beta = material_.contact_damping_ratio;
+  const std::size_t npairs = pair_a_.size();
+  const bool energy = options_.track_energy;
+  constexpr std::size_t W = 5;  // contact strain, friction, dashpot, max overlap ratio, argmax
+  chunk_scratch_.assign(chunk_count(npairs) * W, 0.0);
+
+  parallel_chunks(npairs, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+    double strain = 0.0, slip = 0.0, dash = 0.0, worst = 0.0, worst_k = 0.0;
+    for (std::size_t k = begin; k < end; ++k) {
+      const std::uint32_t a = pair_a_[k], b = pair_b_[k];
+      const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
+      const double ra = sphere_rad_[a], rb = sphere_rad_[b];
+      const double rsum = ra + rb;
+      const double dist2 = d.squaredNorm();
+      if (dist2 >= rsum * rsum) {
+        pair_shear_[k].setZero();
+        pair_force_[k].setZero();
+        pair_torque_a_[k].setZero();
+        pair_torque_b_[k].setZero();
+        pair_fn_[k] = 0.0;
+        continue;
+      }
+      const double dist = std::sqrt(dist2);
+      const Vec3 n = d / dist;
+      const double overlap = rsum - dist;
+      const Vec3 c = sphere_pos_[a] + (ra - 0.5 * overlap) * n;
+      const std::uint32_t ga = sphere_grain_[a], gb = sphere_grain_[b];
+      const Vec3 xa = c - grain_pos_[ga], xb = c - grain_pos_[gb];
+      const Vec3& wa = grain_angvel_[ga];
+      const Vec3& wb = grain_angvel_[gb];
+      const Vec3 v = (grain_vel_[gb] + wb.cross(xb)) - (grain_vel_[ga] + wa.cross(xa));
+      physics::LinearContact law;
+      law.kn = physics::contact_normal_stiffness(ra, rb, E);
+      law.ks = law.kn / K;
+      law.friction = mu;
+      if (beta > 0.0) {
+        const double ma = grain_fixed_[ga] ? 0.0 : inertial_mass(ga);
+        const double mb = grain_fixed_[gb] ? 0.0 : inertial_mass(gb);
+        const double meff = (ma > 0 && mb > 0) ? ma * mb / (ma + mb) : std::max(ma, mb);
+        law.damping = 2.0 * beta * std::sqrt(meff * law.kn);
+      }
+      const double spin = 0.5 * (wa + wb).dot(n);
+      const auto r = physics::linear_contact_step(law, n, overlap, v, spin, dt, pair_shear_[k]);
+      pair_force_[k] = r.force_on_a;
+      pair_torque_a_[k] = xa.cross(r.force_on_a);
+      pair_torque_b_[k] = -xb.cross(r.force_on_a);
+      pair_fn_[k] = r.normal_force;
+      strain += r.strain_energy;
+      slip += r.slip_dissipation;
+      dash += r.dashpot_dissipation;
+      const double ratio = overlap / std::min(ra, rb);
+      if (ratio > worst) {
+        worst = ratio;
+        worst_k = static_cast<double>(k);
+      }
+    }
+    double* p = &chunk_scratch_[chunk * W];
+    p[0] = strain; p[1] = slip; p[2] = dash; p[3] = worst; p[4] = worst_k;
+  });
+  double contact_strain = 0.0, friction = 0.0, dashpot = 0.0;
+  max_overlap_ratio_ = 0.0;
+  for (std::size_t c = 0; c * W < chunk_scratch_.size(); ++c) {
+    const double* p = &chunk_scratch_[c * W];
+    contact_strain += p[0]; friction += p[1]; dashpot += p[2];
+    if (p[3] > max_overlap_ratio_) {
+      max_overlap_ratio_ = p[3];
+      max_overlap_pair_ = static_cast<std::uint32_t>(p[4]);
+    }
+  }
+
+  // parallel bonds
+  const std::size_t nbonds = bond_a_.size();
+  bond_broke_.assign(nbonds, 0);
+  bond_break_energy_.assign(nbonds, 0.0);
+  std::vector<std::uint8_t>& broke = bond_broke_;
+  std::vector<double> bond_partial(chunk_count(nbonds), 0.0);
+  parallel_chunks(nbonds, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+    double strain = 0.0;
+    for (std::size_t k = begin; k < end; ++k) {
+      if (!bond_intact_[k]) continue;
+      const std::uint32_t a = bond_a_[k], b = bond_b_[k];
+      const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
+      const double dist = d.norm();
+      const Vec3 n = d / dist;
+      const double ra = sphere_rad_[a];
+      const double overlap = ra + sphere_rad_[b] - dist;
+      const Vec3 c = sphere_pos_[a] + (ra - 0.5 * overlap) * n;
+      const std::uint32_t ga = sphere_grain_[a], gb = sphere_grain_[b];
+      const Vec3 xa = c - grain_pos_[ga], xb = c - grain_pos_[gb];
+      const Vec3& wa = grain_angvel_[ga];
+      const Vec3& wb = grain_angvel_[gb];
+      const Vec3 v = (grain_vel_[gb] + wb.cross(xb)) - (grain_vel_[ga] + wa.cross(xa));
+      const auto sec = physics::BondSection::of_radius(bond_radius_[k]);
+      const auto r = physics::parallel_bond_step(sec, bond_kn_[k], bond_ks_[k], n, v, wb - wa,
+                                                 0.5 * (wa + wb).dot(n), dt, bond_state_[k]);
+      bond_sigma_[k] = r.tensile_stress;
+      bond_tau_[k] = r.shear_stress;
+      if (r.tensile_stress >= bond_sigma_c_[k] || r.shear_stress >= bond_tau_c_[k]) {
+        // broken for good: it carries nothing from this step on; its strain energy is
+        // released (booked below, in bond order)
+        broke[k] = r.tensile_stress >= bond_sigma_c_[k] ? 1 : 2;
+        bond_break_energy_[k] = r.strain_energy;
+        bond_force_[k].setZero();
+        bond_torque_a_[k].setZero();
+        bond_torque_b_[k].setZero();
+        continue;
+      }
+      bond_force_[k] = r.force_on_a;
+      bond_torque_a_[k] = xa.cross(r.force_on_a) + r.moment_on_a;
+      bond_torque_b_[k] = -xb.cross(r.force_on_a) - r.moment_on_a;
+      strain += r.strain_energy;
+    }
+    bond_partial[chunk] = strain;
+  });
+  double bond_strain = 0.0;
+  for (double p : bond_partial) bond_strain += p;
+  for (std::size_t k = 0; k < nbonds; ++k) {
+    if (!broke[k]) continue;
+    CrackEvent ev;
+    ev.time_s = time_;
+    ev.step = steps_;
+    ev.bond = static_cast<std::uint32_t>(k);
+    ev.grain_a = grain_id_[sphere_grain_[bond_a_[k]]];
+    ev.grain_b = grain_id_[sphere_grain_[bond_b_[k]]];
+    bond_geometry(k, ev.position, ev.normal);
+    ev.mode = broke[k] == 1 ? CrackMode::Tensile : CrackMode::Shear;
+    ev.tensile_stress_pa = bond_sigma_[k];
+    ev.shear_stress_pa = bond_tau_[k];
+    ev.radius_m = bond_radius_[k];
+    cracks_.push_back(ev);
+    if (energy) energy_.bond_breakage += bond_break_energy_[k];
+    bond_state_[k] = {};
+    bond_intact_[k] = 0;
+    --intact_bonds_;
+  }
+
+  // gather per grain, in CSR order
+  const std::size_t ng = grain_count();
+  const Vec3 gravity = options_.gravity;
+  parallel_chunks(ng, [&](std::size_t, std::size_t begin, std::size_t end) {
+    for (std::size_t g = begin; g < end; ++g) {
+      Vec3 f = grain_fext_[g] + grain_mass_[g] * gravity;
+      Vec3 t = Vec3::Zero();
+      for (std::uint32_t e = pair_csr_start_[g]; e < pair_csr_start_[g + 1]; ++e) {
+        const std::uint32_t item = pair_csr_[e], k = item >> 1;
+        if (item & 1u) {
+          f -= pair_force_[k];
+          t += pair_torque_b_[k];
+        } else {
+          f += pair_force_[k];
+          t += pair_torque_a_[k];
+        }
+      }
+      for (std::uint32_t e = bond_csr_start_[g]; e < bond_csr_start_[g + 1]; ++e) {
+        const std::uint32_t item = bond_csr_[e], k = item >> 1;
+        if (item & 1u) {
+          f -= bond_force_[k];
+          t += bond_torque_b_[k];
+        } else {
+          f += bond_force_[k];
+          t += bond_torque_a_[k];
+        }
+      }
+      grain_force_[g] = f;
+      grain_torque_[g] = t;
+    }
+  });
+
+  // walls: few contacts, summed sequentially (deterministic)
+  for (auto& p : planes_) {
+    p.force_on_wall.setZero();
+    p.contacts = 0;
+    p.contact_stiffness_sum = 0.0;
+  }
+  for (auto& c : cylinders_) {
+    c.radial_force_n = 0.0;
+    c.contacts = 0;
+    c.contact_stiffness_sum = 0.0;
+  }
+  for (auto& wc : wall_contacts_) {
+    const std::uint32_t s = wc.sphere, g = sphere_grain_[s];
+    const Vec3& x = sphere_pos_[s];
+    const double r = sphere_rad_[s];
+    Vec3 n;  // from the sphere towards the wall
+    double gap;
+    Vec3 wall_v;
+    double wall_mu;
+    const bool is_plane = wc.wall < planes_.size();
+    if (is_plane) {
+      const auto& p = planes_[wc.wall];
+      n = -p.normal;
+      gap = (x - p.point).dot(p.normal) - r;
+      wall_v = p.velocity;
+      wall_mu = p.friction_coefficient;
+    } else {
+      const auto& cyl = cylinders_[wc.wall - planes_.size()];
+      Vec3 rho = x - cyl.axis_point;
+      rho -= rho.dot(cyl.axis) * cyl.axis;
+      const double rn = rho.norm();
+      n = rn > 0 ? Vec3(rho / rn) : Vec3::UnitX();
+      gap = cyl.radius_m - rn - r;
+      wall_v = cyl.radial_velocity_m_s * n;
+      wall_mu = cyl.friction_coefficient;
+    }
+    if (gap >= 0.0) {
+      wc.touching = false;
+      wc.shear.setZero();
+      wc.force.setZero();
+      continue;
+    }
+    const double overlap = -gap;
+    const Vec3 c = x + (r - 0.5 * overlap) * n;
+    const Vec3 xg = c - grain_pos_[g];
+    const Vec3 v = wall_v - (grain_vel_[g] + grain_angvel_[g].cross(xg));
+    physics::LinearContact law;
+    law.kn = physics::wall_normal_stiffness(r, E);
+    law.ks = law.kn / K;
+    law.friction = wall_mu;
+    if (beta > 0.0 && !grain_fixed_[g]) law.damping = 2.0 * beta * std::sqrt(inertial_mass(g) * law.kn);
+    const auto res = physics::linear_contact_step(law, n, overlap, v, 0.5 * grain_angvel_[g].dot(n), dt, wc.shear);
+    wc.touching = true;
+    wc.force = res.force_on_a;
+    wc.point = c;
+    wc.kn = law.kn;
+    grain_force_[g] += res.force_on_a;
+    grain_torque_[g] += xg.cross(res.force_on_a);
+    contact_strain += res.strain_energy;
+    friction += res.slip_dissipation;
+    dashpot += res.dashpot_dissipation;
+    if (is_plane) {
+      auto& p = planes_[wc.wall];
+      p.force_on_wall -= res.force_on_a;
+      ++p.contacts;
+      p.contact_stiffness_sum += law.kn;
+    } else {
+      auto& cyl = cylinders_[wc.wall - planes_.size()];
+      cyl.radial_force_n -= res.force_on_a.dot(n);  // outward push of the grain on the wall
+      ++cyl.contacts;
+      cyl.contact_stiffness_sum += law.kn;
+    }
+  }
+  if (energy) {
+    energy_.contact_strain = contact_strain;
+    energy_.bond_strain = bond_strain;
+    energy_.friction += friction;
+    energy_.dashpot += dashpot;
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// integration
+
+void Simulation::integrate() {
+  const double dt = dt_;
+  const double alpha = material_.local_damping;
+  const double scale = options_.density_scaling;
+  const std::size_t ng = grain_count();
+  constexpr std::size_t W = 5;  // kinetic, damping, external work, max motion², nonfinite
+  chunk_scratch_.assign(chunk_count(ng) * W, 0.0);
+  const Vec3 gravity = options_.gravity;
+  parallel_chunks(ng, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+    double kin = 0.0, damp = 0.0, ext = 0.0, motion2 = 0.0, bad = 0.0;
+    for (std::size_t g = begin; g < end; ++g) {
+      const Vec3 f = grain_force_[g];
+      const Vec3 t = grain_torque_[g];
+      const std::uint32_t s0 = grain_first_sphere_[g], ns = grain_nsph_[g];
+      if (grain_fixed_[g]) {
+        // kinematic grain: moves with its prescribed velocities; the work it does on
+        // the others enters the boundary work
+        ext -= (f - grain_fext_[g] - grain_mass_[g] * gravity).dot(grain_vel_[g]) * dt +
+               t.dot(grain_angvel_[g]) * dt;
+      } else {
+        const double m = grain_mass_[g] * scale;
+        Vec3 v = grain_vel_[g];
+        Vec3 fd;
+        for (int k = 0; k < 3; ++k) fd[k] = -alpha * std::fabs(f[k]) * sgn(v[k]);
+        const Vec3 v_new = v + (f + fd) * (dt / m);
+        const Vec3 v_avg = 0.5 * (v + v_new);
+        damp -= fd.dot(v_avg) * dt;
+        ext += (grain_fext_[g] + grain_mass_[g] * gravity).dot(v_avg) * dt;
+        grain_vel_[g] = v_new;
+        kin += 0.5 * m * v_avg.squaredNorm();
+        if (ns == 1) {
+          const double I = grain_inertia_[g].x() * scale;
+          const Vec3 w = grain_angvel_[g];
+          Vec3 td;
+          for (int k = 0; k < 3; ++k) td[k] = -alpha * std::fabs(t[k]) * sgn(w[k]);
+          const Vec3 w_new = w + (t + td) * (dt / I);
+          const Vec3 w_avg = 0.5 * (w + w_new);
+          damp -= td.dot(w_avg) * dt;
+          grain_angvel_[g] = w_new;
+          kin += 0.5 * I * w_avg.squaredNorm();
+        } else {
+          const Vec3 w = grain_angvel_[g];
+          Vec3 td;
+          for (int k = 0; k < 3; ++k) td[k] = -alpha * std::fabs(t[k]) * sgn(w[k]);
+          const Vec3 tt = t + td;
+          const Vec3 L_old = grain_angmom_[g];
+          const Vec3 L_new = L_old + tt * dt;
+          const Vec3 L_mid = L_old + tt * (0.5 * dt);
+          const Vec3 Iinv = (grain_inertia_[g] * scale).cwiseInverse();
+          Quat q = grain_q_[g];
+          auto qdot = [](const Quat& qq, const Vec3& wb) {
+            const Quat p = qq * Quat(0.0, wb.x(), wb.y(), wb.z());
+            return Quat(0.5 * p.w(), 0.5 * p.x(), 0.5 * p.y(), 0.5 * p.z());
+          };
+          const Vec3 wb_t = Iinv.cwiseProduct(q.conjugate() * L_mid);
+          Quat qh = qdot(q, wb_t);
+          Quat q_half(q.w() + 0.5 * dt * qh.w(), q.x() + 0.5 * dt * qh.x(),
+                      q.y() + 0.5 * dt * qh.y(), q.z() + 0.5 * dt * qh.z());
+          q_half.normalize();
+          const Vec3 wb_half = Iinv.cwiseProduct(q_half.conjugate() * L_new);
+          const Quat qd = qdot(q_half, wb_half);
+          Quat q_new(q.w() + dt * qd.w(), q.x() + dt * qd.x(), q.y() + dt * qd.y(), q.z() + dt * qd.z());
+          q_new.normalize();
+          const Vec3 w_new = q_half * wb_half;
+          damp -= td.dot(0.5 * (w + w_new)) * dt;
+          grain_angmom_[g] = L_new;
+          grain_angvel_[g] = w_new;
+          grain_q_[g] = q_new;
+          kin += 0.5 * wb_t.dot(q.conjugate() * L_mid);  // at time t, like the strains
+        }
+      }
+      grain_pos_[g] += grain_vel_[g] * dt;
+      if (grain_fixed_[g] && ns > 1 && grain_angvel_[g].squaredNorm() > 0.0) {
+        const Vec3 w = grain_angvel_[g] * dt;
+        const double angle = w.norm();
+        grain_q_[g] = (Quat(Eigen::AngleAxisd(angle, w / angle)) * grain_q_[g]).normalized();
+      }
+      const Vec3& x = grain_pos_[g];
+      if (!all_finite(x) || !all_finite(grain_vel_[g]) || !all_finite(grain_angvel_[g])) bad = 1.0;
+      if (ns == 1) {
+        sphere_pos_[s0] = x;
+        motion2 = std::max(motion2, (x - sphere_ref_pos_[s0]).squaredNorm());
+      } else {
+        const Mat3 R = grain_q_[g].toRotationMatrix();
+        for (std::uint32_t s = s0; s < s0 + ns; ++s) {
+          sphere_pos_[s] = x + R * sphere_offset_[s];
+          motion2 = std::max(motion2, (sphere_pos_[s] - sphere_ref_pos_[s]).squaredNorm());
+        }
+      }
+    }
+    double* p = &chunk_scratch_[chunk * W];
+    p[0] = kin; p[1] = damp; p[2] = ext; p[3] = motion2; p[4] = bad;
+  });
+  double kin = 0.0, damp = 0.0, ext = 0.0, motion2 = 0.0, bad = 0.0;
+  for (std::size_t c = 0; c * W < chunk_scratch_.size(); ++c) {
+    const double* p = &chunk_scratch_[c * W];
+    kin += p[0]; damp += p[1]; ext += p[2];
+    motion2 = std::max(motion2, p[3]);
+    bad = std::max(bad, p[4]);
+  }
+  max_sphere_motion_ = std::sqrt(motion2);
+  if (options_.track_energy) {
+    energy_.kinetic = kin;
+    energy_.local_damping += damp;
+    energy_.boundary_work += ext;
+  }
+  if (bad > 0.0) {
+    for (std::size_t g = 0; g < ng; ++g) {
+      if (!all_finite(grain_pos_[g]) || !all_finite(grain_vel_[g]) || !all_finite(grain_angvel_[g])) {
+        throw InstabilityError(fmt::format(
+            "grain {} (id {}) has a non-finite position or velocity at step {} (t = {:.6g} s). "
+            "Likely cause: the time step {:.3g} s is too large for the stiffnesses (contact "
+            "modulus {:.3g} GPa, bond modulus {:.3g} GPa) or a grain with a tiny mass. Remedy: "
+            "lower engine timestep_safety (now {}), check the moduli and the grain sizes.",
+            g, grain_id_[g], steps_, time_, dt_, material_.contact_modulus_pa * 1e-9,
+            material_.bond_modulus_pa * 1e-9, options_.timestep_safety));
+      }
+    }
+  }
+}
+
+void Simulation::move_walls() {
+  const double dt = dt_;
+  double work = 0.0;
+  for (std::size_t w = 0; w < planes_.size(); ++w) {
+    auto& p = planes_[w];
+    if (p.servo.enabled) {
+      double gain = p.servo.gain;
+      if (gain <= 0.0) {
+        gain = p.contact_stiffness_sum > 0.0 ? p.servo.relaxation / (p.contact_stiffness_sum * dt)
+                                             : std::numeric_limits<double>::infinity();
+      }
+      double vn = gain * (p.servo.target - p.normal_force());
+      vn = std::clamp(vn, -p.servo.max_speed_m_s, p.servo.max_speed_m_s);
+      p.velocity = vn * p.normal;
+    }
+    // work done on the grains by the wall during this step (force of wall on grains · v dt)
+    work += (-p.force_on_wall).dot(p.velocity) * dt;
+    const Vec3 step = p.velocity * dt;
+    p.point += step;
+    p.displacement += step;
+    wall_motion_since_rebuild_[w] += step.norm();
+  }
+  for (std::size_t w = 0; w < cylinders_.size(); ++w) {
+    auto& c = cylinders_[w];
+    if (c.servo.enabled) {
+      const double area = 2.0 * kPi * c.radius_m * c.height_m;
+      double gain = c.servo.gain;
+      if (gain <= 0.0) {
+        gain = c.contact_stiffness_sum > 0.0 ? c.servo.relaxation / (c.contact_stiffness_sum * dt)
+                                             : std::numeric_limits<double>::infinity();
+      }
+      double vr = -gain * (c.servo.target * area - c.radial_force_n);
+      c.radial_velocity_m_s = std::clamp(vr, -c.servo.max_speed_m_s, c.servo.max_speed_m_s);
+    }
+    work += -c.radial_force_n * c.radial_velocity_m_s * dt;
+    c.radius_m += c.radial_velocity_m_s * dt;
+    if (!(c.radius_m > 0.0)) {
+      throw InstabilityError(fmt::format("cylinder wall '{}' closed to radius {:.3g} m: the servo "
+                                         "found no grains. Remedy: start the wall closer to the "
+                                         "specimen or lower its max speed.", c.name, c.radius_m));
+    }
+    wall_motion_since_rebuild_[planes_.size() + w] += std::fabs(c.radial_velocity_m_s * dt);
+  }
+  if (options_.track_energy) energy_.boundary_work += work;
+}
+
+void Simulation::check_stability() {
+  if (max_overlap_ratio_ > options_.max_overlap_fraction && max_overlap_pair_ < pair_a_.size()) {
+    const std::uint32_t a = pair_a_[max_overlap_pair_], b = pair_b_[max_overlap_pair_];
+    throw InstabilityError(fmt::format(
+        "excessive overlap at step {} (t = {:.6g} s): spheres {} (grain id {}) and {} (grain id "
+        "{}) overlap by {:.1f} % of the smaller radius at {}. Likely cause: loading too fast "
+        "or contact stiffness too low for the applied stress. Remedy: lower the loading rate, "
+        "raise the contact modulus, or lower the time step safety factor (now {}).",
+        steps_, time_, a, grain_id_[sphere_grain_[a]], b, grain_id_[sphere_grain_[b]],
+        100.0 * max_overlap_ratio_, vec_str(sphere_pos_[a]), options_.timestep_safety));
+  }
+  for (std::size_t g = 0; g < grain_count(); ++g) {
+    const Vec3& x = grain_pos_[g];
+    if ((x.array() < domain_lo_.array()).any() || (x.array() > domain_hi_.array()).any()) {
+      throw InstabilityError(fmt::format(
+          "grain {} (id {}) escaped the domain at step {} (t = {:.6g} s): position {}, velocity "
+          "{:.3g} m/s. Likely cause: an unstable time step or a grain pushed through a wall by "
+          "an excessive overlap. Remedy: lower the time step safety factor (now {}) or the "
+          "loading rate.",
+          g, grain_id_[g], steps_, time_, vec_str(x), grain_vel_[g].norm(), options_.timestep_safety));
+    }
+  }
+  if (options_.track_energy) {
+    const double budget = std::fabs(energy_.boundary_work) + energy_.initial +
+                          energy_.contact_strain + energy_.bond_strain;
+    if (energy_.kinetic > 10.0 * budget && energy_.kinetic > 1e-18) {
+      std::size_t worst = 0;
+      for (std::size_t g = 1; g < grain_count(); ++g) {
+        if (grain_vel_[g].squaredNorm() > grain_vel_[worst].squaredNorm()) worst = g;
+      }
+      throw InstabilityError(fmt::format(
+          "runaway kinetic energy at step {} (t = {:.6g} s): {:.3g} J exceeds ten times all the "
+          "energy put in ({:.3g} J); fastest grain {} (id {}) at {:.3g} m/s. Likely cause: the "
+          "time step {:.3g} s is above the stability limit. Remedy: lower the time step safety "
+          "factor (now {}).",
+          steps_, time_, energy_.kinetic, budget, worst, grain_id_[worst],
+          grain_vel_[worst].norm(), dt_, options_.timestep_safety));
+    }
+  }
+}
+
+void Simulation::step() {
+  if (needs_rebuild()) rebuild_neighbours();
+  if (options_.track_energy && !energy_started_) reset_energy_tracking();
+  if (bond_csr_start_.empty()) build_grain_interaction_index();
+  if (!dt_set_) update_timestep();
+  compute_forces();
+  integrate();
+  move_walls();
+  time_ += dt_;
+  ++steps_;
+  if (options_.check_every_steps > 0 && steps_ % static_cast<std::uint64_t>(options_.check_every_steps) == 0) {
+    check_stability();
+  }
+}
+
+void Simulation::run(std::uint64_t steps) {
+  for (std::uint64_t i = 0; i < steps; ++i) step();
+}
+
+void Simulation::reset_energy_tracking() {
+  // after a step the budget's state terms are those of that step (time t, consistent);
+  // before the first step they are computed from the initial state
+  if (steps_ == 0) refresh_energy();
+  EnergyBudget fresh;
+  fresh.kinetic = energy_.kinetic;
+  fresh.contact_strain = energy_.contact_strain;
+  fresh.bond_strain = energy_.bond_strain;
+  fresh.initial = fresh.stored();
+  energy_ = fresh;
+  energy_started_ = true;
+}
+
+double Simulation::kinetic_energy() const {
+  double kin = 0.0;
+  for (std::size_t g = 0; g < grain_count(); ++g) {
+    if (grain_fixed_[g]) continue;
+    kin += 0.5 * inertial_mass(g) * grain_vel_[g].squaredNorm();
+    if (grain_nsph_[g] == 1) {
+      kin += 0.5 * options_.density_scaling * grain_inertia_[g].x() * grain_angvel_[g].squaredNorm();
+    } else {
+      kin += 0.5 * grain_angvel_[g].dot(grain_angmom_[g]);
+    }
+  }
+  return kin;
+}
+
+const EnergyBudget& Simulation::refresh_energy() {
+  energy_.kinetic = kinetic_energy();
+  double contact = 0.0;
+  for (std::size_t k = 0; k < pair_a_.size(); ++k) {
+    const std::uint32_t a = pair_a_[k], b = pair_b_[k];
+    const double overlap = sphere_rad_[a] + sphere_rad_[b] - (sphere_pos_[b] - sphere_pos_[a]).norm();
+    if (overlap <= 0.0) continue;
+    const double kn = physics::contact_normal_stiffness(sphere_rad_[a], sphere_rad_[b], material_.contact_modulus_pa);
+    contact += 0.5 * kn * overlap * overlap + 0.5 * pair_shear_[k].squaredNorm() * material_.stiffness_ratio / kn;
+  }
+  for (const auto& wc : wall_contacts_) {
+    if (!wc.touching || wc.kn <= 0.0) continue;
+    const double r = sphere_rad_[wc.sphere];
+    double gap;
+    const Vec3& x = sphere_pos_[wc.sphere];
+    if (wc.wall < planes_.size()) {
+      gap = (x - planes_[wc.wall].point).dot(planes_[wc.wall].normal) - r;
+    } else {
+      const auto& cyl = cylinders_[wc.wall - planes_.size()];
+      Vec3 rho = x - cyl.axis_point;
+      rho -= rho.dot(cyl.axis) * cyl.axis;
+      gap = cyl.radius_m - rho.norm() - r;
+    }
+    if (gap < 0.0) contact += 0.5 * wc.kn * gap * gap + 0.5 * wc.shear.squaredNorm() * material_.stiffness_ratio / wc.kn;
+  }
+  double bond = 0.0;
+  for (std::size_t k = 0; k < bond_a_.size(); ++k) {
+    if (!bond_intact_[k]) continue;
+    const auto sec = physics::BondSection::of_radius(bond_radius_[k]);
+    const auto& st = bond_state_[k];
+    bond += 0.5 * (st.normal_force * st.normal_force / (bond_kn_[k] * sec.area) +
+                   st.shear_force.squaredNorm() / (bond_ks_[k] * sec.area) +
+                   st.twist_moment * st.twist_moment / (bond_ks_[k] * sec.polar) +
+                   st.bending_moment.squaredNorm() / (bond_kn_[k] * sec.inertia));
+  }
+  energy_.contact_strain = contact;
+  energy_.bond_strain = bond;
+  return energy_;
+}
+
+// ---------------------------------------------------------------------------------------
+// observers
+
+std::size_t Simulation::contact_count() const {
+  std::size_t n = 0;
+  for (double fn : pair_fn_) n += fn > 0.0;
+  return n;
+}
+
+std::size_t Simulation::cracks_of_mode(CrackMode m) const {
+  std::size_t n = 0;
+  for (const auto& c : cracks_) n += c.mode == m;
+  return n;
+}
+
+Simulation::BondView Simulation::bond(std::size_t i) const {
+  return {bond_a_.at(i), bond_b_[i], bond_intact_[i] != 0, bond_radius_[i], bond_sigma_c_[i],
+          bond_tau_c_[i], bond_state_[i], bond_sigma_[i], bond_tau_[i]};
+}
+
+void Simulation::bond_geometry(std::size_t i, Vec3& centre, Vec3& normal) const {
+  const std::uint32_t a = bond_a_.at(i), b = bond_b_[i];
+  const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
+  const double dist = d.norm();
+  normal = dist > 0 ? Vec3(d / dist) : Vec3::UnitZ();
+  const double overlap = sphere_rad_[a] + sphere_rad_[b] - dist;
+  centre = sphere_pos_[a] + (sphere_rad_[a] - 0.5 * overlap) * normal;
+}
+
+std::vector<Simulation::ContactView> Simulation::contacts() const {
+  std::vector<ContactView> out;
+  for (std::size_t k = 0; k < pair_a_.size(); ++k) {
+    if (pair_fn_[k] <= 0.0 && pair_force_[k].squaredNorm() == 0.0) continue;
+    const std::uint32_t a = pair_a_[k], b = pair_b_[k];
+    const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
+    const double dist = d.norm();
+    const Vec3 n = d / dist;
+    const double overlap = sphere_rad_[a] + sphere_rad_[b] - dist;
+    out.push_back({a, b, sphere_pos_[a] + (sphere_rad_[a] - 0.5 * overlap) * n, n, pair_force_[k],
+                   overlap, pair_fn_[k]});
+  }
+  return out;
+}
+
+void Simulation::for_each_interaction_force(
+    const std::function<void(std::uint32_t, std::uint32_t, const Vec3&, const Vec3&)>& f) const {
+  for (std::size_t k = 0; k < pair_a_.size(); ++k) {
+    if (pair_force_[k].squaredNorm() == 0.0) continue;
+    const std::uint32_t a = pair_a_[k], b = pair_b_[k];
+    const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
+    const double dist = d.norm();
+    const double overlap = sphere_rad_[a] + sphere_rad_[b] - dist;
+    const Vec3 c = sphere_pos_[a] + (sphere_rad_[a] - 0.5 * overlap) * (d / dist);
+    f(sphere_grain_[a], sphere_grain_[b], c, pair_force_[k]);
+  }
+  for (std::size_t k = 0; k < bond_a_.size(); ++k) {
+    if (!bond_intact_[k]) continue;
+    Vec3 c, n;
+    bond_geometry(k, c, n);
+    f(sphere_grain_[bond_a_[k]], sphere_grain_[bond_b_[k]], c, bond_force_[k]);
+  }
+  for (const auto& wc : wall_contacts_) {
+    if (!wc.touching) continue;
+    f(sphere_grain_[wc.sphere], std::numeric_limits<std::uint32_t>::max(), wc.point, wc.force);
+  }
+}
+
+std::size_t Simulation::memory_bytes() const {
+  auto bytes = [](const auto& v) { return v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type); };
+  std::size_t b = 0;
+  b += bytes(grain_pos_) + bytes(grain_vel_) + bytes(grain_angvel_) + bytes(grain_angmom_) +
+       bytes(grain_force_) + bytes(grain_torque_) + bytes(grain_fext_) + bytes(grain_inertia_) +
+       bytes(grain_pos0_) + bytes(grain_q_) + bytes(grain_mass_) + bytes(grain_first_sphere_) +
+       bytes(grain_nsph_) + bytes(grain_id_) + bytes(grain_fixed_);
+  b += bytes(sphere_pos_) + bytes(sphere_offset_) + bytes(sphere_ref_pos_) + bytes(sphere_rad_) + bytes(sphere_grain_);
+  b += bytes(pair_a_) + bytes(pair_b_) + bytes(pair_shear_) + bytes(pair_force_) + bytes(pair_torque_a_) +
+       bytes(pair_torque_b_) + bytes(pair_fn_);
+  b += bytes(bond_a_) + bytes(bond_b_) + bytes(bond_intact_) + bytes(bond_radius_) + bytes(bond_kn_) +
+       bytes(bond_ks_) + bytes(bond_sigma_c_) + bytes(bond_tau_c_) + bytes(bond_state_) + bytes(bond_sigma_) +
+       bytes(bond_tau_) + bytes(bond_force_) + bytes(bond_torque_a_) + bytes(bond_torque_b_);
+  b += bytes(pair_csr_start_) + bytes(pair_csr_) + bytes(bond_csr_start_) + bytes(bond_csr_) + bytes(wall_contacts_);
+  b += bytes(cracks_) + bytes(chunk_scratch_);
+  return b;
+}
+
+}  // namespace arenite::engine
