@@ -253,5 +253,16 @@ TEST(LabPipelineErrors, UnknownKeyIsReportedWithItsLine) {
   EXPECT_NE(e.find("coating_thickness_mm"), std::string::npos) << e;
 }
 
+TEST(LabDocs, EveryLabTomlKeyIsDocumented) {
+  const std::string doc = slurp(fs::path(ARENITE_TEST_DATA_DIR) / ".." / "docs" / "lab.md");
+  ASSERT_FALSE(doc.empty());
+  for (const auto& section : lab_schema().sections) {
+    EXPECT_NE(doc.find(section.name), std::string::npos) << section.name;
+    for (const auto& key : section.keys) {
+      EXPECT_NE(doc.find("`" + key.name + "`"), std::string::npos) << section.name << "." << key.name;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace arenite::lab

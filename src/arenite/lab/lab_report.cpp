@@ -457,11 +457,10 @@ std::vector<PlotFile> render_lab_plots(const LabResults& r, const fs::path& dir)
         "{{/Symbol e}}_a + 2{{/Symbol e}}_l', "
         "$t using 1:2 with lines dt 2 lw 2 lc rgb '#222222' title 'tangent E = {e:.2f} GPa "
         "(ISRM, 50 %)'\n",
-        fmt::arg("title", "\"" +
-                              gnuplot_quote(fmt::format("{}: σ_3 = {:.1f} MPa, peak {:.1f} MPa",
-                                                        in.id, s3 * 1e-6,
-                                                        t.peak_axial_stress_pa * 1e-6)) +
-                              "\""),
+        fmt::arg("title", fmt::format("\"{}\"", gnuplot_quote(fmt::format(
+                                                       "{}: σ_3 = {:.1f} MPa, peak {:.1f} MPa",
+                                                       in.id, s3 * 1e-6,
+                                                       t.peak_axial_stress_pa * 1e-6)))),
         fmt::arg("extra", extra), fmt::arg("e", t.tangent_youngs_modulus_pa * 1e-9));
     render("compression_" + safe_name(in.id) + ".png",
            fmt::format("Stress–strain curve {} (cf. Fig. 9)", in.id),

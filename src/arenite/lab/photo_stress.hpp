@@ -11,7 +11,7 @@
 //   3. dominant-component assumption: at the ⊥ point σ11 ≫ σ22 and at the ∥ point
 //      σ22 ≫ σ11, so the component stress there equals the deviator stress magnitude;
 //   4. grain force from Mavko's stress–force relation F = σ·A/[C(1 − φ)], with A the grain
-//      area chosen by GrainArea (default the sphere surface 4πR², Mavko et al. 2009 §5.4);
+//      area chosen by GrainArea (default the sphere surface 4πR², Mavko et al. 2009);
 //   5. k1 = slope of F⊥ vs u⊥, k2 = slope of F∥ vs u∥ (least squares, R², 95 % CI);
 //   6. K0 = k1/k2 with standard uncertainty by first-order propagation of the two slope
 //      standard errors (independent fits), Welch–Satterthwaite effective degrees of freedom

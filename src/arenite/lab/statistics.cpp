@@ -3,7 +3,7 @@
 // The incomplete beta function is the continued fraction of Press et al., Numerical Recipes
 // (3rd ed., §6.4, evaluated with the modified Lentz method), with the symmetry
 // I_x(a,b) = 1 − I_{1−x}(b,a) so the fraction converges fast. Student's t CDF follows from
-// P(|T| > t) = I_{ν/(ν+t²)}(ν/2, 1/2) (Abramowitz & Stegun 26.5.27 / 26.7.1).
+// P(|T| > t) = I_{ν/(ν+t²)}(ν/2, 1/2) (Abramowitz & Stegun §26.5, §26.7).
 #include "arenite/lab/statistics.hpp"
 
 #include <algorithm>

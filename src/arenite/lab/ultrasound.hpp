@@ -8,7 +8,7 @@
 //   the velocity (wave-modulus) ratio K_v = M/G = (Vp/Vs)²;
 //   the micromechanical stiffness ratio K_m = Sn/St of a random pack of identical spheres
 //   under uniform strain (Digby / Walton form, Mavko et al. 2009, The Rock Physics
-//   Handbook §5.4): K_bulk = C(1−φ)Sn/(12πR), G = C(1−φ)(Sn + 1.5 St)/(20πR), hence
+//   Handbook, 2nd ed., granular media): K_bulk = C(1−φ)Sn/(12πR), G = C(1−φ)(Sn + 1.5 St)/(20πR), hence
 //   ν = (K_m − 1)/(4K_m + 1) and K_m = (1 + ν)/(1 − 4ν). The inversion exists only for
 //   −1 < ν < 0.25 (St > 0); outside it the sample is reported as not invertible, never as a
 //   number. With C, φ and R also the contact stiffnesses Sn, St (N/m) themselves.
