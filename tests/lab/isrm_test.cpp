@@ -1,10 +1,10 @@
 // tests/lab/isrm_test.cpp — ISRM curve reduction on curves whose answers are known by hand.
 #include "arenite/lab/isrm.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
 
 namespace arenite::lab {
 namespace {
@@ -97,8 +97,8 @@ TEST(Isrm, ConfinedCurveUsesTheDeviatorForTheLevel) {
 }
 
 TEST(Isrm, SparseCurveFallsBackToThreeNearestPoints) {
-  const IsrmResult r =
-      reduce_compression_curve({0, 30e6, 70e6, 100e6}, {0, 1e-3, 2e-3, 3e-3}, {0, -2e-4, -4e-4, -6e-4});
+  const IsrmResult r = reduce_compression_curve({0, 30e6, 70e6, 100e6}, {0, 1e-3, 2e-3, 3e-3},
+                                                {0, -2e-4, -4e-4, -6e-4});
   EXPECT_EQ(r.fit_indices.size(), 3u);
   EXPECT_NEAR(r.poisson_ratio, 0.2, 1e-12);
 }
@@ -107,8 +107,7 @@ TEST(Isrm, RefusesImpossibleCurves) {
   EXPECT_THROW(reduce_compression_curve({0, 1, 2}, {0, 1}, {0, 1, 2}), std::invalid_argument);
   EXPECT_THROW(reduce_compression_curve({0, 1}, {0, 1}, {0, 1}), std::invalid_argument);
   // Peak at the second point: fewer than 3 points up to the peak.
-  EXPECT_THROW(reduce_compression_curve({0, 5e6, 1e6, 0.5e6}, {0, 1e-3, 2e-3, 3e-3},
-                                        {0, 0, 0, 0}),
+  EXPECT_THROW(reduce_compression_curve({0, 5e6, 1e6, 0.5e6}, {0, 1e-3, 2e-3, 3e-3}, {0, 0, 0, 0}),
                std::invalid_argument);
   EXPECT_THROW(reduce_compression_curve({0, 1e6, NAN}, {0, 1e-3, 2e-3}, {0, 0, 0}),
                std::invalid_argument);

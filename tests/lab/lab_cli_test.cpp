@@ -1,17 +1,16 @@
 // tests/lab/lab_cli_test.cpp — `arenite lab` end to end through the built binary: the worked
 // example succeeds and its material.toml loads back; every kind of malformed input exits
 // with code 2, names file/row/column on stderr, and leaves no output directory behind.
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "arenite/io/config.hpp"
 #include "arenite/model/material.hpp"
@@ -95,9 +94,9 @@ class LabCli : public ::testing::Test {
 TEST_F(LabCli, WorkedExampleWritesAllOutputsAndALoadableMaterial) {
   const CommandResult r = run("");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f : {"lab-summary.json", "lab-report.md", "material.toml", "psa-steps.csv",
-                        "psa_k1_fit.png", "psa_k2_fit.png", "psa_load_response.png",
-                        "compression_UCS-1.png", "mohr_coulomb.png"}) {
+  for (const char* f :
+       {"lab-summary.json", "lab-report.md", "material.toml", "psa-steps.csv", "psa_k1_fit.png",
+        "psa_k2_fit.png", "psa_load_response.png", "compression_UCS-1.png", "mohr_coulomb.png"}) {
     EXPECT_TRUE(fs::is_regular_file(out_dir() / f)) << f;
   }
   const auto j = nlohmann::json::parse(slurp(out_dir() / "lab-summary.json"));

@@ -1,14 +1,14 @@
 // tests/lab/lab_pipeline_test.cpp — LAB.toml → reductions → outputs, on the worked example
 // (examples/lab): the paper's numbers come out, material.toml loads back through
 // material_schema(), and malformed input is refused naming file, row and column.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "arenite/io/config.hpp"
 #include "arenite/io/errors.hpp"
@@ -40,9 +40,10 @@ void spit(const fs::path& p, const std::string& s) {
 class ScratchExample {
  public:
   ScratchExample() {
-    dir_ = fs::temp_directory_path() /
-           ("arenite-lab-test-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ =
+        fs::temp_directory_path() /
+        ("arenite-lab-test-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+         "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     for (const char* f : {"lab.toml", "psa_load_steps.csv", "ucs_curve.csv"}) {
@@ -115,11 +116,11 @@ TEST(LabPipeline, ExampleGivesThePapersNumbers) {
 }
 
 TEST(LabPipeline, SourceChoiceIsHonoured) {
-  const LabResults psa = reduce_lab(read_lab_input(kExample / "lab.toml",
-                                                   {"lab.stiffness_ratio_source=psa"}));
+  const LabResults psa =
+      reduce_lab(read_lab_input(kExample / "lab.toml", {"lab.stiffness_ratio_source=psa"}));
   EXPECT_DOUBLE_EQ(psa.material.stiffness_ratio, psa.photo_stress->k0.value);
-  const LabResults vel = reduce_lab(
-      read_lab_input(kExample / "lab.toml", {"lab.stiffness_ratio_source=ultrasound_velocity_ratio"}));
+  const LabResults vel = reduce_lab(read_lab_input(
+      kExample / "lab.toml", {"lab.stiffness_ratio_source=ultrasound_velocity_ratio"}));
   EXPECT_DOUBLE_EQ(vel.material.stiffness_ratio, vel.ultrasound->velocity_ratio_stiffness.mean);
   const LabResults def =
       reduce_lab(read_lab_input(kExample / "lab.toml", {"lab.stiffness_ratio_source=default"}));
@@ -259,7 +260,8 @@ TEST(LabDocs, EveryLabTomlKeyIsDocumented) {
   for (const auto& section : lab_schema().sections) {
     EXPECT_NE(doc.find(section.name), std::string::npos) << section.name;
     for (const auto& key : section.keys) {
-      EXPECT_NE(doc.find("`" + key.name + "`"), std::string::npos) << section.name << "." << key.name;
+      EXPECT_NE(doc.find("`" + key.name + "`"), std::string::npos)
+          << section.name << "." << key.name;
     }
   }
 }

@@ -1,11 +1,11 @@
 // tests/lab/mohr_coulomb_test.cpp — friction angle and cohesion from σ1–σ3 peaks by hand.
 #include "arenite/lab/mohr_coulomb.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
 
 namespace arenite::lab {
 namespace {

@@ -1,11 +1,11 @@
 // tests/lab/petrophysics_test.cpp — saturation/calliper and buoyancy formulas by hand.
 #include "arenite/lab/petrophysics.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
 
 namespace arenite::lab {
 namespace {
@@ -31,9 +31,10 @@ TEST(Petrophysics, HandCalculation) {
 }
 
 TEST(Petrophysics, MeanAndSd) {
-  const PetrophysicsSummary s = reduce_petrophysics(
-      {{"a", 0.038, 0.09, 0.200, 0.222, std::nullopt}, {"b", 0.038, 0.09, 0.202, 0.224, std::nullopt}},
-      1000.0);
+  const PetrophysicsSummary s =
+      reduce_petrophysics({{"a", 0.038, 0.09, 0.200, 0.222, std::nullopt},
+                           {"b", 0.038, 0.09, 0.202, 0.224, std::nullopt}},
+                          1000.0);
   EXPECT_EQ(s.porosity.n, 2u);
   EXPECT_NEAR(s.porosity.sd, 0.0, 1e-15);  // same water uptake, same volume
   EXPECT_NEAR(s.dry_density_kg_m3.mean, 0.201 / s.samples[0].bulk_volume_m3, 1e-9);

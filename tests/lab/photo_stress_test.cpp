@@ -3,12 +3,12 @@
 // paper's k1 = 6 MN/m, k2 = 2.4 MN/m; the K0 interval checked for coverage.
 #include "arenite/lab/photo_stress.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
 
 namespace arenite::lab {
 namespace {
@@ -49,14 +49,14 @@ TEST(PhotoStress, RatioUncertaintyByHand) {
 
 // Synthetic PSA load steps: forces rising with the load fraction, displacements u = F/k
 // (+ noise), retardations from the inverted chain δ = 2tf(1+ν)/E · C(1−φ)F/A (+ noise).
-PhotoStressSteps synthetic_steps(const PhotoStressParameters& p, double k1, double k2,
-                                 int n_steps, double force_noise_rel, double disp_noise_m,
+PhotoStressSteps synthetic_steps(const PhotoStressParameters& p, double k1, double k2, int n_steps,
+                                 double force_noise_rel, double disp_noise_m,
                                  std::mt19937_64* rng) {
   PhotoStressSteps s;
   const double area = grain_area(p.grain_diameter_m, p.grain_area);
   const double per_force = 2.0 * p.coating_thickness_m * p.strain_optic_coefficient *
-                           (1.0 + p.poisson_ratio) / p.youngs_modulus_pa *
-                           p.coordination_number * (1.0 - p.porosity) / area;
+                           (1.0 + p.poisson_ratio) / p.youngs_modulus_pa * p.coordination_number *
+                           (1.0 - p.porosity) / area;
   std::normal_distribution<double> unit(0.0, 1.0);
   for (int i = 1; i <= n_steps; ++i) {
     const double lf = 0.05 * i;

@@ -2,12 +2,12 @@
 // calculations and published table values; the slope CI is checked for its coverage.
 #include "arenite/lab/statistics.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
 
 namespace arenite::lab {
 namespace {
@@ -41,10 +41,10 @@ TEST(StudentT, CdfClosedForms) {
 }
 
 TEST(IncompleteBeta, KnownValues) {
-  EXPECT_NEAR(regularized_incomplete_beta(0.3, 1, 1), 0.3, 1e-14);           // uniform
-  EXPECT_NEAR(regularized_incomplete_beta(0.3, 2, 1), 0.09, 1e-14);          // x^a
+  EXPECT_NEAR(regularized_incomplete_beta(0.3, 1, 1), 0.3, 1e-14);   // uniform
+  EXPECT_NEAR(regularized_incomplete_beta(0.3, 2, 1), 0.09, 1e-14);  // x^a
   EXPECT_NEAR(regularized_incomplete_beta(0.3, 1, 3), 1 - std::pow(0.7, 3), 1e-14);
-  EXPECT_NEAR(regularized_incomplete_beta(0.5, 5, 5), 0.5, 1e-14);           // symmetry
+  EXPECT_NEAR(regularized_incomplete_beta(0.5, 5, 5), 0.5, 1e-14);  // symmetry
 }
 
 TEST(SampleStats, HandCalculation) {

@@ -2,11 +2,11 @@
 // and the contact stiffnesses against hand calculations.
 #include "arenite/lab/ultrasound.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
 
 namespace arenite::lab {
 namespace {
@@ -36,8 +36,8 @@ TEST(Ultrasound, HandCalculation) {
   const double sn = 12.0 * std::numbers::pi * 40e-6 * k_bulk / (9.0 * 0.78);
   ASSERT_TRUE(r.normal_contact_stiffness_n_per_m && r.shear_contact_stiffness_n_per_m);
   EXPECT_NEAR(*r.normal_contact_stiffness_n_per_m, sn, 1e-6 * sn);
-  EXPECT_NEAR(*r.normal_contact_stiffness_n_per_m / *r.shear_contact_stiffness_n_per_m,
-              11.0 / 6.0, 1e-12);
+  EXPECT_NEAR(*r.normal_contact_stiffness_n_per_m / *r.shear_contact_stiffness_n_per_m, 11.0 / 6.0,
+              1e-12);
   // And G from the Digby/Walton form reproduces ρVs².
   const double g = 9.0 * 0.78 * (sn + 1.5 * *r.shear_contact_stiffness_n_per_m) /
                    (20.0 * std::numbers::pi * 40e-6);
@@ -59,9 +59,8 @@ TEST(Ultrasound, InversionRoundTripAndValidity) {
 
 TEST(Ultrasound, HighPoissonRatioIsReportedNotInvertible) {
   // Vp = 4000, Vs = 2000: ν = (16 − 8)/(2·12) = 1/3 ≥ 0.25.
-  const UltrasoundSummary s =
-      reduce_ultrasound({{"ok", 3000.0, 2000.0, 2000.0}, {"stiff", 4000.0, 2000.0, 2000.0}},
-                        PackStructure{});
+  const UltrasoundSummary s = reduce_ultrasound(
+      {{"ok", 3000.0, 2000.0, 2000.0}, {"stiff", 4000.0, 2000.0, 2000.0}}, PackStructure{});
   EXPECT_NEAR(s.samples[1].dynamic_poisson_ratio, 1.0 / 3.0, 1e-15);
   EXPECT_FALSE(s.samples[1].micromechanical_stiffness_ratio.has_value());
   EXPECT_FALSE(s.samples[1].shear_contact_stiffness_n_per_m.has_value());
@@ -76,15 +75,15 @@ TEST(Ultrasound, HighPoissonRatioIsReportedNotInvertible) {
 TEST(Ultrasound, RefusesImpossibleVelocities) {
   EXPECT_THROW(reduce_ultrasound_sample({"swapped", 2000.0, 3000.0, 2000.0}),
                std::invalid_argument);
-  EXPECT_THROW(reduce_ultrasound_sample({"neg", -3000.0, 2000.0, 2000.0}),
-               std::invalid_argument);
+  EXPECT_THROW(reduce_ultrasound_sample({"neg", -3000.0, 2000.0, 2000.0}), std::invalid_argument);
   EXPECT_THROW(reduce_ultrasound_sample({"rho", 3000.0, 2000.0, 0.0}), std::invalid_argument);
   EXPECT_THROW(reduce_ultrasound({}), std::invalid_argument);
 }
 
 TEST(Ultrasound, MeanAndSdOverSamples) {
-  const UltrasoundSummary s = reduce_ultrasound(
-      {{"a", 3000.0, 2000.0, 2000.0}, {"b", 3100.0, 2000.0, 2000.0}, {"c", 2900.0, 2000.0, 2000.0}});
+  const UltrasoundSummary s = reduce_ultrasound({{"a", 3000.0, 2000.0, 2000.0},
+                                                 {"b", 3100.0, 2000.0, 2000.0},
+                                                 {"c", 2900.0, 2000.0, 2000.0}});
   EXPECT_NEAR(s.p_velocity_m_s.mean, 3000.0, 1e-9);
   EXPECT_NEAR(s.p_velocity_m_s.sd, 100.0, 1e-9);
   EXPECT_EQ(s.dynamic_youngs_modulus_pa.n, 3u);

@@ -4,12 +4,12 @@
 // reduction, and only then writes DIR/lab-summary.json, DIR/lab-report.md (with PNG plots),
 // DIR/psa-steps.csv and DIR/material.toml (ready for `arenite run`). Any bad input is an
 // InputError (exit code 2) raised before DIR is created, so nothing is left behind.
+#include <fmt/format.h>
+
 #include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "arenite/cli/commands.hpp"
 #include "arenite/io/errors.hpp"
@@ -30,8 +30,9 @@ void register_lab_command(CLI::App& app, CommandRunner& runner) {
       "lab",
       "Reduce lab data (ultrasound, photo-stress, petrophysics, ISRM curves, Mohr-Coulomb) into "
       "lab-summary.json, lab-report.md and a material.toml for `arenite run`");
-  cmd->add_option("lab_file", opts->lab_file, "lab-data file (LAB.toml); CSV paths in it are "
-                                              "relative to it")
+  cmd->add_option("lab_file", opts->lab_file,
+                  "lab-data file (LAB.toml); CSV paths in it are "
+                  "relative to it")
       ->required();
   cmd->add_option("--out,-o", opts->out_dir, "output directory (created)")->required();
   cmd->add_option("--set", opts->overrides,
@@ -48,10 +49,10 @@ void register_lab_command(CLI::App& app, CommandRunner& runner) {
       const lab::LabResults results = lab::reduce_lab(input);
       // ... and only then written.
       lab::write_lab_outputs(results, opts->out_dir);
-      std::cout << fmt::format("arenite lab: wrote {}/{{lab-summary.json, lab-report.md, "
-                               "material.toml}}; material stiffness ratio K = {:.3f} ({})\n",
-                               opts->out_dir, results.stiffness_ratio.value,
-                               results.stiffness_ratio.description);
+      std::cout << fmt::format(
+          "arenite lab: wrote {}/{{lab-summary.json, lab-report.md, "
+          "material.toml}}; material stiffness ratio K = {:.3f} ({})\n",
+          opts->out_dir, results.stiffness_ratio.value, results.stiffness_ratio.description);
       for (const auto& n : results.notes) std::cout << "note: " << n << '\n';
       return kExitOk;
     };

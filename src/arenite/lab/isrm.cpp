@@ -1,24 +1,23 @@
 // lab/isrm.cpp — ISRM reduction of compression curves (shared by lab and simulation).
 #include "arenite/lab/isrm.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
 
-#include <fmt/format.h>
-
 namespace arenite::lab {
 
 IsrmResult reduce_compression_curve(const std::vector<double>& sigma,
                                     const std::vector<double>& eps_a,
-                                    const std::vector<double>& eps_l,
-                                    const IsrmOptions& options) {
+                                    const std::vector<double>& eps_l, const IsrmOptions& options) {
   const std::size_t n = sigma.size();
   if (eps_a.size() != n || eps_l.size() != n) {
     throw std::invalid_argument(fmt::format(
-        "compression curve: {} stresses, {} axial strains, {} lateral strains (must be equal)",
-        n, eps_a.size(), eps_l.size()));
+        "compression curve: {} stresses, {} axial strains, {} lateral strains (must be equal)", n,
+        eps_a.size(), eps_l.size()));
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(sigma[i]) || !std::isfinite(eps_a[i]) || !std::isfinite(eps_l[i])) {
@@ -36,8 +35,8 @@ IsrmResult reduce_compression_curve(const std::vector<double>& sigma,
   IsrmResult r;
   const double s3 = options.confining_pressure_pa;
   r.confining_pressure_pa = s3;
-  r.peak_index = static_cast<std::size_t>(std::max_element(sigma.begin(), sigma.end()) -
-                                          sigma.begin());
+  r.peak_index =
+      static_cast<std::size_t>(std::max_element(sigma.begin(), sigma.end()) - sigma.begin());
   r.peak_axial_stress_pa = sigma[r.peak_index];
   r.peak_deviator_stress_pa = r.peak_axial_stress_pa - s3;
   r.axial_strain_at_peak = eps_a[r.peak_index];
@@ -116,8 +115,8 @@ IsrmResult reduce_compression_curve(const std::vector<double>& sigma,
     r.volumetric_reversal_axial_strain = eps_a[iv];
   }
   if (r.peak_index + 1 < n) {
-    const double lowest = *std::min_element(sigma.begin() + static_cast<long>(r.peak_index) + 1,
-                                            sigma.end());
+    const double lowest =
+        *std::min_element(sigma.begin() + static_cast<long>(r.peak_index) + 1, sigma.end());
     r.post_peak_drop_fraction = (r.peak_axial_stress_pa - lowest) / dpeak;
   }
   return r;

@@ -53,8 +53,8 @@ struct IsrmResult {
   double tangent_youngs_modulus_pa = 0.0;
   double secant_youngs_modulus_pa = 0.0;
   double poisson_ratio = 0.0;
-  LineFit tangent_fit;  ///< σ1 [Pa] vs ε_a
-  LineFit poisson_fit;  ///< ε_l vs ε_a (slope = −ν)
+  LineFit tangent_fit;                   ///< σ1 [Pa] vs ε_a
+  LineFit poisson_fit;                   ///< ε_l vs ε_a (slope = −ν)
   std::vector<std::size_t> fit_indices;  ///< the points used by both fits
   std::vector<double> volumetric_strain;
   double max_volumetric_strain = 0.0;

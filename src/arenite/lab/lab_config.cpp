@@ -2,10 +2,10 @@
 // io::read_numeric_csv, then the row checks the CSV layer cannot know about).
 #include "arenite/lab/lab_config.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "arenite/io/csv.hpp"
 #include "arenite/io/errors.hpp"
@@ -36,11 +36,10 @@ KeySpec number(std::string name, std::string description, std::optional<double> 
   return k;
 }
 
-KeySpec required_number(std::string name, std::string description, double min,
-                        bool min_exclusive, std::optional<double> max = {},
-                        bool max_exclusive = false) {
-  return number(std::move(name), std::move(description), min, min_exclusive, max, max_exclusive,
-                {}, true);
+KeySpec required_number(std::string name, std::string description, double min, bool min_exclusive,
+                        std::optional<double> max = {}, bool max_exclusive = false) {
+  return number(std::move(name), std::move(description), min, min_exclusive, max, max_exclusive, {},
+                true);
 }
 
 KeySpec text(std::string name, std::string description, io::ConfigValue default_value = {},
@@ -127,8 +126,7 @@ const std::vector<std::string>& psa_csv_columns() {
 }
 
 const std::vector<std::string>& compression_csv_columns() {
-  static const std::vector<std::string> c = {"axial_stress_mpa", "axial_strain",
-                                             "lateral_strain"};
+  static const std::vector<std::string> c = {"axial_stress_mpa", "axial_strain", "lateral_strain"};
   return c;
 }
 
@@ -214,24 +212,24 @@ io::Schema lab_schema() {
            "load-step CSV (relative to LAB.toml) with load_fraction, retardation_perp_nm, "
            "retardation_par_nm, displacement_perp_um, displacement_par_um",
            {}, true),
-      number("coating_thickness_um", "birefringent coating thickness t, um", 0.0, true, {},
-             false, 300.0),
-      number("coating_thickness_sd_um", "uncertainty (SD) of the coating thickness, um", 0.0,
-             false, {}, false, 0.0),
-      number("strain_optic_coefficient", "strain-optic coefficient f of the coating", 0.0, true,
-             {}, false, 0.06),
-      number("youngs_modulus_gpa",
-             "rock Young's modulus E, GPa (default: UCS test, else Table 1)", 0.0, true),
+      number("coating_thickness_um", "birefringent coating thickness t, um", 0.0, true, {}, false,
+             300.0),
+      number("coating_thickness_sd_um", "uncertainty (SD) of the coating thickness, um", 0.0, false,
+             {}, false, 0.0),
+      number("strain_optic_coefficient", "strain-optic coefficient f of the coating", 0.0, true, {},
+             false, 0.06),
+      number("youngs_modulus_gpa", "rock Young's modulus E, GPa (default: UCS test, else Table 1)",
+             0.0, true),
       number("poisson_ratio", "rock Poisson's ratio (default: UCS test, else 0.25)", -1.0, true,
              0.5, true),
-      number("porosity", "porosity (default: petrophysics, else Table 1)", 0.0, false, 1.0,
-             true),
-      number("coordination_number", "coordination number C (default: [grain], else 9)", 0.0,
-             true, 14.0),
+      number("porosity", "porosity (default: petrophysics, else Table 1)", 0.0, false, 1.0, true),
+      number("coordination_number", "coordination number C (default: [grain], else 9)", 0.0, true,
+             14.0),
       number("grain_diameter_um", "grain diameter d for A, um (default: mean of [grain])", 0.0,
              true),
-      text("grain_area", "area A in F = sigma A/[C(1-phi)]: sphere_surface = pi d^2 (Mavko), "
-                         "cross_section = pi d^2/4",
+      text("grain_area",
+           "area A in F = sigma A/[C(1-phi)]: sphere_surface = pi d^2 (Mavko), "
+           "cross_section = pi d^2/4",
            std::string("sphere_surface"), false, {"sphere_surface", "cross_section"}),
       flag("fit_intercept", "fit force = a + k u (true) or force = k u (false)", true),
       number("fit_load_fraction_max", "use only load steps with P/Pu <= this for the fits", 0.0,
@@ -245,8 +243,9 @@ io::Schema lab_schema() {
   ct.description = "a UCS or triaxial stress-strain curve, reduced by the ISRM method";
   ct.keys = {
       text("id", "test name", {}, true),
-      text("csv", "curve CSV (relative to LAB.toml) with axial_stress_mpa, axial_strain, "
-                  "lateral_strain (compression positive, strains as fractions)",
+      text("csv",
+           "curve CSV (relative to LAB.toml) with axial_stress_mpa, axial_strain, "
+           "lateral_strain (compression positive, strains as fractions)",
            {}, true),
       number("confining_pressure_mpa", "confining pressure sigma3, MPa (0: UCS)", 0.0, false, {},
              false, 0.0),
@@ -273,9 +272,9 @@ io::Schema lab_schema() {
 LabInput read_lab_input(const fs::path& lab_toml, const std::vector<std::string>& overrides) {
   std::error_code ec;
   if (!fs::is_regular_file(lab_toml, ec)) {
-    throw InputError(fmt::format("{}: lab-data file {}", lab_toml.string(),
-                                 fs::exists(lab_toml, ec) ? "is not a regular file"
-                                                          : "does not exist"));
+    throw InputError(
+        fmt::format("{}: lab-data file {}", lab_toml.string(),
+                    fs::exists(lab_toml, ec) ? "is not a regular file" : "does not exist"));
   }
   const io::Config cfg = io::Config::load(lab_toml, lab_schema(), overrides);
   LabInput in;
@@ -320,19 +319,20 @@ LabInput read_lab_input(const fs::path& lab_toml, const std::vector<std::string>
     UltrasoundInput u;
     u.origin = entry_origin(s, lab_toml, {"id", "length_mm", "p_transit_time_us"});
     u.measurement.id = s.get_string("id");
-    const std::string where = fmt::format("{}: [[ultrasound.sample]] {} ('{}')", u.origin, index,
-                                          u.measurement.id);
+    const std::string where =
+        fmt::format("{}: [[ultrasound.sample]] {} ('{}')", u.origin, index, u.measurement.id);
     const bool times = s.given("p_transit_time_us") || s.given("s_transit_time_us");
     const bool speeds = s.given("p_velocity_m_s") || s.given("s_velocity_m_s");
     if (times && speeds) {
-      throw InputError(where + ": give either transit times (with length_mm) or velocities, "
-                               "not both");
+      throw InputError(where +
+                       ": give either transit times (with length_mm) or velocities, "
+                       "not both");
     }
     if (times) {
-      if (!s.given("p_transit_time_us") || !s.given("s_transit_time_us") ||
-          !s.given("length_mm")) {
-        throw InputError(where + ": transit times need length_mm, p_transit_time_us and "
-                                 "s_transit_time_us");
+      if (!s.given("p_transit_time_us") || !s.given("s_transit_time_us") || !s.given("length_mm")) {
+        throw InputError(where +
+                         ": transit times need length_mm, p_transit_time_us and "
+                         "s_transit_time_us");
       }
       u.from_transit_times = true;
       u.length_m = s.get_float("length_mm") * 1e-3;
@@ -347,8 +347,9 @@ LabInput read_lab_input(const fs::path& lab_toml, const std::vector<std::string>
       u.measurement.p_velocity_m_s = s.get_float("p_velocity_m_s");
       u.measurement.s_velocity_m_s = s.get_float("s_velocity_m_s");
     } else {
-      throw InputError(where + ": no wave data: give length_mm with p_transit_time_us and "
-                               "s_transit_time_us, or p_velocity_m_s and s_velocity_m_s");
+      throw InputError(where +
+                       ": no wave data: give length_mm with p_transit_time_us and "
+                       "s_transit_time_us, or p_velocity_m_s and s_velocity_m_s");
     }
     const double vp = u.measurement.p_velocity_m_s;
     const double vs = u.measurement.s_velocity_m_s;

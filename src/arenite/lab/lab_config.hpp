@@ -23,7 +23,7 @@ namespace arenite::lab {
 
 /// Which measurement gives the material's stiffness ratio K.
 enum class StiffnessRatioSource {
-  Auto,                       ///< micromechanical ultrasound K if available, else PSA K0, else Table 1
+  Auto,  ///< micromechanical ultrasound K if available, else PSA K0, else Table 1
   UltrasoundMicromechanical,  ///< K = (1 + ν)/(1 − 4ν) from the dynamic ν
   UltrasoundVelocityRatio,    ///< K = (Vp/Vs)²
   Psa,                        ///< K0 = k1/k2
@@ -35,15 +35,15 @@ struct UltrasoundInput {
   UltrasoundMeasurement measurement;  ///< bulk density 0 when not given (filled in later)
   bool density_given = false;
   bool from_transit_times = false;
-  double length_m = 0.0;              ///< 0 when velocities were given
+  double length_m = 0.0;  ///< 0 when velocities were given
   double p_transit_time_s = 0.0, s_transit_time_s = 0.0;
-  std::string origin;                 ///< FILE:LINE:COLUMN of the entry
+  std::string origin;  ///< FILE:LINE:COLUMN of the entry
 };
 
 struct PhotoStressInput {
   std::filesystem::path csv;
-  PhotoStressSteps steps;           ///< after the load-fraction filter
-  std::vector<int> source_rows;     ///< CSV row of each step kept
+  PhotoStressSteps steps;        ///< after the load-fraction filter
+  std::vector<int> source_rows;  ///< CSV row of each step kept
   std::size_t rows_in_file = 0;
   double fit_load_fraction_max = 1.0;
   PhotoStressParameters parameters;  ///< E, ν, φ, C, d filled in by reduce_lab when not given

@@ -2,11 +2,11 @@
 // K/K0 agreement test and the provenance-annotated material.
 #include "arenite/lab/lab_reduction.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <set>
-
-#include <fmt/format.h>
 
 #include "arenite/io/errors.hpp"
 
@@ -33,12 +33,19 @@ std::string measured(const SampleStats& s, double scale, const std::string& meth
 }
 
 std::string default_provenance(const std::string& key) {
-  static const std::set<std::string> table1 = {
-      "stiffness_ratio",           "friction_coefficient",         "contact_modulus_gpa",
-      "bond_modulus_gpa",          "bond_normal_strength_mean_mpa", "bond_normal_strength_sd_mpa",
-      "bond_shear_strength_mean_mpa", "bond_shear_strength_sd_mpa", "porosity",
-      "coordination_number",       "radius_ratio",                 "youngs_modulus_gpa",
-      "grain_density_kg_m3"};
+  static const std::set<std::string> table1 = {"stiffness_ratio",
+                                               "friction_coefficient",
+                                               "contact_modulus_gpa",
+                                               "bond_modulus_gpa",
+                                               "bond_normal_strength_mean_mpa",
+                                               "bond_normal_strength_sd_mpa",
+                                               "bond_shear_strength_mean_mpa",
+                                               "bond_shear_strength_sd_mpa",
+                                               "porosity",
+                                               "coordination_number",
+                                               "radius_ratio",
+                                               "youngs_modulus_gpa",
+                                               "grain_density_kg_m3"};
   static const std::set<std::string> paper_text = {"grain_diameter_min_um", "grain_diameter_max_um",
                                                    "poisson_ratio", "bulk_density_kg_m3"};
   if (table1.count(key)) return "default (Table 1)";
@@ -138,8 +145,9 @@ LabResults reduce_lab(const LabInput& in) {
       prov["poisson_ratio"] =
           measured(*r.static_poisson_ratio, 1.0, "ISRM, -d(lateral)/d(axial) at 50 % of UCS");
     } else {
-      r.notes.push_back("the UCS Poisson's ratio is outside (-1, 0.5); the material keeps the "
-                        "default");
+      r.notes.push_back(
+          "the UCS Poisson's ratio is outside (-1, 0.5); the material keeps the "
+          "default");
     }
     if (in.moduli_from_compression_test) {
       r.material.contact_modulus_pa = r.material.youngs_modulus_pa;
@@ -172,18 +180,21 @@ LabResults reduce_lab(const LabInput& in) {
         r.material.friction_coefficient = r.mohr_coulomb->friction_coefficient;
         prov["friction_coefficient"] =
             r.mohr_coulomb->friction_coefficient_se
-                ? fmt::format("measured: {} (tan phi, Mohr-Coulomb fit, n={}; paper: grain mu = "
-                              "bulk tan phi)",
-                              format_pm(r.mohr_coulomb->friction_coefficient,
-                                        *r.mohr_coulomb->friction_coefficient_se),
-                              r.mohr_coulomb->n)
-                : fmt::format("measured: {:.4g} (tan phi, Mohr-Coulomb through 2 tests; paper: "
-                              "grain mu = bulk tan phi)",
-                              r.mohr_coulomb->friction_coefficient);
+                ? fmt::format(
+                      "measured: {} (tan phi, Mohr-Coulomb fit, n={}; paper: grain mu = "
+                      "bulk tan phi)",
+                      format_pm(r.mohr_coulomb->friction_coefficient,
+                                *r.mohr_coulomb->friction_coefficient_se),
+                      r.mohr_coulomb->n)
+                : fmt::format(
+                      "measured: {:.4g} (tan phi, Mohr-Coulomb through 2 tests; paper: "
+                      "grain mu = bulk tan phi)",
+                      r.mohr_coulomb->friction_coefficient);
       }
     } else {
-      r.notes.push_back("Mohr-Coulomb needs peaks at 2 or more different confining pressures; "
-                        "not fitted");
+      r.notes.push_back(
+          "Mohr-Coulomb needs peaks at 2 or more different confining pressures; "
+          "not fitted");
     }
   }
 
@@ -195,10 +206,10 @@ LabResults reduce_lab(const LabInput& in) {
       UltrasoundMeasurement m = u.measurement;
       if (!u.density_given) {
         if (!r.petrophysics) {
-          throw InputError(fmt::format(
-              "{}: [[ultrasound.sample]] '{}': no bulk_density_kg_m3 and no "
-              "[[petrophysics.sample]] to take the density from",
-              u.origin, m.id));
+          throw InputError(
+              fmt::format("{}: [[ultrasound.sample]] '{}': no bulk_density_kg_m3 and no "
+                          "[[petrophysics.sample]] to take the density from",
+                          u.origin, m.id));
         }
         m.bulk_density_kg_m3 = r.petrophysics->dry_density_kg_m3.mean;
         used_petro_density = true;
@@ -207,12 +218,13 @@ LabResults reduce_lab(const LabInput& in) {
     }
     r.ultrasound_density_source =
         used_petro_density
-            ? fmt::format("petrophysics mean dry bulk density {:.1f} kg/m^3 (samples without "
-                          "bulk_density_kg_m3)",
-                          r.petrophysics->dry_density_kg_m3.mean)
+            ? fmt::format(
+                  "petrophysics mean dry bulk density {:.1f} kg/m^3 (samples without "
+                  "bulk_density_kg_m3)",
+                  r.petrophysics->dry_density_kg_m3.mean)
             : "given per sample";
-    r.pack = PackStructure{r.material.coordination_number, r.material.porosity,
-                           0.5 * mean_diameter_m};
+    r.pack =
+        PackStructure{r.material.coordination_number, r.material.porosity, 0.5 * mean_diameter_m};
     r.pack_sources = {{"coordination_number", c_source},
                       {"porosity", porosity_source},
                       {"grain_radius", diameter_source}};
@@ -241,12 +253,12 @@ LabResults reduce_lab(const LabInput& in) {
     if (!p.youngs_modulus_given) {
       q.youngs_modulus_pa = r.material.youngs_modulus_pa;
     }
-    src["youngs_modulus_pa"] = {q.youngs_modulus_pa,
-                                p.youngs_modulus_given ? given
-                                : r.static_youngs_modulus_pa ? "measured: UCS tangent E"
-                                                             : "default (Table 1)"};
+    src["youngs_modulus_pa"] = {q.youngs_modulus_pa, p.youngs_modulus_given ? given
+                                                     : r.static_youngs_modulus_pa
+                                                         ? "measured: UCS tangent E"
+                                                         : "default (Table 1)"};
     if (!p.poisson_ratio_given) q.poisson_ratio = r.material.poisson_ratio;
-    src["poisson_ratio"] = {q.poisson_ratio, p.poisson_ratio_given ? given
+    src["poisson_ratio"] = {q.poisson_ratio, p.poisson_ratio_given    ? given
                                              : r.static_poisson_ratio ? "measured: UCS"
                                                                       : "default (paper §3)"};
     if (!p.porosity_given) q.porosity = r.material.porosity;
@@ -255,7 +267,8 @@ LabResults reduce_lab(const LabInput& in) {
     src["coordination_number"] = {q.coordination_number,
                                   p.coordination_number_given ? given : c_source};
     if (!p.grain_diameter_given) q.grain_diameter_m = mean_diameter_m;
-    src["grain_diameter_m"] = {q.grain_diameter_m, p.grain_diameter_given ? given : diameter_source};
+    src["grain_diameter_m"] = {q.grain_diameter_m,
+                               p.grain_diameter_given ? given : diameter_source};
     try {
       r.photo_stress = reduce_photo_stress(p.steps, q);
     } catch (const std::invalid_argument& e) {
@@ -272,8 +285,8 @@ LabResults reduce_lab(const LabInput& in) {
         r.ultrasound->micromechanical_stiffness_ratio->n > 1) {
       const auto& k = *r.ultrasound->micromechanical_stiffness_ratio;
       const auto& k0 = r.photo_stress->k0;
-      r.k_agreement = agreement_test(k0.value, 0.5 * (k0.ci95_high - k0.ci95_low), k.mean,
-                                     k.ci95_half);
+      r.k_agreement =
+          agreement_test(k0.value, 0.5 * (k0.ci95_high - k0.ci95_low), k.mean, k.ci95_half);
     }
   }
 
@@ -282,9 +295,9 @@ LabResults reduce_lab(const LabInput& in) {
   const bool have_micro = r.ultrasound && r.ultrasound->micromechanical_stiffness_ratio;
   StiffnessRatioSource source = in.stiffness_ratio_source;
   if (source == StiffnessRatioSource::Auto) {
-    source = have_micro         ? StiffnessRatioSource::UltrasoundMicromechanical
-             : r.photo_stress   ? StiffnessRatioSource::Psa
-                                : StiffnessRatioSource::Default;
+    source = have_micro       ? StiffnessRatioSource::UltrasoundMicromechanical
+             : r.photo_stress ? StiffnessRatioSource::Psa
+                              : StiffnessRatioSource::Default;
   }
   const std::string where = in.lab_file.string() + ": lab.stiffness_ratio_source = " +
                             to_string(in.stiffness_ratio_source);
@@ -293,8 +306,9 @@ LabResults reduce_lab(const LabInput& in) {
     case StiffnessRatioSource::UltrasoundMicromechanical: {
       if (!r.ultrasound) throw InputError(where + ": there is no [[ultrasound.sample]]");
       if (!have_micro) {
-        throw InputError(where + ": no ultrasound sample has a dynamic Poisson's ratio below "
-                                 "0.25, so K cannot be inverted; choose another source");
+        throw InputError(where +
+                         ": no ultrasound sample has a dynamic Poisson's ratio below "
+                         "0.25, so K cannot be inverted; choose another source");
       }
       const auto& s = *r.ultrasound->micromechanical_stiffness_ratio;
       choice.value = s.mean;

@@ -53,8 +53,8 @@ struct LabResults {
   std::map<std::string, std::string> pack_sources;
   std::optional<PhotoStressResult> photo_stress;
   std::map<std::string, SourcedValue> photo_stress_parameters;  ///< E, ν, φ, C, d
-  std::optional<AgreementTest> k_agreement;  ///< PSA K0 vs ultrasound micromechanical K
-  std::vector<IsrmResult> compression_tests;  ///< parallel to input.compression_tests
+  std::optional<AgreementTest> k_agreement;             ///< PSA K0 vs ultrasound micromechanical K
+  std::vector<IsrmResult> compression_tests;            ///< parallel to input.compression_tests
   std::optional<SampleStats> static_youngs_modulus_pa;  ///< over the UCS tests (σ3 = 0)
   std::optional<SampleStats> static_poisson_ratio;
   std::optional<SampleStats> ucs_pa;

@@ -2,14 +2,13 @@
 // the staged, atomic writing of the whole output directory.
 #include "arenite/lab/lab_report.hpp"
 
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <cctype>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 #include "arenite/io/atomic_file.hpp"
 #include "arenite/io/csv.hpp"
@@ -287,22 +286,22 @@ json lab_summary_json(const LabResults& r) {
                      {"peak_axial_stress_mpa", p.peak_axial_stress_pa * 1e-6},
                      {"from", p.source}});
     }
-    j["mohr_coulomb"] = {{"points", pts},
-                         {"n", m.n},
-                         {"valid", m.valid},
-                         {"note", m.note},
-                         {"uniaxial_strength_mpa", m.uniaxial_strength_pa * 1e-6},
-                         {"uniaxial_strength_se_mpa", opt(m.uniaxial_strength_se_pa, 1e-6)},
-                         {"slope_q", m.slope},
-                         {"slope_q_se", opt(m.slope_se)},
-                         {"r_squared", m.r_squared},
-                         {"friction_angle_deg", m.valid ? json(m.friction_angle_deg) : json(nullptr)},
-                         {"friction_angle_se_deg", opt(m.friction_angle_se_deg)},
-                         {"friction_coefficient",
-                          m.valid ? json(m.friction_coefficient) : json(nullptr)},
-                         {"friction_coefficient_se", opt(m.friction_coefficient_se)},
-                         {"cohesion_mpa", m.valid ? json(m.cohesion_pa * 1e-6) : json(nullptr)},
-                         {"cohesion_se_mpa", opt(m.cohesion_se_pa, 1e-6)}};
+    j["mohr_coulomb"] = {
+        {"points", pts},
+        {"n", m.n},
+        {"valid", m.valid},
+        {"note", m.note},
+        {"uniaxial_strength_mpa", m.uniaxial_strength_pa * 1e-6},
+        {"uniaxial_strength_se_mpa", opt(m.uniaxial_strength_se_pa, 1e-6)},
+        {"slope_q", m.slope},
+        {"slope_q_se", opt(m.slope_se)},
+        {"r_squared", m.r_squared},
+        {"friction_angle_deg", m.valid ? json(m.friction_angle_deg) : json(nullptr)},
+        {"friction_angle_se_deg", opt(m.friction_angle_se_deg)},
+        {"friction_coefficient", m.valid ? json(m.friction_coefficient) : json(nullptr)},
+        {"friction_coefficient_se", opt(m.friction_coefficient_se)},
+        {"cohesion_mpa", m.valid ? json(m.cohesion_pa * 1e-6) : json(nullptr)},
+        {"cohesion_se_mpa", opt(m.cohesion_se_pa, 1e-6)}};
   }
 
   const auto& c = r.stiffness_ratio;
@@ -324,8 +323,9 @@ std::string lab_material_toml(const LabResults& r) {
   out += fmt::format("# from the lab data in {}\n", r.input.lab_file.filename().string());
   out += fmt::format("# stiffness ratio K: {} ({})\n", r.stiffness_ratio.description,
                      to_string(r.stiffness_ratio.source));
-  out += "# Each value's comment says where it comes from: measured (mean ± SD, method, number\n"
-         "# of samples), derived, or the default (Table 1 of Antony et al. / Arenite).\n";
+  out +=
+      "# Each value's comment says where it comes from: measured (mean ± SD, method, number\n"
+      "# of samples), derived, or the default (Table 1 of Antony et al. / Arenite).\n";
   out += model::material_to_toml(r.material, [&](const std::string& key) {
     const auto it = r.material_provenance.find(key);
     return it == r.material_provenance.end() ? std::string() : it->second;
@@ -458,9 +458,8 @@ std::vector<PlotFile> render_lab_plots(const LabResults& r, const fs::path& dir)
         "$t using 1:2 with lines dt 2 lw 2 lc rgb '#222222' title 'tangent E = {e:.2f} GPa "
         "(ISRM, 50 %)'\n",
         fmt::arg("title", fmt::format("\"{}\"", gnuplot_quote(fmt::format(
-                                                       "{}: σ_3 = {:.1f} MPa, peak {:.1f} MPa",
-                                                       in.id, s3 * 1e-6,
-                                                       t.peak_axial_stress_pa * 1e-6)))),
+                                                    "{}: σ_3 = {:.1f} MPa, peak {:.1f} MPa", in.id,
+                                                    s3 * 1e-6, t.peak_axial_stress_pa * 1e-6)))),
         fmt::arg("extra", extra), fmt::arg("e", t.tangent_youngs_modulus_pa * 1e-9));
     render("compression_" + safe_name(in.id) + ".png",
            fmt::format("Stress–strain curve {} (cf. Fig. 9)", in.id),
@@ -487,9 +486,10 @@ std::vector<PlotFile> render_lab_plots(const LabResults& r, const fs::path& dir)
       }
       const std::string name = fmt::format("m{}", i);
       blocks.push_back({name, {x, y}});
-      plot += fmt::format("${} using 1:2 with lines lw 1.5 title \"{}\", ", name,
-                          gnuplot_quote(fmt::format("{} (σ_3 = {:.0f} MPa)", p.id.empty() ? "test" : p.id,
-                                                    p.confining_pressure_pa * 1e-6)));
+      plot += fmt::format(
+          "${} using 1:2 with lines lw 1.5 title \"{}\", ", name,
+          gnuplot_quote(fmt::format("{} (σ_3 = {:.0f} MPa)", p.id.empty() ? "test" : p.id,
+                                    p.confining_pressure_pa * 1e-6)));
     }
     plot += fmt::format(
         "{:.10g} + {:.10g}*x with lines lw 2 dt 2 lc rgb '#222222' title \"{}\"\n",
@@ -522,7 +522,8 @@ std::string lab_report_markdown(const LabResults& r, const std::vector<PlotFile>
     }
   };
   add(fmt::format("# Lab-data reduction: {}\n\n", r.input.name));
-  add(fmt::format("Lab data: `{}`. Reduced by Arenite {} (`arenite lab`); equations and "
+  add(
+      fmt::format("Lab data: `{}`. Reduced by Arenite {} (`arenite lab`); equations and "
                   "assumptions in `docs/lab.md`. Machine-readable results: `lab-summary.json`; "
                   "the material for `arenite run`: `material.toml`.\n\n",
                   r.input.lab_file.string(), ARENITE_VERSION));
@@ -541,7 +542,8 @@ std::string lab_report_markdown(const LabResults& r, const std::vector<PlotFile>
   if (r.ultrasound) {
     const auto& u = *r.ultrasound;
     if (u.micromechanical_stiffness_ratio) {
-      add(fmt::format("| stiffness ratio K (ultrasound, micromechanical) | {} | K = (1+ν)/(1−4ν), "
+      add(
+          fmt::format("| stiffness ratio K (ultrasound, micromechanical) | {} | K = (1+ν)/(1−4ν), "
                       "n = {} |\n",
                       stats_cell(*u.micromechanical_stiffness_ratio, 1.0, 2),
                       u.micromechanical_stiffness_ratio->n));
@@ -565,7 +567,8 @@ std::string lab_report_markdown(const LabResults& r, const std::vector<PlotFile>
                     p.k2_fit.slope * 1e-6, (p.k2_fit.slope - p.k2_fit.slope_ci95_half) * 1e-6,
                     (p.k2_fit.slope + p.k2_fit.slope_ci95_half) * 1e-6, p.k2_fit.r_squared,
                     p.k2_fit.n));
-    add(fmt::format("| optical anisotropy K0 = k1/k2 | {:.3f} ± {:.3f} (95 % CI {:.3f}–{:.3f}) | "
+    add(
+        fmt::format("| optical anisotropy K0 = k1/k2 | {:.3f} ± {:.3f} (95 % CI {:.3f}–{:.3f}) | "
                     "PSA |\n",
                     p.k0.value, p.k0.standard_uncertainty, p.k0.ci95_low, p.k0.ci95_high));
   }
@@ -635,13 +638,15 @@ std::string lab_report_markdown(const LabResults& r, const std::vector<PlotFile>
 
   if (r.petrophysics) {
     const auto& p = *r.petrophysics;
-    add(fmt::format("## Petrophysics (saturation and calliper technique)\n\nWater density "
+    add(
+        fmt::format("## Petrophysics (saturation and calliper technique)\n\nWater density "
                     "{:.1f} kg/m³. Pore volume = (M_sat − M_dry)/ρ_w, bulk volume from the "
                     "calliper (πd²L/4); with a submerged mass also the buoyancy volume "
                     "(M_sat − M_sub)/ρ_w.\n\n",
                     p.water_density_kg_m3));
     add("| sample | bulk volume (cm³) | porosity (%) | dry density (kg/m³) | saturated density "
-        "(kg/m³) | grain density (kg/m³) | buoyancy porosity (%) |\n|---|---|---|---|---|---|---|\n");
+        "(kg/m³) | grain density (kg/m³) | buoyancy porosity (%) "
+        "|\n|---|---|---|---|---|---|---|\n");
     for (const auto& x : p.samples) {
       add(fmt::format("| {} | {:.3f} | {:.2f} | {:.1f} | {:.1f} | {:.1f} | {} |\n", x.id,
                       x.bulk_volume_m3 * 1e6, x.porosity * 100, x.dry_density_kg_m3,
@@ -658,7 +663,8 @@ std::string lab_report_markdown(const LabResults& r, const std::vector<PlotFile>
   if (r.ultrasound) {
     const auto& u = *r.ultrasound;
     add("## Ultrasound (ISRM suggested method)\n\n");
-    add(fmt::format("Density: {}. E = ρVs²(3Vp² − 4Vs²)/(Vp² − Vs²), ν = (Vp² − 2Vs²)/(2(Vp² − "
+    add(
+        fmt::format("Density: {}. E = ρVs²(3Vp² − 4Vs²)/(Vp² − Vs²), ν = (Vp² − 2Vs²)/(2(Vp² − "
                     "Vs²)). Two stiffness ratios: the wave-modulus ratio (Vp/Vs)² and the "
                     "micromechanical K = Sn/St of a random sphere pack under uniform strain, "
                     "K = (1+ν)/(1−4ν) (defined only for ν < 0.25). Sn, St from K_bulk = "
@@ -673,15 +679,15 @@ std::string lab_report_markdown(const LabResults& r, const std::vector<PlotFile>
     add(".\n\n| sample | Vp (m/s) | Vs (m/s) | ρ (kg/m³) | E_dyn (GPa) | ν_dyn | (Vp/Vs)² | K "
         "(micromech.) | Sn (MN/m) | St (MN/m) |\n|---|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& x : u.samples) {
-      add(fmt::format("| {} | {:.0f} | {:.0f} | {:.0f} | {:.2f} | {:.4f} | {:.3f} | {} | {} | {} |\n",
-                      x.id, x.p_velocity_m_s, x.s_velocity_m_s, x.bulk_density_kg_m3,
-                      x.dynamic_youngs_modulus_pa * 1e-9, x.dynamic_poisson_ratio,
-                      x.velocity_ratio_stiffness,
-                      x.micromechanical_stiffness_ratio
-                          ? fmt::format("{:.3f}", *x.micromechanical_stiffness_ratio)
-                          : std::string("not invertible (ν ≥ 0.25)"),
-                      or_dash(x.normal_contact_stiffness_n_per_m, 1e-6, 3),
-                      or_dash(x.shear_contact_stiffness_n_per_m, 1e-6, 3)));
+      add(fmt::format(
+          "| {} | {:.0f} | {:.0f} | {:.0f} | {:.2f} | {:.4f} | {:.3f} | {} | {} | {} |\n", x.id,
+          x.p_velocity_m_s, x.s_velocity_m_s, x.bulk_density_kg_m3,
+          x.dynamic_youngs_modulus_pa * 1e-9, x.dynamic_poisson_ratio, x.velocity_ratio_stiffness,
+          x.micromechanical_stiffness_ratio
+              ? fmt::format("{:.3f}", *x.micromechanical_stiffness_ratio)
+              : std::string("not invertible (ν ≥ 0.25)"),
+          or_dash(x.normal_contact_stiffness_n_per_m, 1e-6, 3),
+          or_dash(x.shear_contact_stiffness_n_per_m, 1e-6, 3)));
     }
     add(fmt::format(
         "| **mean ± SD** | {} | {} | | {} | {} | {} | {} | {} | {} |\n\n",
@@ -690,8 +696,9 @@ std::string lab_report_markdown(const LabResults& r, const std::vector<PlotFile>
         stats_cell(u.velocity_ratio_stiffness, 1, 3),
         u.micromechanical_stiffness_ratio ? stats_cell(*u.micromechanical_stiffness_ratio, 1, 3)
                                           : "—",
-        u.normal_contact_stiffness_n_per_m ? stats_cell(*u.normal_contact_stiffness_n_per_m, 1e-6, 3)
-                                           : "—",
+        u.normal_contact_stiffness_n_per_m
+            ? stats_cell(*u.normal_contact_stiffness_n_per_m, 1e-6, 3)
+            : "—",
         u.shear_contact_stiffness_n_per_m ? stats_cell(*u.shear_contact_stiffness_n_per_m, 1e-6, 3)
                                           : "—"));
   }
@@ -713,26 +720,32 @@ std::string lab_report_markdown(const LabResults& r, const std::vector<PlotFile>
     add("| parameter | value | source |\n|---|---|---|\n");
     for (const auto& [k, v] : r.photo_stress_parameters) {
       std::string value;
-      if (k == "youngs_modulus_pa") value = fmt::format("E = {:.4g} GPa", v.value * 1e-9);
-      else if (k == "grain_diameter_m") value = fmt::format("d = {:.4g} µm", v.value * 1e6);
-      else if (k == "poisson_ratio") value = fmt::format("ν = {:.4g}", v.value);
-      else if (k == "porosity") value = fmt::format("φ = {:.4g}", v.value);
-      else value = fmt::format("C = {:.4g}", v.value);
+      if (k == "youngs_modulus_pa")
+        value = fmt::format("E = {:.4g} GPa", v.value * 1e-9);
+      else if (k == "grain_diameter_m")
+        value = fmt::format("d = {:.4g} µm", v.value * 1e6);
+      else if (k == "poisson_ratio")
+        value = fmt::format("ν = {:.4g}", v.value);
+      else if (k == "porosity")
+        value = fmt::format("φ = {:.4g}", v.value);
+      else
+        value = fmt::format("C = {:.4g}", v.value);
       add(fmt::format("| {} | {} | {} |\n", k, value, v.source));
     }
     add("\n| row | P/Pu | δ⊥ (nm) | δ∥ (nm) | σ⊥ (MPa) | σ∥ (MPa) | F⊥ (mN) | F∥ (mN) | u⊥ (nm) "
         "| u∥ (nm) |\n|---|---|---|---|---|---|---|---|---|---|\n");
     const auto& st = r.input.photo_stress->steps;
     for (std::size_t i = 0; i < p.load_fraction.size(); ++i) {
-      add(fmt::format("| {} | {:.3f} | {:.2f} | {:.2f} | {:.3f} | {:.3f} | {:.4f} | {:.4f} | "
-                      "{:.3f} | {:.3f} |\n",
-                      r.input.photo_stress->source_rows[i], p.load_fraction[i],
-                      st.retardation_perp_m[i] * 1e9, st.retardation_par_m[i] * 1e9,
-                      p.deviator_stress_perp_pa[i] * 1e-6, p.deviator_stress_par_pa[i] * 1e-6,
-                      p.force_perp_n[i] * 1e3, p.force_par_n[i] * 1e3,
-                      p.displacement_perp_m[i] * 1e9, p.displacement_par_m[i] * 1e9));
+      add(fmt::format(
+          "| {} | {:.3f} | {:.2f} | {:.2f} | {:.3f} | {:.3f} | {:.4f} | {:.4f} | "
+          "{:.3f} | {:.3f} |\n",
+          r.input.photo_stress->source_rows[i], p.load_fraction[i], st.retardation_perp_m[i] * 1e9,
+          st.retardation_par_m[i] * 1e9, p.deviator_stress_perp_pa[i] * 1e-6,
+          p.deviator_stress_par_pa[i] * 1e-6, p.force_perp_n[i] * 1e3, p.force_par_n[i] * 1e3,
+          p.displacement_perp_m[i] * 1e9, p.displacement_par_m[i] * 1e9));
     }
-    add("\n| fit | k (MN/m) | SE (MN/m) | 95 % CI (MN/m) | R² | points |\n|---|---|---|---|---|---|\n");
+    add("\n| fit | k (MN/m) | SE (MN/m) | 95 % CI (MN/m) | R² | points "
+        "|\n|---|---|---|---|---|---|\n");
     for (const auto& [name, f] : {std::pair<const char*, const LineFit*>{"k1 (⊥)", &p.k1_fit},
                                   std::pair<const char*, const LineFit*>{"k2 (∥)", &p.k2_fit}}) {
       add(fmt::format("| {} | {:.4f} | {:.4f} | {:.4f}–{:.4f} | {:.4f} | {} |\n", name,

@@ -12,11 +12,10 @@
 #pragma once
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "arenite/lab/lab_reduction.hpp"
 
@@ -31,7 +30,7 @@ std::string lab_material_toml(const LabResults& results);
 std::string psa_steps_csv(const LabResults& results);
 
 struct PlotFile {
-  std::string file;   ///< name inside the output directory
+  std::string file;  ///< name inside the output directory
   std::string title;
   std::optional<std::string> error;  ///< why it was not rendered
 };

@@ -1,13 +1,13 @@
 // lab/mohr_coulomb.cpp — σ1 = σc + q σ3 regression, friction angle and cohesion.
 #include "arenite/lab/mohr_coulomb.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <set>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 #include "arenite/lab/statistics.hpp"
 

@@ -1,5 +1,6 @@
 // lab/mohr_coulomb.hpp — Mohr–Coulomb strength envelope from peak axial stresses at several
-// confining pressures (compression positive; Jaeger, Cook & Zimmerman 2007, Fundamentals of Rock Mechanics).
+// confining pressures (compression positive; Jaeger, Cook & Zimmerman 2007, Fundamentals of Rock
+// Mechanics).
 //
 // Promise: least-squares line σ1 = σc + q·σ3 through the (σ3, σ1,peak) points; then
 //   friction angle  φ = asin((q − 1)/(q + 1)),   friction coefficient μ = tan φ,

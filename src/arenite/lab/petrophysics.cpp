@@ -1,11 +1,11 @@
 // lab/petrophysics.cpp — saturation and calliper technique (and buoyancy cross-check).
 #include "arenite/lab/petrophysics.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 namespace arenite::lab {
 
@@ -21,9 +21,9 @@ PetrophysicsSampleResult reduce_petrophysics_sample(const PetrophysicsSample& s,
   positive(s.saturated_mass_kg, "saturated mass");
   positive(rho_w, "water density");
   if (s.saturated_mass_kg < s.dry_mass_kg) {
-    throw std::invalid_argument(fmt::format(
-        "sample {}: saturated mass {} g is less than the dry mass {} g", s.id,
-        s.saturated_mass_kg * 1e3, s.dry_mass_kg * 1e3));
+    throw std::invalid_argument(
+        fmt::format("sample {}: saturated mass {} g is less than the dry mass {} g", s.id,
+                    s.saturated_mass_kg * 1e3, s.dry_mass_kg * 1e3));
   }
   PetrophysicsSampleResult r;
   r.id = s.id;
@@ -42,9 +42,9 @@ PetrophysicsSampleResult reduce_petrophysics_sample(const PetrophysicsSample& s,
   if (s.submerged_mass_kg) {
     const double m_sub = *s.submerged_mass_kg;
     if (!(m_sub > 0.0) || !(m_sub < s.dry_mass_kg)) {
-      throw std::invalid_argument(fmt::format(
-          "sample {}: submerged mass {} g must be > 0 and less than the dry mass {} g", s.id,
-          m_sub * 1e3, s.dry_mass_kg * 1e3));
+      throw std::invalid_argument(
+          fmt::format("sample {}: submerged mass {} g must be > 0 and less than the dry mass {} g",
+                      s.id, m_sub * 1e3, s.dry_mass_kg * 1e3));
     }
     r.buoyancy_bulk_volume_m3 = (s.saturated_mass_kg - m_sub) / rho_w;
     r.buoyancy_porosity = r.pore_volume_m3 / *r.buoyancy_bulk_volume_m3;

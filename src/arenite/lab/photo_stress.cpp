@@ -1,12 +1,12 @@
 // lab/photo_stress.cpp — PSA reduction: strain-optic law, Mavko force, k1, k2, K0.
 #include "arenite/lab/photo_stress.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 namespace arenite::lab {
 
@@ -18,7 +18,8 @@ double principal_strain_difference(double retardation_m, double t, double f) {
 
 double deviator_stress(double strain_difference, double e, double nu) {
   if (!(e > 0.0)) throw std::invalid_argument("Young's modulus must be > 0");
-  if (!(nu > -1.0) || !(nu < 0.5)) throw std::invalid_argument("Poisson's ratio must be in (-1, 0.5)");
+  if (!(nu > -1.0) || !(nu < 0.5))
+    throw std::invalid_argument("Poisson's ratio must be in (-1, 0.5)");
   return e * strain_difference / (1.0 + nu);
 }
 
@@ -66,10 +67,10 @@ PhotoStressResult reduce_photo_stress(const PhotoStressSteps& s, const PhotoStre
     throw std::invalid_argument("photo-stress: the load-step columns differ in length");
   }
   if (n < 3) {
-    throw std::invalid_argument(fmt::format(
-        "photo-stress: {} load steps, at least 3 are needed to fit k1 and k2 with a "
-        "confidence interval",
-        n));
+    throw std::invalid_argument(
+        fmt::format("photo-stress: {} load steps, at least 3 are needed to fit k1 and k2 with a "
+                    "confidence interval",
+                    n));
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (s.retardation_perp_m[i] < 0.0 || s.retardation_par_m[i] < 0.0) {
@@ -84,11 +85,9 @@ PhotoStressResult reduce_photo_stress(const PhotoStressSteps& s, const PhotoStre
   r.displacement_par_m = s.displacement_par_m;
   r.grain_area_m2 = grain_area(p.grain_diameter_m, p.grain_area);
   for (std::size_t i = 0; i < n; ++i) {
-    const double d_perp = principal_strain_difference(s.retardation_perp_m[i],
-                                                      p.coating_thickness_m,
-                                                      p.strain_optic_coefficient);
-    const double d_par = principal_strain_difference(s.retardation_par_m[i],
-                                                     p.coating_thickness_m,
+    const double d_perp = principal_strain_difference(
+        s.retardation_perp_m[i], p.coating_thickness_m, p.strain_optic_coefficient);
+    const double d_par = principal_strain_difference(s.retardation_par_m[i], p.coating_thickness_m,
                                                      p.strain_optic_coefficient);
     r.strain_difference_perp.push_back(d_perp);
     r.strain_difference_par.push_back(d_par);
@@ -118,8 +117,8 @@ PhotoStressResult reduce_photo_stress(const PhotoStressSteps& s, const PhotoStre
         "force must grow with displacement; check the sign of the displacement columns",
         r.k1_fit.slope, r.k2_fit.slope));
   }
-  r.k0 = ratio_with_uncertainty(r.k1_fit.slope, r.k1_fit.slope_se, r.k1_fit.dof,
-                                r.k2_fit.slope, r.k2_fit.slope_se, r.k2_fit.dof);
+  r.k0 = ratio_with_uncertainty(r.k1_fit.slope, r.k1_fit.slope_se, r.k1_fit.dof, r.k2_fit.slope,
+                                r.k2_fit.slope_se, r.k2_fit.dof);
   r.coating_relative_uncertainty = p.coating_thickness_sd_m / p.coating_thickness_m;
   return r;
 }

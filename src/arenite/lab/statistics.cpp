@@ -6,12 +6,12 @@
 // P(|T| > t) = I_{ν/(ν+t²)}(ν/2, 1/2) (Abramowitz & Stegun §26.5, §26.7).
 #include "arenite/lab/statistics.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 namespace arenite::lab {
 namespace {
@@ -61,8 +61,8 @@ double regularized_incomplete_beta(double x, double a, double b) {
   }
   if (x == 0.0) return 0.0;
   if (x == 1.0) return 1.0;
-  const double log_front = std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) +
-                           a * std::log(x) + b * std::log1p(-x);
+  const double log_front =
+      std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
   const double front = std::exp(log_front);
   if (x < (a + 1.0) / (a + b + 2.0)) return front * beta_continued_fraction(x, a, b) / a;
   return 1.0 - front * beta_continued_fraction(1.0 - x, b, a) / b;
@@ -126,8 +126,7 @@ SampleStats sample_stats(const std::vector<double>& values) {
   return s;
 }
 
-LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y,
-                 bool with_intercept) {
+LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y, bool with_intercept) {
   if (x.size() != y.size()) {
     throw std::invalid_argument(
         fmt::format("fit_line: {} x values but {} y values", x.size(), y.size()));

@@ -20,8 +20,8 @@ namespace arenite::lab {
 struct SampleStats {
   std::size_t n = 0;
   double mean = 0.0;
-  double sd = 0.0;       ///< sample standard deviation (n − 1); 0 for n = 1
-  double sem = 0.0;      ///< standard error of the mean, sd/√n; 0 for n = 1
+  double sd = 0.0;         ///< sample standard deviation (n − 1); 0 for n = 1
+  double sem = 0.0;        ///< standard error of the mean, sd/√n; 0 for n = 1
   double ci95_half = 0.0;  ///< t(0.975, n−1)·sem; 0 for n = 1 (no interval from one value)
   double min = 0.0;
   double max = 0.0;
@@ -42,9 +42,9 @@ struct LineFit {
   bool with_intercept = true;
   std::size_t n = 0;
   double slope = 0.0;
-  double intercept = 0.0;        ///< 0 when fitted through the origin
-  double slope_se = 0.0;         ///< standard error of the slope
-  double intercept_se = 0.0;     ///< 0 when fitted through the origin
+  double intercept = 0.0;     ///< 0 when fitted through the origin
+  double slope_se = 0.0;      ///< standard error of the slope
+  double intercept_se = 0.0;  ///< 0 when fitted through the origin
   double slope_intercept_cov = 0.0;
   double residual_sd = 0.0;      ///< √(SSR/dof)
   double dof = 0.0;              ///< n − 2 with intercept, n − 1 through the origin

@@ -1,11 +1,11 @@
 // lab/ultrasound.cpp — velocities, dynamic E and ν, stiffness ratio K (both routes).
 #include "arenite/lab/ultrasound.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 namespace arenite::lab {
 
@@ -14,8 +14,7 @@ double wave_velocity(double length_m, double transit_time_s) {
     throw std::invalid_argument(fmt::format("sample length must be > 0 (got {} m)", length_m));
   }
   if (!(transit_time_s > 0.0) || !std::isfinite(transit_time_s)) {
-    throw std::invalid_argument(
-        fmt::format("transit time must be > 0 (got {} s)", transit_time_s));
+    throw std::invalid_argument(fmt::format("transit time must be > 0 (got {} s)", transit_time_s));
   }
   return length_m / transit_time_s;
 }
@@ -82,8 +81,8 @@ UltrasoundSampleResult reduce_ultrasound_sample(const UltrasoundMeasurement& m,
   r.velocity_ratio_stiffness = p2 / s2;
   r.micromechanical_stiffness_ratio = micromechanical_stiffness_ratio(r.dynamic_poisson_ratio);
   if (pack) {
-    if (!(pack->coordination_number > 0.0) || !(pack->porosity >= 0.0) ||
-        !(pack->porosity < 1.0) || !(pack->grain_radius_m > 0.0)) {
+    if (!(pack->coordination_number > 0.0) || !(pack->porosity >= 0.0) || !(pack->porosity < 1.0) ||
+        !(pack->grain_radius_m > 0.0)) {
       throw std::invalid_argument("pack structure needs C > 0, 0 <= porosity < 1, R > 0");
     }
     const double c1 = pack->coordination_number * (1.0 - pack->porosity);

@@ -8,10 +8,10 @@
 //   the velocity (wave-modulus) ratio K_v = M/G = (Vp/Vs)²;
 //   the micromechanical stiffness ratio K_m = Sn/St of a random pack of identical spheres
 //   under uniform strain (Digby / Walton form, Mavko et al. 2009, The Rock Physics
-//   Handbook, 2nd ed., granular media): K_bulk = C(1−φ)Sn/(12πR), G = C(1−φ)(Sn + 1.5 St)/(20πR), hence
-//   ν = (K_m − 1)/(4K_m + 1) and K_m = (1 + ν)/(1 − 4ν). The inversion exists only for
-//   −1 < ν < 0.25 (St > 0); outside it the sample is reported as not invertible, never as a
-//   number. With C, φ and R also the contact stiffnesses Sn, St (N/m) themselves.
+//   Handbook, 2nd ed., granular media): K_bulk = C(1−φ)Sn/(12πR), G = C(1−φ)(Sn + 1.5 St)/(20πR),
+//   hence ν = (K_m − 1)/(4K_m + 1) and K_m = (1 + ν)/(1 − 4ν). The inversion exists only for −1 < ν
+//   < 0.25 (St > 0); outside it the sample is reported as not invertible, never as a number. With
+//   C, φ and R also the contact stiffnesses Sn, St (N/m) themselves.
 // Several samples are summarised as mean ± SD (SD with n − 1); the micromechanical K over
 // the invertible samples only, with their count.
 #pragma once
@@ -52,8 +52,8 @@ struct UltrasoundSampleResult {
   double dynamic_shear_modulus_pa = 0.0;
   double dynamic_bulk_modulus_pa = 0.0;
   double p_wave_modulus_pa = 0.0;
-  double velocity_ratio_stiffness = 0.0;  ///< (Vp/Vs)²
-  std::optional<double> micromechanical_stiffness_ratio;  ///< empty: ν ≥ 0.25, no inversion
+  double velocity_ratio_stiffness = 0.0;                   ///< (Vp/Vs)²
+  std::optional<double> micromechanical_stiffness_ratio;   ///< empty: ν ≥ 0.25, no inversion
   std::optional<double> normal_contact_stiffness_n_per_m;  ///< Sn (needs PackStructure)
   std::optional<double> shear_contact_stiffness_n_per_m;   ///< St (needs PackStructure, ν < 0.25)
 };
