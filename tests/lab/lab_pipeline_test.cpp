@@ -2,6 +2,7 @@
 // (examples/lab): the paper's numbers come out, material.toml loads back through
 // material_schema(), and malformed input is refused naming file, row and column.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -40,10 +41,9 @@ void spit(const fs::path& p, const std::string& s) {
 class ScratchExample {
  public:
   ScratchExample() {
-    dir_ =
-        fs::temp_directory_path() /
-        ("arenite-lab-test-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-         "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("arenite-lab-test-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     for (const char* f : {"lab.toml", "psa_load_steps.csv", "ucs_curve.csv"}) {
