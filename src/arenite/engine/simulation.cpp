@@ -156,6 +156,7 @@ std::uint32_t Simulation::add_bond(std::uint32_t sa, std::uint32_t sb, double si
   }
   const double ra = sphere_rad_[sa], rb = sphere_rad_[sb];
   const double kn = material_.bond_modulus_pa / (ra + rb);
+  bond_id_.push_back(static_cast<std::uint32_t>(bond_a_.size()));
   bond_a_.push_back(sa);
   bond_b_.push_back(sb);
   bond_intact_.push_back(1);
@@ -165,11 +166,9 @@ std::uint32_t Simulation::add_bond(std::uint32_t sa, std::uint32_t sb, double si
   bond_sigma_c_.push_back(sigma_c);
   bond_tau_c_.push_back(tau_c);
   bond_state_.push_back({});
-  bond_sigma_.push_back(0.0);
-  bond_tau_.push_back(0.0);
   bond_force_.push_back(Vec3::Zero());
-  bond_torque_a_.push_back(Vec3::Zero());
-  bond_torque_b_.push_back(Vec3::Zero());
+  bond_torque_.push_back(Vec3::Zero());
+  bond_torque_.push_back(Vec3::Zero());
   ++intact_bonds_;
   bond_csr_start_.clear();
   dt_set_ = false;
@@ -324,8 +323,7 @@ void Simulation::rebuild_neighbours() {
   pair_b_.swap(new_b);
   pair_shear_.swap(new_shear);
   pair_force_.assign(npairs, Vec3::Zero());
-  pair_torque_a_.assign(npairs, Vec3::Zero());
-  pair_torque_b_.assign(npairs, Vec3::Zero());
+  pair_torque_.assign(2 * npairs, Vec3::Zero());
   pair_fn_.assign(npairs, 0.0);
 
   // wall candidates, sorted by (wall, sphere), history carried over
@@ -398,9 +396,37 @@ void Simulation::build_grain_interaction_index() {
   build(bond_a_, bond_b_, bond_csr_start_, bond_csr_);
 }
 
+void Simulation::sort_bonds() {
+  // bonds in order of their first sphere: the bond loop then walks memory in step with
+  // the (spatially sorted) sphere arrays
+  const std::size_t nb = bond_a_.size();
+  std::vector<std::uint32_t> idx(nb);
+  std::iota(idx.begin(), idx.end(), 0u);
+  auto lo = [&](std::uint32_t k) { return std::min(bond_a_[k], bond_b_[k]); };
+  auto hi = [&](std::uint32_t k) { return std::max(bond_a_[k], bond_b_[k]); };
+  std::stable_sort(idx.begin(), idx.end(), [&](std::uint32_t x, std::uint32_t y) {
+    return lo(x) < lo(y) || (lo(x) == lo(y) && hi(x) < hi(y));
+  });
+  bool identity = true;
+  for (std::size_t k = 0; k < nb && identity; ++k) identity = idx[k] == k;
+  if (identity) return;
+  permute(bond_id_, idx); permute(bond_a_, idx); permute(bond_b_, idx); permute(bond_intact_, idx);
+  permute(bond_radius_, idx); permute(bond_kn_, idx); permute(bond_ks_, idx);
+  permute(bond_sigma_c_, idx); permute(bond_tau_c_, idx); permute(bond_state_, idx);
+  permute(bond_force_, idx);
+  std::vector<std::uint32_t> idx2(2 * nb);
+  for (std::size_t k = 0; k < nb; ++k) {
+    idx2[2 * k] = 2 * idx[k];
+    idx2[2 * k + 1] = 2 * idx[k] + 1;
+  }
+  permute(bond_torque_, idx2);
+  bond_csr_start_.clear();
+}
+
 void Simulation::resort_spatially() {
   const std::size_t ng = grain_count();
   if (ng < 2) return;
+  if (rebuilds_ == 0) sort_bonds();  // bonds were added in any order
   Vec3 lo = grain_pos_[0], hi = grain_pos_[0];
   for (const auto& x : grain_pos_) {
     lo = lo.cwiseMin(x);
@@ -445,6 +471,7 @@ void Simulation::resort_spatially() {
   for (auto& g : sphere_grain_) g = old_to_new_grain[g];
   for (auto& s : bond_a_) s = old_to_new_sphere[s];
   for (auto& s : bond_b_) s = old_to_new_sphere[s];
+  sort_bonds();
   // pairs: remap, keep a < b (the stored shear force is the force on a: flip it on swap)
   std::vector<std::uint32_t> idx(pair_a_.size());
   for (std::size_t k = 0; k < pair_a_.size(); ++k) {
@@ -558,8 +585,8 @@ void Simulation::compute_forces() {
       if (dist2 >= rsum * rsum) {
         pair_shear_[k].setZero();
         pair_force_[k].setZero();
-        pair_torque_a_[k].setZero();
-        pair_torque_b_[k].setZero();
+        pair_torque_[2 * k].setZero();
+        pair_torque_[2 * k + 1].setZero();
         pair_fn_[k] = 0.0;
         continue;
       }
@@ -585,8 +612,8 @@ void Simulation::compute_forces() {
       const double spin = 0.5 * (wa + wb).dot(n);
       const auto r = physics::linear_contact_step(law, n, overlap, v, spin, dt, pair_shear_[k]);
       pair_force_[k] = r.force_on_a;
-      pair_torque_a_[k] = xa.cross(r.force_on_a);
-      pair_torque_b_[k] = -xb.cross(r.force_on_a);
+      pair_torque_[2 * k] = xa.cross(r.force_on_a);
+      pair_torque_[2 * k + 1] = -xb.cross(r.force_on_a);
       pair_fn_[k] = r.normal_force;
       strain += r.strain_energy;
       slip += r.slip_dissipation;
@@ -614,17 +641,14 @@ void Simulation::compute_forces() {
   // parallel bonds
   const std::size_t nbonds = bond_a_.size();
   bond_broke_.assign(nbonds, 0);
-  bond_break_energy_.assign(nbonds, 0.0);
   std::vector<std::uint8_t>& broke = bond_broke_;
-  std::vector<double> bond_partial(chunk_count(nbonds), 0.0);
-  parallel_chunks(nbonds, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
-    double strain = 0.0;
+  parallel_chunks(nbonds, [&](std::size_t, std::size_t begin, std::size_t end) {
     for (std::size_t k = begin; k < end; ++k) {
       if (!bond_intact_[k]) continue;
       const std::uint32_t a = bond_a_[k], b = bond_b_[k];
       const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
-      const double dist = d.norm();
-      const Vec3 n = d / dist;
+      const double dist = std::sqrt(d.squaredNorm());
+      const Vec3 n = d * (1.0 / dist);
       const double ra = sphere_rad_[a];
       const double overlap = ra + sphere_rad_[b] - dist;
       const Vec3 c = sphere_pos_[a] + (ra - 0.5 * overlap) * n;
@@ -634,44 +658,44 @@ void Simulation::compute_forces() {
       const Vec3& wb = grain_angvel_[gb];
       const Vec3 v = (grain_vel_[gb] + wb.cross(xb)) - (grain_vel_[ga] + wa.cross(xa));
       const auto sec = physics::BondSection::of_radius(bond_radius_[k]);
-      const auto r = physics::parallel_bond_step(sec, bond_kn_[k], bond_ks_[k], n, v, wb - wa,
-                                                 0.5 * (wa + wb).dot(n), dt, bond_state_[k]);
-      bond_sigma_[k] = r.tensile_stress;
-      bond_tau_[k] = r.shear_stress;
-      if (r.tensile_stress >= bond_sigma_c_[k] || r.shear_stress >= bond_tau_c_[k]) {
-        // broken for good: it carries nothing from this step on; its strain energy is
-        // released (booked below, in bond order)
-        broke[k] = r.tensile_stress >= bond_sigma_c_[k] ? 1 : 2;
-        bond_break_energy_[k] = r.strain_energy;
+      auto& st = bond_state_[k];
+      physics::parallel_bond_advance(sec, bond_kn_[k], bond_ks_[k], n, v, wb - wa,
+                                     0.5 * (wa + wb).dot(n), dt, st);
+      const int failure = physics::bond_failure(sec, st, bond_sigma_c_[k], bond_tau_c_[k]);
+      if (failure) {
+        // broken for good: it carries nothing from this step on (booked below, in bond
+        // order); the state is kept until then for the crack record
+        broke[k] = static_cast<std::uint8_t>(failure);
         bond_force_[k].setZero();
-        bond_torque_a_[k].setZero();
-        bond_torque_b_[k].setZero();
+        bond_torque_[2 * k].setZero();
+        bond_torque_[2 * k + 1].setZero();
         continue;
       }
-      bond_force_[k] = r.force_on_a;
-      bond_torque_a_[k] = xa.cross(r.force_on_a) + r.moment_on_a;
-      bond_torque_b_[k] = -xb.cross(r.force_on_a) - r.moment_on_a;
-      strain += r.strain_energy;
+      const Vec3 f = physics::bond_force_on_a(st, n);
+      const Vec3 m = physics::bond_moment_on_a(st, n);
+      bond_force_[k] = f;
+      bond_torque_[2 * k] = xa.cross(f) + m;
+      bond_torque_[2 * k + 1] = -xb.cross(f) - m;
     }
-    bond_partial[chunk] = strain;
   });
-  double bond_strain = 0.0;
-  for (double p : bond_partial) bond_strain += p;
   for (std::size_t k = 0; k < nbonds; ++k) {
     if (!broke[k]) continue;
+    const auto sec = physics::BondSection::of_radius(bond_radius_[k]);
     CrackEvent ev;
     ev.time_s = time_;
     ev.step = steps_;
-    ev.bond = static_cast<std::uint32_t>(k);
+    ev.bond = bond_id_[k];
     ev.grain_a = grain_id_[sphere_grain_[bond_a_[k]]];
     ev.grain_b = grain_id_[sphere_grain_[bond_b_[k]]];
     bond_geometry(k, ev.position, ev.normal);
     ev.mode = broke[k] == 1 ? CrackMode::Tensile : CrackMode::Shear;
-    ev.tensile_stress_pa = bond_sigma_[k];
-    ev.shear_stress_pa = bond_tau_[k];
+    ev.tensile_stress_pa = physics::bond_tensile_stress(sec, bond_state_[k]);
+    ev.shear_stress_pa = physics::bond_shear_stress(sec, bond_state_[k]);
     ev.radius_m = bond_radius_[k];
     cracks_.push_back(ev);
-    if (energy) energy_.bond_breakage += bond_break_energy_[k];
+    if (energy) {
+      energy_.bond_breakage += physics::bond_strain_energy(sec, bond_kn_[k], bond_ks_[k], bond_state_[k]);
+    }
     bond_state_[k] = {};
     bond_intact_[k] = 0;
     --intact_bonds_;
@@ -684,25 +708,18 @@ void Simulation::compute_forces() {
     for (std::size_t g = begin; g < end; ++g) {
       Vec3 f = grain_fext_[g] + grain_mass_[g] * gravity;
       Vec3 t = Vec3::Zero();
+      // branch-free: the side bit picks the sign of the force and the torque slot
       for (std::uint32_t e = pair_csr_start_[g]; e < pair_csr_start_[g + 1]; ++e) {
         const std::uint32_t item = pair_csr_[e], k = item >> 1;
-        if (item & 1u) {
-          f -= pair_force_[k];
-          t += pair_torque_b_[k];
-        } else {
-          f += pair_force_[k];
-          t += pair_torque_a_[k];
-        }
+        const double sign = 1.0 - 2.0 * static_cast<double>(item & 1u);
+        f += sign * pair_force_[k];
+        t += pair_torque_[item];
       }
       for (std::uint32_t e = bond_csr_start_[g]; e < bond_csr_start_[g + 1]; ++e) {
         const std::uint32_t item = bond_csr_[e], k = item >> 1;
-        if (item & 1u) {
-          f -= bond_force_[k];
-          t += bond_torque_b_[k];
-        } else {
-          f += bond_force_[k];
-          t += bond_torque_a_[k];
-        }
+        const double sign = 1.0 - 2.0 * static_cast<double>(item & 1u);
+        f += sign * bond_force_[k];
+        t += bond_torque_[item];
       }
       grain_force_[g] = f;
       grain_torque_[g] = t;
@@ -784,7 +801,6 @@ void Simulation::compute_forces() {
   }
   if (energy) {
     energy_.contact_strain = contact_strain;
-    energy_.bond_strain = bond_strain;
     energy_.friction += friction;
     energy_.dashpot += dashpot;
   }
@@ -984,7 +1000,7 @@ void Simulation::check_stability() {
   }
   if (options_.track_energy) {
     const double budget = std::fabs(energy_.boundary_work) + energy_.initial +
-                          energy_.contact_strain + energy_.bond_strain;
+                          energy_.contact_strain + bond_strain_energy();
     if (energy_.kinetic > 10.0 * budget && energy_.kinetic > 1e-18) {
       std::size_t worst = 0;
       for (std::size_t g = 1; g < grain_count(); ++g) {
@@ -1027,7 +1043,7 @@ void Simulation::reset_energy_tracking() {
   EnergyBudget fresh;
   fresh.kinetic = energy_.kinetic;
   fresh.contact_strain = energy_.contact_strain;
-  fresh.bond_strain = energy_.bond_strain;
+  fresh.bond_strain = bond_strain_energy();
   fresh.initial = fresh.stored();
   energy_ = fresh;
   energy_started_ = true;
@@ -1072,18 +1088,8 @@ const EnergyBudget& Simulation::refresh_energy() {
     }
     if (gap < 0.0) contact += 0.5 * wc.kn * gap * gap + 0.5 * wc.shear.squaredNorm() * material_.stiffness_ratio / wc.kn;
   }
-  double bond = 0.0;
-  for (std::size_t k = 0; k < bond_a_.size(); ++k) {
-    if (!bond_intact_[k]) continue;
-    const auto sec = physics::BondSection::of_radius(bond_radius_[k]);
-    const auto& st = bond_state_[k];
-    bond += 0.5 * (st.normal_force * st.normal_force / (bond_kn_[k] * sec.area) +
-                   st.shear_force.squaredNorm() / (bond_ks_[k] * sec.area) +
-                   st.twist_moment * st.twist_moment / (bond_ks_[k] * sec.polar) +
-                   st.bending_moment.squaredNorm() / (bond_kn_[k] * sec.inertia));
-  }
   energy_.contact_strain = contact;
-  energy_.bond_strain = bond;
+  energy_.bond_strain = bond_strain_energy();
   return energy_;
 }
 
@@ -1103,8 +1109,32 @@ std::size_t Simulation::cracks_of_mode(CrackMode m) const {
 }
 
 Simulation::BondView Simulation::bond(std::size_t i) const {
-  return {bond_a_.at(i), bond_b_[i], bond_intact_[i] != 0, bond_radius_[i], bond_sigma_c_[i],
-          bond_tau_c_[i], bond_state_[i], bond_sigma_[i], bond_tau_[i]};
+  const auto sec = physics::BondSection::of_radius(bond_radius_.at(i));
+  return {bond_a_[i], bond_b_[i], bond_intact_[i] != 0, bond_radius_[i], bond_sigma_c_[i],
+          bond_tau_c_[i], bond_state_[i], physics::bond_tensile_stress(sec, bond_state_[i]),
+          physics::bond_shear_stress(sec, bond_state_[i])};
+}
+
+double Simulation::bond_strain_energy() const {
+  std::vector<double> partial(chunk_count(bond_a_.size()), 0.0);
+  parallel_chunks(bond_a_.size(), [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+    double e = 0.0;
+    for (std::size_t k = begin; k < end; ++k) {
+      if (!bond_intact_[k]) continue;
+      e += physics::bond_strain_energy(physics::BondSection::of_radius(bond_radius_[k]), bond_kn_[k],
+                                       bond_ks_[k], bond_state_[k]);
+    }
+    partial[chunk] = e;
+  });
+  double sum = 0.0;
+  for (double p : partial) sum += p;
+  return sum;
+}
+
+EnergyBudget Simulation::energy() const {
+  EnergyBudget e = energy_;
+  e.bond_strain = bond_strain_energy();
+  return e;
 }
 
 void Simulation::bond_geometry(std::size_t i, Vec3& centre, Vec3& normal) const {
@@ -1162,11 +1192,11 @@ std::size_t Simulation::memory_bytes() const {
        bytes(grain_pos0_) + bytes(grain_q_) + bytes(grain_mass_) + bytes(grain_first_sphere_) +
        bytes(grain_nsph_) + bytes(grain_id_) + bytes(grain_fixed_);
   b += bytes(sphere_pos_) + bytes(sphere_offset_) + bytes(sphere_ref_pos_) + bytes(sphere_rad_) + bytes(sphere_grain_);
-  b += bytes(pair_a_) + bytes(pair_b_) + bytes(pair_shear_) + bytes(pair_force_) + bytes(pair_torque_a_) +
-       bytes(pair_torque_b_) + bytes(pair_fn_);
+  b += bytes(pair_a_) + bytes(pair_b_) + bytes(pair_shear_) + bytes(pair_force_) + bytes(pair_torque_) +
+       bytes(pair_fn_);
   b += bytes(bond_a_) + bytes(bond_b_) + bytes(bond_intact_) + bytes(bond_radius_) + bytes(bond_kn_) +
-       bytes(bond_ks_) + bytes(bond_sigma_c_) + bytes(bond_tau_c_) + bytes(bond_state_) + bytes(bond_sigma_) +
-       bytes(bond_tau_) + bytes(bond_force_) + bytes(bond_torque_a_) + bytes(bond_torque_b_);
+       bytes(bond_ks_) + bytes(bond_sigma_c_) + bytes(bond_tau_c_) + bytes(bond_state_) +
+       bytes(bond_force_) + bytes(bond_torque_) + bytes(bond_id_) + bytes(bond_broke_);
   b += bytes(pair_csr_start_) + bytes(pair_csr_) + bytes(bond_csr_start_) + bytes(bond_csr_) + bytes(wall_contacts_);
   b += bytes(cracks_) + bytes(chunk_scratch_);
   return b;

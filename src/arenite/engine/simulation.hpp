@@ -50,7 +50,7 @@ enum class CrackMode : std::uint8_t { Tensile = 0, Shear = 1 };
 struct CrackEvent {
   double time_s = 0.0;
   std::uint64_t step = 0;
-  std::uint32_t bond = 0;
+  std::uint32_t bond = 0;  ///< stable bond id (its creation index)
   std::uint32_t grain_a = 0, grain_b = 0;  ///< stable grain ids
   Vec3 position = Vec3::Zero();  ///< bond centre
   Vec3 normal = Vec3::Zero();    ///< bond axis (crack plane normal)
@@ -66,7 +66,7 @@ struct EnergyBudget {
   double boundary_work = 0.0;   ///< done on the grains by walls and external forces
   double kinetic = 0.0;         ///< current (translational + rotational)
   double contact_strain = 0.0;  ///< current
-  double bond_strain = 0.0;     ///< current
+  double bond_strain = 0.0;     ///< current (computed when the budget is read)
   double friction = 0.0;        ///< dissipated by slip
   double dashpot = 0.0;         ///< dissipated by contact dashpots
   double local_damping = 0.0;   ///< dissipated by local damping
@@ -163,9 +163,10 @@ class Simulation {
     bool intact;
     double radius_m, normal_strength_pa, shear_strength_pa;
     physics::BondState state;
-    double tensile_stress_pa, shear_stress_pa;  ///< at the last step
+    double tensile_stress_pa, shear_stress_pa;  ///< σ̄, τ̄ from the current state
   };
-  BondView bond(std::size_t i) const;
+  BondView bond(std::size_t i) const;  ///< by current index (order changes on re-sorts)
+  std::uint32_t bond_id(std::size_t i) const { return bond_id_[i]; }
   /// Bond centre and axis (a → b) at the current positions.
   void bond_geometry(std::size_t i, Vec3& centre, Vec3& normal) const;
 
@@ -195,7 +196,9 @@ class Simulation {
   std::size_t cracks_of_mode(CrackMode m) const;
   /// The budget at the time of the last step's force evaluation (kinetic energy from the
   /// velocities synchronised to that time, strains at those positions).
-  const EnergyBudget& energy() const { return energy_; }
+  EnergyBudget energy() const;
+  /// Strain energy of the intact bonds now (a function of their forces and moments).
+  double bond_strain_energy() const;
   /// Recomputes the state terms from the current arrays (kinetic from the half-step
   /// velocities); used before the first step.
   const EnergyBudget& refresh_energy();
@@ -213,6 +216,7 @@ class Simulation {
   friend struct SimulationAccess;  // tests and benchmarks
   void rebuild_neighbours();
   void resort_spatially();
+  void sort_bonds();
   void build_grain_interaction_index();
   void compute_forces();
   void integrate();
@@ -244,21 +248,20 @@ class Simulation {
   // neighbour pairs (Verlet list, sorted by (a,b), a < b) with contact history
   std::vector<std::uint32_t> pair_a_, pair_b_;
   std::vector<Vec3> pair_shear_;
-  std::vector<Vec3> pair_force_, pair_torque_a_, pair_torque_b_;
+  std::vector<Vec3> pair_force_;   ///< on sphere a
+  std::vector<Vec3> pair_torque_;  ///< [2k] on a's grain, [2k+1] on b's grain
   std::vector<double> pair_fn_;
   double skin_ = 0.0;
   std::uint64_t rebuilds_ = 0;
   Vec3 domain_lo_ = Vec3::Constant(-1e300), domain_hi_ = Vec3::Constant(1e300);
 
   // bonds (SoA)
-  std::vector<std::uint32_t> bond_a_, bond_b_;
+  std::vector<std::uint32_t> bond_id_, bond_a_, bond_b_;
   std::vector<std::uint8_t> bond_intact_;
   std::vector<double> bond_radius_, bond_kn_, bond_ks_, bond_sigma_c_, bond_tau_c_;
   std::vector<physics::BondState> bond_state_;
-  std::vector<double> bond_sigma_, bond_tau_;
-  std::vector<Vec3> bond_force_, bond_torque_a_, bond_torque_b_;
+  std::vector<Vec3> bond_force_, bond_torque_;  ///< as for pairs
   std::vector<std::uint8_t> bond_broke_;  ///< scratch: 1 tensile, 2 shear, this step
-  std::vector<double> bond_break_energy_;
   std::size_t intact_bonds_ = 0;
 
   // per-grain interaction index (CSR): entries encode (interaction index << 1 | side)

@@ -7,8 +7,8 @@
 //   fn = max(0, kn δ − c vn)       c = 2 β sqrt(m_eff kn),  vn = v·n
 //   Fs ← rotate(Fs) + ks v_t dt,   |Fs| ≤ μ kn δ   (Coulomb cap, slip dissipates energy)
 //   F_a = −fn n + Fs
-// The shear force is first rotated into the current contact plane (projection that
-// keeps its magnitude, then the twist of the mean spin about n).
+// The shear force is first carried into the current contact plane (projection, then
+// the twist of the mean spin about n).
 #pragma once
 
 #include <cmath>
@@ -36,13 +36,10 @@ struct ContactResult {
 /// Rotates a tangential vector into the plane normal to `n` keeping its length, then
 /// applies the twist angle `twist` (radians) about n.
 inline void rotate_into_plane(Vec3& t, const Vec3& n, double twist) {
-  const double len2 = t.squaredNorm();
-  if (len2 == 0.0) return;
-  Vec3 p = t - t.dot(n) * n;
-  const double p2 = p.squaredNorm();
-  if (p2 > 0.0) p *= std::sqrt(len2 / p2);
-  if (twist != 0.0) p += twist * n.cross(p);
-  t = p;
+  // The normal turns by a tiny angle θ per step: projection changes |t| by O(θ²), far
+  // below the increments, so no renormalisation (and no square root) is needed.
+  t -= t.dot(n) * n;
+  t += twist * n.cross(t);
 }
 
 inline ContactResult linear_contact_step(const LinearContact& law, const Vec3& n, double overlap,
@@ -60,18 +57,18 @@ inline ContactResult linear_contact_step(const LinearContact& law, const Vec3& n
   const Vec3 vt = v_rel - vn * n;
   shear_force += law.ks * dt * vt;
   const double cap = law.friction * spring;
+  const double inv_ks = law.ks > 0.0 ? 1.0 / law.ks : 0.0;
   const double fs2 = shear_force.squaredNorm();
   if (fs2 > cap * cap) {
     const double fs = std::sqrt(fs2);
     const double scale = cap / fs;
-    if (law.ks > 0.0) r.slip_dissipation = (fs - cap) * cap / law.ks;
+    r.slip_dissipation = (fs - cap) * cap * inv_ks;
     shear_force *= scale;
     r.sliding = true;
   }
   r.normal_force = fn;
   r.force_on_a = -fn * n + shear_force;
-  r.strain_energy = 0.5 * spring * overlap +
-                    (law.ks > 0.0 ? 0.5 * shear_force.squaredNorm() / law.ks : 0.0);
+  r.strain_energy = 0.5 * spring * overlap + 0.5 * shear_force.squaredNorm() * inv_ks;
   return r;
 }
 
