@@ -1,0 +1,70 @@
+// sample/specimen.hpp — a built specimen: grains (clumps of spheres), cement bonds, the
+// geometry they fill and the structure measured on them. The hand-over from the specimen
+// builder to the lab tests.
+//
+// Promise: a Specimen is a pure value: make_simulation() creates a fresh engine state
+// from it (grains at rest, bonds intact, no walls) for any material, so one expensive
+// packing serves many tests (K = 1 and K = 2.5, several confining pressures, calibration
+// runs). Bond strengths are stored as standard-normal deviates and turned into strengths
+// with the material's mean and SD at that moment: σc = mean + SD·z (clipped to stay > 0).
+// save_specimen/load_specimen write and read DIR/specimen.bin (versioned, checksummed,
+// written atomically) and DIR/specimen.json (the summary: grains, spheres, bonds,
+// porosity, coordination_number, radius_ratio, build_wall_s, …); a corrupt, truncated or
+// foreign file is refused with InputError naming the file and what is wrong.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "arenite/engine/simulation.hpp"
+#include "arenite/model/material.hpp"
+#include "arenite/sample/geometry.hpp"
+
+namespace arenite::sample {
+
+struct SpecimenBond {
+  std::uint32_t sphere_a = 0, sphere_b = 0;  ///< global sphere indices (grain order)
+  double normal_strength_deviate = 0.0;      ///< z: σc = mean + SD·z
+  double shear_strength_deviate = 0.0;
+};
+
+struct SpecimenStats {
+  std::size_t grains = 0, spheres = 0, bonds = 0;
+  double porosity = 0.0;               ///< 1 − V(union of grains ∩ specimen)/V(specimen)
+  double porosity_uncertainty = 0.0;   ///< of the measurement (1 SD)
+  double coordination_number = 0.0;    ///< 2·bonds/grains
+  double radius_ratio = 0.0;           ///< largest/smallest sphere radius
+  double mean_grain_radius_m = 0.0;    ///< equivalent-volume radius
+  double upscaling_factor = 0.0;       ///< model grain size / real grain size
+  double build_wall_s = 0.0;
+  double relaxation_stress_pa = 0.0;   ///< isotropic stress the packing was relaxed to
+  std::uint64_t seed = 0;
+  std::map<std::string, double> clump_mix;  ///< template name → fraction of grains
+  std::vector<std::string> notes;            ///< what the builder decided and why
+};
+
+struct Specimen {
+  std::shared_ptr<const SpecimenGeometry> geometry;
+  model::Material material;  ///< the material it was built for
+  std::vector<engine::GrainSpec> grains;
+  std::vector<SpecimenBond> bonds;
+  SpecimenStats stats;
+
+  /// A fresh simulation of this specimen with `material` (stiffnesses, friction, damping
+  /// and strength distributions) and engine options; no walls yet.
+  engine::Simulation make_simulation(const model::Material& material,
+                                     const engine::EngineOptions& options) const;
+  /// The summary written to specimen.json.
+  nlohmann::json summary_json() const;
+};
+
+void save_specimen(const Specimen& specimen, const std::filesystem::path& dir);
+Specimen load_specimen(const std::filesystem::path& dir);
+
+}  // namespace arenite::sample
