@@ -108,4 +108,6 @@ void register_bench_command(CLI::App& app, CommandRunner& runner) {
   sub->callback([opts, &runner] { runner = [opts] { return run_bench(*opts); }; });
 }
 
+ARENITE_COMMAND(register_bench_command);
+
 }  // namespace arenite::cli

@@ -31,12 +31,13 @@ void register_lab_command(CLI::App& app, CommandRunner& runner) {
       "Reduce lab data (ultrasound, photo-stress, petrophysics, ISRM curves, Mohr-Coulomb) into "
       "lab-summary.json, lab-report.md and a material.toml for `arenite run`");
   cmd->add_option("lab_file", opts->lab_file,
-                  "lab-data file (LAB.toml); CSV paths in it are "
-                  "relative to it")
+                  "lab-data file (LAB.toml); CSV paths in it are relative to it")
       ->required();
   cmd->add_option("--out,-o", opts->out_dir, "output directory (created)")->required();
   cmd->add_option("--set", opts->overrides,
-                  "override a LAB.toml value, e.g. --set photo_stress.fit_intercept=false");
+                  "override a LAB.toml value, e.g. --set photo_stress.fit_intercept=false "
+                  "(repeat for several)")
+      ->allow_extra_args(false);
   cmd->callback([opts, &runner] {
     runner = [opts] {
       namespace fs = std::filesystem;
@@ -58,5 +59,7 @@ void register_lab_command(CLI::App& app, CommandRunner& runner) {
     };
   });
 }
+
+ARENITE_COMMAND(register_lab_command);
 
 }  // namespace arenite::cli

@@ -7,14 +7,20 @@
 #include "arenite/cli/commands.hpp"
 #include "arenite/io/errors.hpp"
 
+namespace arenite::cli {
+std::vector<CommandRegistrar>& command_registry() {
+  static std::vector<CommandRegistrar> registry;
+  return registry;
+}
+}  // namespace arenite::cli
+
 int main(int argc, char** argv) {
   CLI::App app{"Arenite — bonded-particle DEM laboratory for cemented granular rock"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("arenite ") + ARENITE_VERSION);
 
   arenite::cli::CommandRunner runner;
-  arenite::cli::register_bench_command(app, runner);
-  arenite::cli::register_lab_command(app, runner);
+  for (auto registrar : arenite::cli::command_registry()) registrar(app, runner);
 
   try {
     app.parse(argc, argv);
