@@ -534,6 +534,81 @@ TEST_F(ConfigTest, MalformedTomlGivesLineAndColumn) {
   EXPECT_THAT(one_error("[material\nporosity = 0.2\n"), HasSubstr("run.toml:1:"));
 }
 
+TEST_F(ConfigTest, MalformedTableHeadersAreSyntaxErrors) {
+  // Found by fuzz_toml_config: headers whose first character cannot start a key trip a
+  // precondition inside toml++ 3.3 (marzer/tomlplusplus#294); they must come out as plain
+  // syntax errors at the header.
+  for (const std::string text : {"[=]\n", "[[=\n", "[[[1]]]\n", "[&\n", "[ @]\n", "[{]\n"}) {
+    EXPECT_THAT(one_error(text), HasSubstr("run.toml:1:")) << text;
+    EXPECT_THAT(one_error(text), HasSubstr("TOML syntax error")) << text;
+  }
+  // The fuzzer's crash input: a header of NUL bytes.
+  static const char raw[] =
+      "[\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0mfile.\0\0`\x80\0\x01"
+      "a \npoerial]\npo]\n\0\0\0]porosit";
+  EXPECT_THAT(one_error(std::string_view(raw, sizeof raw - 1)),
+              HasSubstr("run.toml:1:2: TOML syntax error"));
+}
+
+TEST_F(ConfigTest, NonAsciiOutsideStringsIsASyntaxError) {
+  // Found by fuzz_toml_config: toml++ 3.3 has undefined behaviour when it classifies some
+  // non-ASCII characters as whitespace (marzer/tomlplusplus#295); such characters outside
+  // strings and comments are invalid TOML and are reported before toml++ sees them.
+  EXPECT_EQ(one_error("[material]\nporosity = 0.2 \xc2\xb5\n"),
+            "run.toml:2:16: TOML syntax error: character '\xc2\xb5' (U+00B5) is not allowed "
+            "outside a string or comment");
+  EXPECT_EQ(one_error("[material]\nporclump_= \xd0\x87.5\n"),
+            "run.toml:2:12: TOML syntax error: character '\xd0\x87' (U+0407) is not allowed "
+            "outside a string or comment");
+  EXPECT_EQ(one_error("a = 1\n\xcc\xaa"),
+            "run.toml:2:1: TOML syntax error: character '\xcc\xaa' (U+032A) is not allowed "
+            "outside a string or comment");
+  EXPECT_EQ(one_error("x = \xff\n"), "run.toml:1:5: TOML syntax error: invalid UTF-8 byte 0xFF");
+}
+
+TEST_F(ConfigTest, RawControlCharactersAreSyntaxErrors) {
+  EXPECT_EQ(one_error("[material]\nname = \"a\x01" "b\"\n"),
+            "run.toml:2:10: TOML syntax error: control character U+0001 is not allowed (inside a "
+            "string write it as an escape)");
+  EXPECT_EQ(one_error("# comment \x7f\n"),
+            "run.toml:1:11: TOML syntax error: control character U+007F is not allowed (inside a "
+            "string write it as an escape)");
+  EXPECT_THAT(one_error("a = 1\rb = 2\n"), HasSubstr("run.toml:1:6: TOML syntax error: control "
+                                                      "character U+000D"));
+  EXPECT_THAT(one_error("s = \"caf\xc3\"\n"),
+              HasSubstr("run.toml:1:9: TOML syntax error: invalid UTF-8 byte 0xC3"));
+}
+
+TEST_F(ConfigTest, NonAsciiInsideStringsAndCommentsIsFine) {
+  const Config c = Config::parse(
+      "\xef\xbb\xbf# Gr\xc3\xa8s \xc2\xb5m \xd0\x87\n[material]  # \xc2\xa7\n"
+      "name = \"Gr\xc3\xa8s \\\" \xc2\xb5\"\nporosity = 0.2\n"
+      "[sample]\ngrains = 1\n[test]\nkind = 'ucs'\n",
+      "run.toml", schema_);
+  EXPECT_EQ(c.get_string("material.name"), "Gr\xc3\xa8s \" \xc2\xb5");
+}
+
+TEST_F(ConfigTest, NonAsciiAfterLineEndingBackslashKeepsItsMeaning) {
+  // The case of marzer/tomlplusplus#190: a multi-line basic string whose continued line
+  // starts with a non-ASCII character. It is valid TOML and must parse unchanged.
+  const Config c = Config::parse(
+      "[material]\nname = \"\"\"\\\n   \xc3\x89" "chantillon \\\r\n\n \xf0\x9f\xaa\xa8 \"\"\"\n"
+      "porosity = 0.2\n[sample]\ngrains = 1\n[test]\nkind = 'ucs'\n",
+      "run.toml", schema_);
+  EXPECT_EQ(c.get_string("material.name"), "\xc3\x89" "chantillon \xf0\x9f\xaa\xa8 ");
+  EXPECT_EQ(c.section("material").origin("porosity"), "run.toml:6:12");  // lines kept
+}
+
+TEST_F(ConfigTest, SetValueMustBeUtf8) {
+  EXPECT_EQ(one_error(kGood, {"material.name=caf\xe9"}),
+            "--set material.name=caf\xe9: not valid UTF-8 text");
+  EXPECT_EQ(one_error(kGood, {"material.name=\xed\xa0\x80"}),  // an encoded surrogate
+            "--set material.name=\xed\xa0\x80: not valid UTF-8 text");
+  const Config c = Config::parse(kGood, "run.toml", schema_, {"material.name=Grès des Vosges"});
+  EXPECT_EQ(c.get_string("material.name"), "Grès des Vosges");
+  EXPECT_NO_THROW((void)c.to_json().dump());
+}
+
 TEST_F(ConfigTest, DuplicateKeyIsASyntaxError) {
   EXPECT_THAT(one_error("[material]\nporosity = 0.2\nporosity = 0.3\n[sample]\ngrains = 1\n"
                         "[test]\nkind='ucs'\n"),
@@ -645,6 +720,16 @@ TEST_F(ConfigTest, IncludedFileMissing) {
                       "kind='ucs'\n"),
             "run.toml:2:8: material.file: included file '" + (dir_ / "nope.toml").string() +
                 "' does not exist");
+}
+
+TEST_F(ConfigTest, IncludedPathThatIsNotARegularFile) {
+  fs::create_directories(dir_ / "adir");
+  EXPECT_EQ(one_error("[material]\nfile = \"adir\"\n[sample]\ngrains = 1\n[test]\nkind='ucs'\n"),
+            "run.toml:2:8: material.file: included file '" + (dir_ / "adir").string() +
+                "' is not a regular file");
+  EXPECT_EQ(one_error("[material]\nfile = \"/dev/zero\"\n[sample]\ngrains = 1\n[test]\n"
+                      "kind='ucs'\n"),
+            "run.toml:2:8: material.file: included file '/dev/zero' is not a regular file");
 }
 
 TEST_F(ConfigTest, IncludeFileKeyOfWrongType) {

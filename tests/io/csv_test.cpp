@@ -167,6 +167,25 @@ TEST(CsvBad, EmptyAndDuplicateColumnNames) {
   EXPECT_EQ(error_of("a,b,a\n1,2,3\n"), "load.csv: row 1, column 'a' (3): duplicate column name");
 }
 
+TEST(CsvBad, ControlCharacterInColumnName) {
+  // Found by fuzz_csv: a lone CR inside a header name (old Mac line ends) made a table
+  // whose header format_csv could not write back.
+  EXPECT_EQ(error_of("time_s,stress\r_mpa\n1,2\n"),
+            "load.csv: row 1, column 'stress\\x0d_mpa' (2): control character in the column name");
+  EXPECT_EQ(error_of(std::string("a,b\0c\n1,2\n", 10)),
+            "load.csv: row 1, column 'b\\x00c' (2): control character in the column name");
+}
+
+TEST(CsvBad, FuzzCrashInputIsRejectedCleanly) {
+  // fuzz_csv crash-efcef345761a4bcca1728e8af3888892b19e4891 (without its mode byte).
+  static const char raw[] =
+      "time\xa3q,stress\xef\xbb\xbf_mpa,st12.2\xc5\xd3\xcf\xd1\xcf\0\0\0\0\0\0\0\r\xcf\xce\xf5"
+      "1,24.5,2e-\x0c\0\0\0\n";
+  const std::string input(raw, sizeof raw - 1);
+  ASSERT_EQ(input.size(), 58u);
+  EXPECT_THAT(error_of(input), HasSubstr("control character in the column name"));
+}
+
 TEST(CsvBad, ControlCharactersAreShownEscaped) {
   EXPECT_EQ(error_of(std::string("a\n1\x01\n", 5)),
             "load.csv: row 2, column 'a' (1): not a number: '1\\x01'");

@@ -14,6 +14,7 @@
 #include <deque>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -31,6 +32,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kMaxIncludeDepth = 8;
+constexpr std::uintmax_t kMaxIncludeBytes = std::uintmax_t{16} << 20;
 
 std::string join(const std::vector<std::string>& items, std::string_view sep) {
   std::string out;
@@ -46,6 +48,214 @@ std::string_view trim(std::string_view s) {
   while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
   while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
   return s;
+}
+
+struct Utf8Char {
+  char32_t code = 0;
+  std::size_t length = 1;  ///< bytes used (1 for an invalid byte)
+  bool valid = false;
+};
+
+/// Decodes one UTF-8 sequence at s[i] (RFC 3629: no overlong forms, surrogates or code
+/// points beyond U+10FFFF).
+Utf8Char decode_utf8(std::string_view s, std::size_t i) {
+  const auto byte = [&](std::size_t at) -> unsigned {
+    return at < s.size() ? static_cast<unsigned char>(s[at]) : 0u;
+  };
+  const auto in = [](unsigned b, unsigned lo, unsigned hi) { return b >= lo && b <= hi; };
+  const unsigned c = byte(i);
+  if (c <= 0x7F) return {c, 1, true};
+  unsigned len = 0;
+  unsigned lo = 0x80;
+  unsigned hi = 0xBF;
+  if (in(c, 0xC2, 0xDF)) {
+    len = 2;
+  } else if (c == 0xE0) {
+    len = 3;
+    lo = 0xA0;
+  } else if (c == 0xED) {
+    len = 3;
+    hi = 0x9F;
+  } else if (in(c, 0xE1, 0xEF)) {
+    len = 3;
+  } else if (c == 0xF0) {
+    len = 4;
+    lo = 0x90;
+  } else if (in(c, 0xF1, 0xF3)) {
+    len = 4;
+  } else if (c == 0xF4) {
+    len = 4;
+    hi = 0x8F;
+  } else {
+    return {c, 1, false};
+  }
+  if (!in(byte(i + 1), lo, hi)) return {c, 1, false};
+  for (unsigned k = 2; k < len; ++k)
+    if (!in(byte(i + k), 0x80, 0xBF)) return {c, 1, false};
+  char32_t code = c & (len == 2 ? 0x1Fu : len == 3 ? 0x0Fu : 0x07u);
+  for (unsigned k = 1; k < len; ++k) code = (code << 6) | (byte(i + k) & 0x3Fu);
+  return {code, len, true};
+}
+
+bool valid_utf8(std::string_view s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const Utf8Char ch = decode_utf8(s, i);
+    if (!ch.valid) return false;
+    i += ch.length;
+  }
+  return true;
+}
+
+/// Result of screening a TOML text before toml++ sees it.
+struct Screened {
+  bool ok = true;
+  int line = 0;  ///< of the offending character when !ok
+  int column = 0;
+  std::string message;
+  std::optional<std::string> rewritten;  ///< set when the text had to be rewritten
+};
+
+/// toml++ 3.3 reaches __builtin_unreachable (undefined behaviour) when it asks whether some
+/// non-ASCII code points are whitespace (marzer/tomlplusplus issues #190 and #295, fixed
+/// upstream by pull request #305). It asks only about characters outside strings and
+/// comments, where TOML allows no non-ASCII character at all (reported here as the syntax
+/// error it is), and about the first character after a line-ending backslash in a
+/// multi-line basic string, which is rewritten here as the equivalent \uXXXX escape.
+Screened screen_toml(std::string_view text) {
+  enum class State { Normal, Comment, Basic, Literal, MultiBasic, MultiLiteral };
+  Screened out;
+  std::string rewritten;
+  std::size_t copied = 0;  ///< text[0, copied) is already in `rewritten`
+  bool rewrite = false;
+  State st = State::Normal;
+  int line = 1;
+  std::size_t line_start = 0;
+  const auto column_of = [&](std::size_t at) {
+    int col = 1;
+    for (std::size_t k = line_start; k < at; ++k)
+      if ((static_cast<unsigned char>(text[k]) & 0xC0) != 0x80) ++col;
+    return col;
+  };
+  const auto starts = [&](std::size_t at, std::string_view w) {
+    return text.substr(std::min(at, text.size()), w.size()) == w;
+  };
+  const auto printable_ascii_at = [&](std::size_t at) {
+    return at < text.size() && text[at] >= 0x20 && text[at] < 0x7F;
+  };
+  std::size_t i = starts(0, "\xEF\xBB\xBF") ? 3 : 0;  // toml++ accepts a byte-order mark
+  const auto fail = [&](std::size_t at, std::string message) {
+    out.ok = false;
+    out.line = line;
+    out.column = column_of(at);
+    out.message = std::move(message);
+    return out;
+  };
+  while (i < text.size()) {
+    const char c = text[i];
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\n') {
+      ++line;
+      line_start = i + 1;
+      if (st == State::Comment || st == State::Basic || st == State::Literal) st = State::Normal;
+      ++i;
+      continue;
+    }
+    // TOML allows no raw control character but tab (and CR before LF), in strings and
+    // comments too, and the text must be UTF-8.
+    if ((u < 0x20 && c != '\t' && !(c == '\r' && starts(i, "\r\n"))) || u == 0x7F)
+      return fail(i, fmt::format("control character U+{:04X} is not allowed (inside a string "
+                                 "write it as an escape)",
+                                 static_cast<unsigned>(u)));
+    if (u >= 0x80) {
+      const Utf8Char ch = decode_utf8(text, i);
+      if (!ch.valid) return fail(i, fmt::format("invalid UTF-8 byte 0x{:02X}", static_cast<unsigned>(u)));
+      if (st == State::Normal)
+        return fail(i, fmt::format("character '{}' (U+{:04X}) is not allowed outside a string or "
+                                   "comment",
+                                   text.substr(i, ch.length), static_cast<std::uint32_t>(ch.code)));
+      i += ch.length;
+      continue;
+    }
+    switch (st) {
+      case State::Normal:
+        if (c == '#') {
+          st = State::Comment;
+        } else if (c == '"') {
+          if (starts(i, "\"\"\"")) {
+            st = State::MultiBasic;
+            i += 2;
+          } else {
+            st = State::Basic;
+          }
+        } else if (c == '\'') {
+          if (starts(i, "'''")) {
+            st = State::MultiLiteral;
+            i += 2;
+          } else {
+            st = State::Literal;
+          }
+        }
+        break;
+      case State::Comment:
+        break;
+      case State::Basic:
+        if (c == '\\' && printable_ascii_at(i + 1)) ++i;  // skip the escaped character
+        else if (c == '"') st = State::Normal;
+        break;
+      case State::Literal:
+        if (c == '\'') st = State::Normal;
+        break;
+      case State::MultiBasic:
+        if (starts(i, "\"\"\"")) {
+          i += 2;
+          while (i + 1 < text.size() && text[i + 1] == '"') ++i;  // quotes that end the content
+          st = State::Normal;
+        } else if (c == '\\') {
+          std::size_t j = i + 1;
+          while (j < text.size() && (text[j] == ' ' || text[j] == '\t')) ++j;
+          if (j < text.size() && (text[j] == '\n' || starts(j, "\r\n"))) {
+            // A line-ending backslash trims whitespace and newlines up to the next character.
+            while (j < text.size() &&
+                   (text[j] == ' ' || text[j] == '\t' || text[j] == '\n' || text[j] == '\r')) {
+              if (text[j] == '\n') {
+                ++line;
+                line_start = j + 1;
+              }
+              ++j;
+            }
+            const Utf8Char ch = decode_utf8(text, j);
+            if (j < text.size() && static_cast<unsigned char>(text[j]) >= 0x80) {
+              if (!ch.valid)
+                return fail(j, fmt::format("invalid UTF-8 byte 0x{:02X}",
+                                           static_cast<unsigned>(static_cast<unsigned char>(text[j]))));
+              rewritten.append(text.substr(copied, j - copied));
+              const auto code = static_cast<std::uint32_t>(ch.code);
+              rewritten += code > 0xFFFF ? fmt::format("\\U{:08X}", code) : fmt::format("\\u{:04X}", code);
+              copied = j + ch.length;
+              rewrite = true;
+              j += ch.length;
+            }
+            i = j;
+            continue;
+          }
+          if (printable_ascii_at(i + 1)) ++i;  // an ordinary escape: skip the escaped character
+        }
+        break;
+      case State::MultiLiteral:
+        if (starts(i, "'''")) {
+          i += 2;
+          while (i + 1 < text.size() && text[i + 1] == '\'') ++i;
+          st = State::Normal;
+        }
+        break;
+    }
+    ++i;
+  }
+  if (rewrite) {
+    rewritten.append(text.substr(copied));
+    out.rewritten = std::move(rewritten);
+  }
+  return out;
 }
 
 std::string format_number(double v) { return fmt::format("{}", v); }
@@ -534,6 +744,13 @@ class Validator {
 
   /// Parses one document; a syntax error becomes an issue at its own line and column.
   const toml::table* parse_doc(std::string_view text, const std::string& name) {
+    const Screened screened = screen_toml(text);
+    if (!screened.ok) {
+      add_issue(Where{name, screened.line, screened.column, ""},
+                fmt::format("TOML syntax error: {}", screened.message));
+      return nullptr;
+    }
+    if (screened.rewritten) text = *screened.rewritten;
     try {
       docs_.push_back(std::make_unique<toml::table>(toml::parse(text, std::string_view(name))));
       return docs_.back().get();
@@ -790,10 +1007,20 @@ class Validator {
   const toml::table* load_included(const fs::path& path, const std::string& canon,
                                    const Where& w) {
     if (auto it = included_.find(canon); it != included_.end()) return it->second;
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-      std::error_code ec;
-      const char* why = fs::exists(path, ec) ? "cannot be read" : "does not exist";
+    // Only regular files of config size: a device, FIFO or directory would hang or mislead.
+    std::error_code ec;
+    const auto status = fs::status(path, ec);
+    std::string why;
+    if (!fs::exists(status)) why = "does not exist";
+    else if (!fs::is_regular_file(status)) why = "is not a regular file";
+    else if (fs::file_size(path, ec) > kMaxIncludeBytes)
+      why = fmt::format("is larger than {} MB", kMaxIncludeBytes >> 20);
+    std::ifstream in;
+    if (why.empty()) {
+      in.open(path, std::ios::binary);
+      if (!in) why = "cannot be read";
+    }
+    if (!why.empty()) {
       add_issue(w, fmt::format("included file '{}' {}", path.string(), why));
       included_[canon] = nullptr;
       return nullptr;
@@ -864,6 +1091,11 @@ class Validator {
   void apply_override(const std::string& raw) {
     const std::string text(trim(raw));
     Where w{"--set", 0, 0, text};
+    if (!valid_utf8(text)) {
+      w.key_path = shorten(text);
+      add_issue(w, "not valid UTF-8 text");
+      return;
+    }
     const auto eq = text.find('=');
     const std::string path(eq == std::string::npos ? std::string_view(text)
                                                    : trim(std::string_view(text).substr(0, eq)));

@@ -64,7 +64,7 @@ std::string join_names(const std::vector<std::string>& names) {
   std::string out;
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (i) out += ", ";
-    out += "'" + names[i] + "'";
+    out += fmt::format("'{}'", printable(names[i]));
   }
   return out;
 }
@@ -149,8 +149,15 @@ CsvTable parse_numeric_csv(std::string_view text, std::string_view source_name,
       header_row = row;
       for (std::size_t c = 0; c < fields.size(); ++c) {
         const std::string name(fields[c]);
+        const bool control = std::any_of(name.begin(), name.end(), [](char ch) {
+          const auto u = static_cast<unsigned char>(ch);
+          return (u < 0x20 && ch != '\t') || u == 0x7f;
+        });
         if (name.empty()) {
           problems.add(fmt::format("row {}, column {}: empty column name in the header", row, c + 1));
+        } else if (control) {
+          problems.add(fmt::format("row {}, column '{}' ({}): control character in the column name",
+                                   row, printable(name), c + 1));
         } else if (std::find(table.header.begin(), table.header.end(), name) !=
                    table.header.end()) {
           problems.add(fmt::format("row {}, column '{}' ({}): duplicate column name", row,
