@@ -1,0 +1,193 @@
+// tests/sample/specimen_test.cpp — the Specimen hand-over: make_simulation turns deviates
+// into strengths with the material's mean and SD, save → load is bitwise, and corrupt,
+// truncated, foreign or wrong-version specimen.bin files are refused with InputError
+// naming the file.
+#include "arenite/sample/specimen.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#include "arenite/io/errors.hpp"
+#include "arenite/model/clump_shape.hpp"
+
+namespace arenite::sample {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() /
+                     ("arenite_specimen_test_" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+// Three grains in a row along x (a sphere, a doublet, a sphere), two bonds.
+Specimen small_specimen() {
+  Specimen sp;
+  sp.geometry = std::make_shared<CylinderSpecimen>(CylinderDimensions{0.01, 0.02});
+  sp.material = model::Material::niger_delta_sandstone();
+  const double rho = sp.material.grain_density_kg_m3;
+  sp.grains.push_back(engine::sphere_grain(Vec3(-0.002, 0, 0.01), 0.001, rho));
+  const auto d = model::clump_template("doublet").scaled(0.001);
+  engine::GrainSpec g;
+  g.position = Vec3(0.0, 0, 0.01);
+  g.orientation = Quat(Eigen::AngleAxisd(0.3, Vec3(0, 0, 1)));
+  g.mass = rho * d.volume;
+  g.principal_inertia = rho * d.principal_moments_per_density;
+  for (const auto& s : d.spheres) g.spheres.push_back({s.centre, s.radius});
+  sp.grains.push_back(g);
+  sp.grains.push_back(engine::sphere_grain(Vec3(0.002, 0, 0.01), 0.0011, rho));
+  sp.bonds.push_back({0, 1, 1.5, -0.5});
+  sp.bonds.push_back({2, 3, -20.0, 0.25});  // far tail: strength would be negative
+  sp.stats.grains = 3;
+  sp.stats.spheres = 4;
+  sp.stats.bonds = 2;
+  sp.stats.porosity = 0.9123456789;
+  sp.stats.coordination_number = 4.0 / 3.0;
+  sp.stats.radius_ratio = 1.1;
+  sp.stats.seed = 77;
+  sp.stats.clump_mix = {{"sphere", 2.0 / 3.0}, {"doublet", 1.0 / 3.0}};
+  sp.stats.notes = {"hand made", "for the round trip"};
+  return sp;
+}
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+void write_all(const fs::path& p, const std::string& s) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out << s;
+}
+
+TEST(Specimen, MakeSimulationUsesTheMaterialsStrengthMeanAndSd) {
+  const Specimen sp = small_specimen();
+  model::Material m = sp.material;
+  m.bond_normal_strength_mean_pa = 100e6;
+  m.bond_normal_strength_sd_pa = 8e6;
+  m.bond_shear_strength_mean_pa = 50e6;
+  m.bond_shear_strength_sd_pa = 4e6;
+  const auto sim = sp.make_simulation(m, {});
+  ASSERT_EQ(sim.grain_count(), 3u);
+  ASSERT_EQ(sim.sphere_count(), 4u);
+  ASSERT_EQ(sim.bond_count(), 2u);
+  EXPECT_DOUBLE_EQ(sim.bond(0).normal_strength_pa, 100e6 + 8e6 * 1.5);
+  EXPECT_DOUBLE_EQ(sim.bond(0).shear_strength_pa, 50e6 - 4e6 * 0.5);
+  EXPECT_DOUBLE_EQ(sim.bond(1).normal_strength_pa, 0.01 * 100e6);  // clipped, stays > 0
+  EXPECT_DOUBLE_EQ(sim.bond(1).shear_strength_pa, 50e6 + 4e6 * 0.25);
+  EXPECT_EQ(sim.bond(1).sphere_a, 2u);
+  EXPECT_EQ(sim.bond(1).sphere_b, 3u);
+  EXPECT_DOUBLE_EQ(sim.material().stiffness_ratio, m.stiffness_ratio);
+  // the same specimen with another material: strengths follow that material
+  const auto sim2 = sp.make_simulation(sp.material, {});
+  EXPECT_DOUBLE_EQ(sim2.bond(0).normal_strength_pa, 120e6 + 10e6 * 1.5);
+}
+
+TEST(Specimen, SaveLoadRoundTripIsBitwise) {
+  const fs::path dir = scratch("roundtrip");
+  const Specimen sp = small_specimen();
+  save_specimen(sp, dir);
+  ASSERT_TRUE(fs::exists(dir / "specimen.bin"));
+  ASSERT_TRUE(fs::exists(dir / "specimen.json"));
+  const Specimen back = load_specimen(dir);
+  ASSERT_EQ(back.grains.size(), sp.grains.size());
+  for (std::size_t i = 0; i < sp.grains.size(); ++i) {
+    const auto &a = sp.grains[i], &b = back.grains[i];
+    EXPECT_EQ(std::memcmp(a.position.data(), b.position.data(), sizeof(double) * 3), 0);
+    EXPECT_EQ(a.orientation.coeffs(), b.orientation.coeffs());
+    EXPECT_EQ(a.mass, b.mass);
+    EXPECT_EQ(a.principal_inertia, b.principal_inertia);
+    ASSERT_EQ(a.spheres.size(), b.spheres.size());
+    for (std::size_t k = 0; k < a.spheres.size(); ++k) {
+      EXPECT_EQ(a.spheres[k].offset, b.spheres[k].offset);
+      EXPECT_EQ(a.spheres[k].radius, b.spheres[k].radius);
+    }
+  }
+  ASSERT_EQ(back.bonds.size(), 2u);
+  EXPECT_EQ(back.bonds[1].sphere_a, 2u);
+  EXPECT_EQ(back.bonds[1].normal_strength_deviate, -20.0);
+  EXPECT_EQ(back.stats.porosity, sp.stats.porosity);
+  EXPECT_EQ(back.stats.coordination_number, sp.stats.coordination_number);
+  EXPECT_EQ(back.stats.clump_mix, sp.stats.clump_mix);
+  EXPECT_EQ(back.stats.notes, sp.stats.notes);
+  EXPECT_EQ(back.stats.seed, 77u);
+  EXPECT_EQ(back.material.name, sp.material.name);
+  EXPECT_EQ(back.material.bond_normal_strength_sd_pa, sp.material.bond_normal_strength_sd_pa);
+  ASSERT_TRUE(back.geometry);
+  EXPECT_EQ(back.geometry->kind(), "cylinder");
+  EXPECT_EQ(back.geometry->volume_m3(), sp.geometry->volume_m3());
+  // saving what was loaded reproduces the file byte for byte
+  const fs::path dir2 = scratch("roundtrip2");
+  save_specimen(back, dir2);
+  EXPECT_EQ(read_all(dir / "specimen.bin"), read_all(dir2 / "specimen.bin"));
+  // the summary has the promised keys
+  const auto j = nlohmann::json::parse(read_all(dir / "specimen.json"));
+  for (const char* k : {"grains", "spheres", "bonds", "porosity", "coordination_number",
+                        "radius_ratio", "build_wall_s", "upscaling_factor", "clump_mix",
+                        "grain_size_histogram", "seed"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  EXPECT_EQ(j["grains"], 3);
+}
+
+TEST(Specimen, OtherGeometriesRoundTrip) {
+  for (int kind = 0; kind < 3; ++kind) {
+    Specimen sp = small_specimen();
+    if (kind == 0) sp.geometry = std::make_shared<VNotchBlock>();
+    if (kind == 1) sp.geometry = std::make_shared<BrazilianDisc>();
+    if (kind == 2) sp.geometry = std::make_shared<CuboidSpecimen>();
+    const fs::path dir = scratch("geom" + std::to_string(kind));
+    save_specimen(sp, dir);
+    const Specimen back = load_specimen(dir);
+    EXPECT_EQ(back.geometry->describe(), sp.geometry->describe());
+    EXPECT_EQ(back.geometry->volume_m3(), sp.geometry->volume_m3());
+  }
+}
+
+void expect_refused(const fs::path& dir, const std::string& fragment) {
+  try {
+    load_specimen(dir);
+    FAIL() << "loaded a bad file, expected: " << fragment;
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find((dir / "specimen.bin").string()), std::string::npos) << msg;
+    EXPECT_NE(msg.find(fragment), std::string::npos) << msg;
+  }
+}
+
+TEST(Specimen, CorruptTruncatedForeignAndMissingFilesAreRefused) {
+  const fs::path dir = scratch("bad");
+  save_specimen(small_specimen(), dir);
+  const std::string good = read_all(dir / "specimen.bin");
+
+  std::string flipped = good;
+  flipped[good.size() / 2] = static_cast<char>(flipped[good.size() / 2] ^ 0x10);
+  write_all(dir / "specimen.bin", flipped);
+  expect_refused(dir, "checksum");
+
+  for (std::size_t cut : {good.size() - 1, good.size() / 2, std::size_t{12}, std::size_t{3}}) {
+    write_all(dir / "specimen.bin", good.substr(0, cut));
+    expect_refused(dir, cut < 8 ? "magic" : "truncated");
+  }
+
+  write_all(dir / "specimen.bin", "solid 1\nfacet normal 0 0 1\n" + std::string(100, 'x'));
+  expect_refused(dir, "magic");
+
+  std::string version = good;
+  version[8] = 9;
+  write_all(dir / "specimen.bin", version);
+  expect_refused(dir, "version 9");
+
+  fs::remove(dir / "specimen.bin");
+  expect_refused(dir, "cannot open");
+}
+
+}  // namespace
+}  // namespace arenite::sample
