@@ -121,6 +121,21 @@ TEST_F(LabCli, WorkedExampleWritesAllOutputsAndALoadableMaterial) {
   EXPECT_NE(report.find("agree"), std::string::npos);
 }
 
+TEST_F(LabCli, RepeatedSetOverridesBeforeThePositional) {
+  const std::string cmd = std::string("'") + ARENITE_BINARY +
+                          "' lab --set lab.stiffness_ratio_source=psa --set "
+                          "photo_stress.fit_intercept=false '" +
+                          (dir_ / "data" / "lab.toml").string() + "' --out '" + out_dir().string() +
+                          "' >/dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 0);
+  const auto j = nlohmann::json::parse(slurp(out_dir() / "lab-summary.json"));
+  EXPECT_EQ(j["material"]["stiffness_ratio_source"], "psa");
+  EXPECT_EQ(j["psa"]["k1_fit_n_m"]["with_intercept"], false);
+  EXPECT_DOUBLE_EQ(j["material"]["stiffness_ratio"].get<double>(), j["psa"]["k0"].get<double>());
+}
+
 TEST_F(LabCli, MissingColumn) {
   replace("psa_load_steps.csv", "displacement_par_um", "displacement_parallel_um");
   expect_refused({"psa_load_steps.csv", "displacement_par_um"});
