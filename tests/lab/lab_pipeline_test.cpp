@@ -168,6 +168,17 @@ TEST(LabPipeline, OutputsAndMaterialLoadBack) {
   EXPECT_NE(toml.find("ultrasound"), std::string::npos);
   EXPECT_NE(toml.find("# default (Table 1)"), std::string::npos);
 
+  // A run config points at it with `[material] file = ...` (the includable section), the
+  // way `arenite run` reads a material file; its values come through unchanged.
+  spit(ex.dir() / "run.toml", "[material]\nfile = \"out/material.toml\"\n");
+  const io::Config run = io::Config::load(ex.dir() / "run.toml", schema);
+  const model::Material mr = model::material_from_config(run.section("material"));
+  EXPECT_DOUBLE_EQ(mr.stiffness_ratio, r.material.stiffness_ratio);
+  EXPECT_DOUBLE_EQ(mr.porosity, r.material.porosity);
+  EXPECT_NE(run.section("material").origin("stiffness_ratio").find("out/material.toml:"),
+            std::string::npos)
+      << run.section("material").origin("stiffness_ratio");
+
   // Writing again into the existing directory replaces the files.
   write_lab_outputs(r, out);
   EXPECT_TRUE(fs::is_regular_file(out / "material.toml"));
