@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -201,6 +202,34 @@ TEST(UnionMassPropertiesOctree, TighterToleranceIsMoreAccurate) {
   EXPECT_LT(octree_leaf_level(s, 1e-2), octree_leaf_level(s, 1e-5));
 }
 
+// The tolerance is a promise: over random one- and two-sphere shapes (radii, overlaps,
+// positions, orientations) the octree's relative error stays below it.
+TEST(UnionMassPropertiesOctree, HonoursItsTolerance) {
+  std::mt19937_64 rng(2718);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const double tol : {1e-3, 1e-4}) {
+    for (int trial = 0; trial < (tol > 5e-4 ? 24 : 8); ++trial) {
+      const double a = 0.5 + u(rng);
+      const Eigen::Vector3d c0(u(rng), u(rng), u(rng));
+      std::vector<MemberSphere> s{{c0, a}};
+      if (trial % 3 != 0) {
+        const double b = 0.3 + u(rng);
+        const double d = std::abs(a - b) + (a + b - std::abs(a - b)) * u(rng);
+        const Eigen::Vector3d e =
+            Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized();
+        s.push_back({c0 + d * e, b});
+      }
+      const MassProperties exact = union_mass_properties(s);  // closed forms
+      const MassProperties q = union_mass_properties_octree(s, tol);
+      SCOPED_TRACE("tol " + std::to_string(tol) + " trial " + std::to_string(trial));
+      EXPECT_LT(std::abs(q.volume / exact.volume - 1.0), tol);
+      EXPECT_LT((q.centre_of_mass - exact.centre_of_mass).norm(), tol * a);
+      EXPECT_LT((q.inertia_per_density - exact.inertia_per_density).cwiseAbs().maxCoeff(),
+                tol * exact.inertia_per_density.cwiseAbs().maxCoeff());
+    }
+  }
+}
+
 TEST(UnionMassProperties, TwoSpheresInAnyOrientationUseTheClosedForm) {
   const Eigen::Matrix3d rot = some_rotation();
   const Eigen::Vector3d origin(-3.0, 2.0, 0.5);
@@ -345,13 +374,17 @@ TEST(ClumpLibrary, MemberLayoutsMatchTheirDefinitions) {
   EXPECT_NEAR(dist(rod, 0, 2), 2 * r, 1e-12);
   // The principal frame keeps the symmetric layouts aligned: rods along x, the triangle
   // in the xy plane.
+  // (To the quadrature's accuracy: the centre of mass of a 3- or 4-sphere layout comes
+  // from the octree, ~1e-7 of the size off the symmetry point.)
   for (const char* name : {"doublet", "rod3"}) {
     for (const auto& m : clump_template(name).spheres) {
-      EXPECT_NEAR(m.centre.y(), 0.0, 1e-12) << name;
-      EXPECT_NEAR(m.centre.z(), 0.0, 1e-12) << name;
+      EXPECT_NEAR(m.centre.y(), 0.0, 1e-5) << name;
+      EXPECT_NEAR(m.centre.z(), 0.0, 1e-5) << name;
     }
   }
-  for (const auto& m : clump_template("triplet").spheres) EXPECT_NEAR(m.centre.z(), 0.0, 1e-12);
+  for (const auto& m : clump_template("triplet").spheres) EXPECT_NEAR(m.centre.z(), 0.0, 1e-5);
+  // The doublet uses the closed form: exactly on the axis.
+  for (const auto& m : clump_template("doublet").spheres) EXPECT_EQ(m.centre.y(), 0.0);
   // Doublet: union volume exactly 2V − lens with d = r.
   const ClumpTemplate& d = clump_template("doublet");
   const double rd = d.spheres[0].radius;

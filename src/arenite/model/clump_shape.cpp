@@ -15,6 +15,9 @@
 //    are constant in (y,z), the whole sum equals the Gauss rule applied to the full chord
 //    function F(y,z) of the union, which is continuous (kinks only at the projected
 //    intersection circles, square-root edges at the silhouettes); the error falls like h².
+//    The leaf edge h is set from the tolerance (0.15·(h/r_min)² = tol, calibrated against
+//    the closed forms) and the grid is shifted off the members' symmetry points so that
+//    leaf errors do not add up coherently. Cost: ≈0.1 s of one core for tol = 1e-5.
 #include "arenite/model/clump_shape.hpp"
 
 #include <algorithm>
@@ -364,7 +367,15 @@ class OctreeIntegrator {
 
 }  // namespace
 
-int octree_leaf_level(const std::vector<MemberSphere>& spheres, double relative_tolerance) {
+namespace {
+
+struct OctreePlan {
+  int level = 0;           // leaf level
+  double cube_side = 0.0;  // root cube edge; leaf edge = cube_side / 2^level
+  Eigen::Vector3d centre;  // of the members' bounding box
+};
+
+OctreePlan plan_octree(const std::vector<MemberSphere>& spheres, double relative_tolerance) {
   if (!std::isfinite(relative_tolerance) || relative_tolerance <= 0.0 || relative_tolerance > 0.1) {
     throw std::invalid_argument("union_mass_properties: relative_tolerance must be in (0, 0.1]");
   }
@@ -377,25 +388,47 @@ int octree_leaf_level(const std::vector<MemberSphere>& spheres, double relative_
   }
   const double side = (hi - lo).maxCoeff();
   // Calibrated against the closed forms (tests/model/clump_shape_test.cpp): with 3×3 Gauss
-  // points per leaf face the relative error of volume, centre of mass and inertia stays
-  // below 0.1·(h/r_min)² (typically 0.02·(h/r_min)²), h being the leaf edge.
-  const double h_target = r_min * std::sqrt(relative_tolerance / 0.1);
-  const int level = static_cast<int>(std::ceil(std::log2(side / h_target)));
-  return std::clamp(level, 3, 11);
+  // points per leaf face the relative error of volume, centre of mass and inertia was at
+  // most 0.11·(h/r_min)² (typically 0.02–0.06·(h/r_min)²), h being the leaf edge; the
+  // leaf edge is chosen so that 0.15·(h/r_min)² = tol.
+  const double h_target = r_min * std::sqrt(relative_tolerance / 0.15);
+  OctreePlan plan;
+  plan.centre = 0.5 * (lo + hi);
+  plan.level = static_cast<int>(std::ceil(std::log2(side / h_target + 1.0)));
+  if (plan.level > 11) {  // memory/time guard: coarser than asked (tiny member spheres)
+    plan.level = 11;
+    plan.cube_side = side;
+  } else if (plan.level < 3) {
+    plan.level = 3;
+    plan.cube_side = side;
+  } else {
+    // The root cube is h_target·2^level wide (≥ the bounding box), so the leaves have
+    // the edge the tolerance asks for rather than up to half of it.
+    plan.cube_side = h_target * std::ldexp(1.0, plan.level);
+    // Off-lattice placement: a member centred on a grid node makes the leaf errors add up
+    // coherently (all octants alike); shifting the grid by an irrational fraction of a
+    // leaf (the cube still covers the box) keeps them incoherent.
+    plan.centre +=
+        h_target * Eigen::Vector3d(0.3183098861837907, 0.2718281828459045, 0.1414213562373095);
+  }
+  return plan;
+}
+
+}  // namespace
+
+int octree_leaf_level(const std::vector<MemberSphere>& spheres, double relative_tolerance) {
+  if (spheres.empty()) throw std::invalid_argument("octree_leaf_level: empty sphere list");
+  return plan_octree(spheres, relative_tolerance).level;
 }
 
 MassProperties union_mass_properties_octree(const std::vector<MemberSphere>& spheres,
                                             double relative_tolerance) {
   validate_spheres(spheres, "union_mass_properties_octree");
-  const int level = octree_leaf_level(spheres, relative_tolerance);
+  const OctreePlan plan = plan_octree(spheres, relative_tolerance);
   // Work relative to the box centre to keep the second moments well conditioned.
-  Eigen::Vector3d lo = spheres[0].centre, hi = spheres[0].centre;
-  for (const auto& s : spheres) {
-    lo = lo.cwiseMin(s.centre - Eigen::Vector3d::Constant(s.radius));
-    hi = hi.cwiseMax(s.centre + Eigen::Vector3d::Constant(s.radius));
-  }
-  const Eigen::Vector3d origin = 0.5 * (lo + hi);
-  const double half_side = 0.5 * (hi - lo).maxCoeff();
+  const Eigen::Vector3d origin = plan.centre;
+  const double half_side = 0.5 * plan.cube_side;
+  const int level = plan.level;
   std::vector<Ball> balls;
   balls.reserve(spheres.size());
   for (const auto& s : spheres) balls.push_back({s.centre - origin, s.radius, s.radius * s.radius});
@@ -469,15 +502,16 @@ ClumpTemplate ClumpTemplate::scaled(double s) const {
 
 ClumpTemplate make_clump_template(std::string name, std::vector<MemberSphere> spheres) {
   const MassProperties mp = union_mass_properties(spheres);
-  // Rotation to the principal frame. When the tensor is already diagonal (to round-off of
-  // the quadrature) only permute the axes, so symmetric layouts keep their orientation
-  // instead of an arbitrary rotation inside a degenerate eigenspace.
+  // Rotation to the principal frame. When the tensor is already diagonal to within the
+  // quadrature's noise (off-diagonals ≤ 1e-6 of the trace; the axes then differ from the
+  // eigenvectors by ~1e-6 rad at most) only permute the axes, so symmetric layouts keep
+  // their orientation instead of an arbitrary rotation inside a degenerate eigenspace.
   Eigen::Matrix3d rot = mp.principal_axes;
   const Eigen::Matrix3d& inertia = mp.inertia_per_density;
   const double off =
       std::max({std::abs(inertia(0, 1)), std::abs(inertia(0, 2)), std::abs(inertia(1, 2))});
   Eigen::Vector3d moments = mp.principal_moments_per_density;
-  if (off <= 1e-9 * inertia.trace()) {
+  if (off <= 1e-6 * inertia.trace()) {
     std::array<int, 3> order{0, 1, 2};
     std::stable_sort(order.begin(), order.end(),
                      [&](int a, int b) { return inertia(a, a) < inertia(b, b); });
