@@ -206,3 +206,43 @@ TEST(Instability, TooLargeTimeStepIsDetectedWithCauseAndRemedy) {
 
 }  // namespace
 }  // namespace arenite
+
+namespace arenite {
+namespace {
+
+TEST(Checkpoint, RestoredEngineStepsOnBitwiseIdentically) {
+  auto make = [] {
+    model::Material mat;
+    mat.bond_normal_strength_mean_pa = 2e6;
+    engine::EngineOptions opt;
+    opt.resort_every_rebuilds = 2;
+    auto sim = std::make_unique<engine::Simulation>(mat, opt);
+    test::add_bonded_lattice(*sim, 6, 1e-3, 2e6, 1.0);
+    shake(*sim, 0.02, 5);
+    model::PlaneWall top;
+    top.point = Vec3(0, 0, 11e-3);
+    top.normal = -Vec3::UnitZ();
+    top.velocity = Vec3(0, 0, -2.0);
+    sim->add_plane_wall(top);
+    return sim;
+  };
+  auto straight = make();
+  straight->run(1500);
+  auto first = make();
+  first->run(700);
+  const auto bytes = first->serialize();
+  auto resumed = make();  // a different object, then overwritten by the checkpoint
+  resumed->run(3);
+  resumed->deserialize(bytes.data(), bytes.size());
+  resumed->run(800);
+  EXPECT_GT(straight->cracks().size(), 0u);
+  EXPECT_EQ(straight->serialize(), resumed->serialize());
+  // a truncated or corrupted state is refused
+  EXPECT_THROW(resumed->deserialize(bytes.data(), bytes.size() / 2), InputError);
+  auto bad = bytes;
+  bad[0] ^= 0xff;
+  EXPECT_THROW(resumed->deserialize(bad.data(), bad.size()), InputError);
+}
+
+}  // namespace
+}  // namespace arenite

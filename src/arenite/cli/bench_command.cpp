@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -64,8 +65,11 @@ int run_bench(const BenchOptions& o) {
   const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto rebuilds0 = sim.neighbour_rebuilds();
   const auto t1 = std::chrono::steady_clock::now();
+  const std::clock_t c1 = std::clock();
   sim.run(o.steps);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  // process CPU time (all threads): on a shared machine it separates our work from waiting
+  const double cpu_s = static_cast<double>(std::clock() - c1) / CLOCKS_PER_SEC;
   const double rate = static_cast<double>(o.grains) * static_cast<double>(o.steps) / wall_s;
   const double mem_per_grain = static_cast<double>(sim.memory_bytes()) / static_cast<double>(o.grains);
   fmt::print("arenite bench: {} grains, {} bonds (coordination {:.2f}), {} steps, {} thread(s)\n",
@@ -74,8 +78,10 @@ int run_bench(const BenchOptions& o) {
              sim.timestep(), speed, sim.neighbour_pairs(), sim.neighbour_rebuilds() - rebuilds0);
   fmt::print("  top platen force {:.4g} N, contacts {}, cracks {}\n", sim.plane_walls()[1].normal_force(),
              sim.contact_count(), sim.cracks().size());
-  fmt::print("  build {:.2f} s, stepping {:.3f} s, {:.1f} ns per particle-step, memory {:.0f} bytes/grain\n",
-             build_s, wall_s, 1e9 / rate, mem_per_grain);
+  fmt::print("  build {:.2f} s, stepping {:.3f} s wall ({:.3f} s CPU), {:.1f} ns per particle-step, "
+             "{:.1f} CPU-ns per particle-step, memory {:.0f} bytes/grain\n",
+             build_s, wall_s, cpu_s, 1e9 / rate,
+             1e9 * cpu_s / (static_cast<double>(o.grains) * static_cast<double>(o.steps)), mem_per_grain);
   if (!o.json_out.empty()) {
     nlohmann::json j = {{"grains", o.grains},           {"steps", o.steps},
                         {"threads", o.threads},         {"bonds", info.bonds},
@@ -83,6 +89,7 @@ int run_bench(const BenchOptions& o) {
                         {"particle_steps_per_s", rate}, {"wall_s", wall_s},
                         {"ns_per_particle_step", 1e9 / rate},
                         {"memory_bytes_per_grain", mem_per_grain},
+                        {"cpu_s", cpu_s},
                         {"timestep_s", sim.timestep()}, {"cracks", sim.cracks().size()}};
     const std::filesystem::path out(o.json_out);
     if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());

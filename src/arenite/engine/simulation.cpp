@@ -119,6 +119,7 @@ std::uint32_t Simulation::add_grain(const GrainSpec& spec) {
   grain_nsph_.push_back(static_cast<std::uint32_t>(spec.spheres.size()));
   grain_id_.push_back(g);
   grain_fixed_.push_back(spec.fixed ? 1 : 0);
+  if (spec.spheres.size() != 1 || spec.spheres[0].offset.squaredNorm() != 0.0) all_single_spheres_ = false;
   // angular momentum in the world frame: L = R I_b Rᵀ ω
   const Mat3 R = q.toRotationMatrix();
   const Vec3 wb = R.transpose() * spec.angular_velocity;
@@ -642,7 +643,9 @@ void Simulation::compute_forces() {
   const std::size_t nbonds = bond_a_.size();
   bond_broke_.assign(nbonds, 0);
   std::vector<std::uint8_t>& broke = bond_broke_;
-  parallel_chunks(nbonds, [&](std::size_t, std::size_t begin, std::size_t end) {
+  // kSingle: every grain is one sphere at its centre of mass (sphere index = grain index),
+  // so lever arms lie along n and the grain arrays need no indirection
+  auto bond_kernel = [&]<bool kSingle>(std::size_t begin, std::size_t end) {
     for (std::size_t k = begin; k < end; ++k) {
       if (!bond_intact_[k]) continue;
       const std::uint32_t a = bond_a_[k], b = bond_b_[k];
@@ -651,12 +654,21 @@ void Simulation::compute_forces() {
       const Vec3 n = d * (1.0 / dist);
       const double ra = sphere_rad_[a];
       const double overlap = ra + sphere_rad_[b] - dist;
-      const Vec3 c = sphere_pos_[a] + (ra - 0.5 * overlap) * n;
-      const std::uint32_t ga = sphere_grain_[a], gb = sphere_grain_[b];
-      const Vec3 xa = c - grain_pos_[ga], xb = c - grain_pos_[gb];
+      const double la = ra - 0.5 * overlap;  // centre of a → bond centre
+      const std::uint32_t ga = kSingle ? a : sphere_grain_[a];
+      const std::uint32_t gb = kSingle ? b : sphere_grain_[b];
       const Vec3& wa = grain_angvel_[ga];
       const Vec3& wb = grain_angvel_[gb];
-      const Vec3 v = (grain_vel_[gb] + wb.cross(xb)) - (grain_vel_[ga] + wa.cross(xa));
+      Vec3 xa, xb, v;
+      if constexpr (kSingle) {
+        const double lb = dist - la;
+        v = grain_vel_[gb] - grain_vel_[ga] - (lb * wb + la * wa).cross(n);
+      } else {
+        const Vec3 c = sphere_pos_[a] + la * n;
+        xa = c - grain_pos_[ga];
+        xb = c - grain_pos_[gb];
+        v = (grain_vel_[gb] + wb.cross(xb)) - (grain_vel_[ga] + wa.cross(xa));
+      }
       const auto sec = physics::BondSection::of_radius(bond_radius_[k]);
       auto& st = bond_state_[k];
       physics::parallel_bond_advance(sec, bond_kn_[k], bond_ks_[k], n, v, wb - wa,
@@ -674,8 +686,23 @@ void Simulation::compute_forces() {
       const Vec3 f = physics::bond_force_on_a(st, n);
       const Vec3 m = physics::bond_moment_on_a(st, n);
       bond_force_[k] = f;
-      bond_torque_[2 * k] = xa.cross(f) + m;
-      bond_torque_[2 * k + 1] = -xb.cross(f) - m;
+      if constexpr (kSingle) {
+        // xa = la n, xb = −lb n: xa × f = la (n × Fs), −xb × f = lb (n × Fs)
+        const Vec3 nxs = n.cross(st.shear_force);
+        bond_torque_[2 * k] = la * nxs + m;
+        bond_torque_[2 * k + 1] = (dist - la) * nxs - m;
+      } else {
+        bond_torque_[2 * k] = xa.cross(f) + m;
+        bond_torque_[2 * k + 1] = -xb.cross(f) - m;
+      }
+    }
+  };
+  const bool single = all_single_spheres_;
+  parallel_chunks(nbonds, [&](std::size_t, std::size_t begin, std::size_t end) {
+    if (single) {
+      bond_kernel.template operator()<true>(begin, end);
+    } else {
+      bond_kernel.template operator()<false>(begin, end);
     }
   });
   for (std::size_t k = 0; k < nbonds; ++k) {

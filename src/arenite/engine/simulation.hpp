@@ -212,8 +212,20 @@ class Simulation {
   /// Inertial mass used in the equations of motion (density scaling).
   double inertial_mass(std::size_t g) const { return grain_mass_[g] * options_.density_scaling; }
 
+  // ---- checkpointing (engine/simulation_state.cpp) -------------------------------------
+  /// Every array and counter the next step depends on, in a fixed order (material,
+  /// options except the thread count, grains, spheres, neighbour pairs with their shear
+  /// history, bonds, walls, cracks, energy budget). A simulation restored from it steps
+  /// on bitwise identically.
+  std::vector<unsigned char> serialize() const;
+  /// Restores a state written by serialize(); throws InputError if it is truncated or
+  /// inconsistent. The thread count of this simulation is kept.
+  void deserialize(const unsigned char* data, std::size_t size);
+
  private:
   friend struct SimulationAccess;  // tests and benchmarks
+  template <class Archive>
+  void visit_state(Archive& ar);
   void rebuild_neighbours();
   void resort_spatially();
   void sort_bonds();
@@ -244,6 +256,7 @@ class Simulation {
   std::vector<double> sphere_rad_;
   std::vector<std::uint32_t> sphere_grain_;
   double min_radius_ = 0.0, max_radius_ = 0.0;
+  bool all_single_spheres_ = true;  ///< fast paths: sphere index = grain index
 
   // neighbour pairs (Verlet list, sorted by (a,b), a < b) with contact history
   std::vector<std::uint32_t> pair_a_, pair_b_;
