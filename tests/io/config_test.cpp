@@ -538,7 +538,8 @@ TEST_F(ConfigTest, MalformedTableHeadersAreSyntaxErrors) {
   // Found by fuzz_toml_config: headers whose first character cannot start a key trip a
   // precondition inside toml++ 3.3 (marzer/tomlplusplus#294); they must come out as plain
   // syntax errors at the header.
-  for (const std::string text : {"[=]\n", "[[=\n", "[[[1]]]\n", "[&\n", "[ @]\n", "[{]\n"}) {
+  for (const std::string text : {"[=]\n", "[[=\n", "[[[1]]]\n", "[&\n", "[ @]\n", "[{]\n",
+                                 "a = [1, }\n", "a = [}\n"}) {
     EXPECT_THAT(one_error(text), HasSubstr("run.toml:1:")) << text;
     EXPECT_THAT(one_error(text), HasSubstr("TOML syntax error")) << text;
   }
@@ -776,6 +777,23 @@ TEST_F(ConfigTest, IncludeCycleIsReported) {
   } catch (const ConfigError& e) {
     ASSERT_EQ(e.issues().size(), 1u) << e.what();
     EXPECT_THAT(e.what(), HasSubstr("b.toml:2:8: material.file: include cycle"));
+  }
+}
+
+TEST_F(ConfigTest, IncludeBackToTheMainTextIsACycle) {
+  write("run.toml", "");  // the main text below stands for this file
+  write("mat.toml", "[material]\nfile = 'run.toml'\n");
+  EXPECT_THAT(one_error("[material]\nfile = 'mat.toml'\nporosity = 0.1\n[sample]\ngrains = 1\n"
+                        "[test]\nkind='ucs'\n"),
+              HasSubstr("mat.toml:2:8: material.file: include cycle"));
+}
+
+TEST_F(ConfigTest, ConfigPathThatIsADirectory) {
+  try {
+    Config::load(dir_, schema_);
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), dir_.string() + ": is a directory, not a config file");
   }
 }
 

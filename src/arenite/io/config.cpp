@@ -686,9 +686,13 @@ class Validator {
 
   void run(std::string_view text, const std::vector<std::string>& overrides) {
     base_dirs_[source_name_] = base_dir_;
+    // The main file itself, so that an include leading back to it is a cycle.
     std::error_code ec;
-    if (!source_name_.empty() && fs::exists(fs::path(source_name_), ec))
-      include_stack_.push_back(fs::weakly_canonical(fs::path(source_name_), ec).string());
+    const fs::path self = base_dir_.empty() || fs::path(source_name_).is_absolute()
+                              ? fs::path(source_name_)
+                              : base_dir_ / fs::path(source_name_).filename();
+    if (!source_name_.empty() && fs::is_regular_file(self, ec))
+      include_stack_.push_back(fs::weakly_canonical(self, ec).string());
     const toml::table* root = parse_doc(text, source_name_);
     if (!root) {
       main_failed = true;
@@ -1163,9 +1167,11 @@ class Validator {
 
 Config Config::load(const fs::path& file, const Schema& schema,
                     const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (fs::is_directory(file, ec))
+    throw ConfigError({ConfigIssue{file.string(), 0, 0, "", "is a directory, not a config file"}});
   std::ifstream in(file, std::ios::binary);
   if (!in) {
-    std::error_code ec;
     throw ConfigError({ConfigIssue{file.string(), 0, 0, "",
                                    fs::exists(file, ec) ? "cannot read the config file"
                                                         : "config file does not exist"}});
