@@ -1,0 +1,79 @@
+// cli/run_command.cpp — `arenite run CONFIG.toml --out DIR [--threads N]
+// [--set section.key=value ...] [--specimen DIR] [--lab-curve CSV]`: one virtual lab test
+// (UCS or triaxial) end to end (lab_tests/run_lab_test.hpp). The whole configuration is
+// validated first: a bad config or override exits 2 and no output directory is created.
+// Prints the headline results and where the outputs are.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "arenite/cli/commands.hpp"
+#include "arenite/io/errors.hpp"
+#include "arenite/lab_tests/run_lab_test.hpp"
+
+namespace arenite::cli {
+namespace {
+
+struct RunCommandOptions {
+  std::string config;
+  std::string out;
+  int threads = 1;
+  std::vector<std::string> overrides;
+  std::string specimen;
+  std::string lab_curve;
+};
+
+std::string num(const nlohmann::json& j, const char* key, const char* fmtspec) {
+  if (!j.contains(key) || j[key].is_null()) return "n/a";
+  return fmt::format(fmt::runtime(fmtspec), j[key].get<double>());
+}
+
+int run_run(const RunCommandOptions& o) {
+  auto overrides = o.overrides;
+  if (!o.specimen.empty()) overrides.push_back("test.specimen_dir=\"" + std::filesystem::absolute(o.specimen).string() + "\"");
+  if (!o.lab_curve.empty()) overrides.push_back("test.lab_curve=\"" + std::filesystem::absolute(o.lab_curve).string() + "\"");
+  const auto inputs = lab_tests::parse_run_config(o.config, overrides);
+  if (!inputs.specimen_dir.empty() && !std::filesystem::is_directory(inputs.specimen_dir)) {
+    throw InputError(fmt::format("specimen directory '{}' does not exist", inputs.specimen_dir));
+  }
+  lab_tests::RunOptions ro;
+  ro.out_dir = o.out;
+  ro.threads = o.threads;
+  const auto summary = lab_tests::run_lab_test(inputs, ro);
+  const auto& r = summary["results"];
+  fmt::print("arenite run: {} ({} grains) — {}\n", summary["test"]["kind"].get<std::string>(),
+             summary["specimen"]["grains"].get<std::size_t>(), r["stop_reason"].get<std::string>());
+  fmt::print("  peak axial stress {} MPa, deviator {} MPa at axial strain {}, E {} GPa, nu {}, failure plane {} deg\n",
+             num(r, "peak_axial_stress_mpa", "{:.2f}"), num(r, "peak_deviator_stress_mpa", "{:.2f}"),
+             num(r, "axial_strain_at_peak", "{:.5f}"), num(r, "youngs_modulus_gpa", "{:.2f}"),
+             num(r, "poisson_ratio", "{:.3f}"), num(r, "failure_plane_angle_deg", "{:.1f}"));
+  fmt::print("  cracks {} tensile, {} shear; rate {:.3g} /s, inertial number {:.2g}; {:.1f} s wall\n",
+             r["cracks_tensile"].get<std::uint64_t>(), r["cracks_shear"].get<std::uint64_t>(),
+             summary["numerics"]["axial_strain_rate_per_s"].get<double>(),
+             summary["numerics"]["inertial_number"].get<double>(), summary["performance"]["wall_s"].get<double>());
+  for (const auto& n : summary["notes"]) fmt::print("  note: {}\n", n.get<std::string>());
+  fmt::print("  outputs in {}\n", o.out);
+  return 0;
+}
+
+}  // namespace
+
+void register_run_command(CLI::App& app, CommandRunner& runner) {
+  auto opts = std::make_shared<RunCommandOptions>();
+  auto* sub = app.add_subcommand("run", "Run a virtual lab test (UCS or triaxial) from a TOML config");
+  sub->add_option("config", opts->config, "run configuration (TOML)")->required();
+  sub->add_option("--out", opts->out, "output directory")->required();
+  sub->add_option("--threads", opts->threads, "OpenMP threads")->check(CLI::Range(1, 1024));
+  sub->add_option("--set", opts->overrides, "override a config key: section.key=value (repeatable)");
+  sub->add_option("--specimen", opts->specimen, "use this saved specimen directory instead of building one");
+  sub->add_option("--lab-curve", opts->lab_curve, "lab CSV (axial_stress_mpa, axial_strain, lateral_strain) to overlay");
+  sub->callback([opts, &runner] { runner = [opts] { return run_run(*opts); }; });
+}
+
+ARENITE_COMMAND(register_run_command);
+
+}  // namespace arenite::cli

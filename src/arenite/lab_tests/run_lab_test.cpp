@@ -1,0 +1,703 @@
+// lab_tests/run_lab_test.cpp — see run_lab_test.hpp.
+#include "arenite/lab_tests/run_lab_test.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <omp.h>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "arenite/engine/engine_config.hpp"
+#include "arenite/io/atomic_file.hpp"
+#include "arenite/io/csv.hpp"
+#include "arenite/io/errors.hpp"
+#include "arenite/lab/isrm.hpp"
+#include "arenite/lab_tests/lattice_cylinder.hpp"
+#include "arenite/measure/failure_plane.hpp"
+#include "arenite/measure/fields.hpp"
+#include "arenite/report/gnuplot.hpp"
+#include "arenite/report/lab_test_plots.hpp"
+#include "arenite/report/vtk_writer.hpp"
+
+namespace arenite::lab_tests {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+io::KeySpec fkey(const char* name, double def, double lo, bool lo_ex, std::optional<double> hi, const char* desc) {
+  io::KeySpec k;
+  k.name = name;
+  k.type = io::ValueType::Float;
+  k.default_value = def;
+  k.min = lo;
+  k.min_exclusive = lo_ex;
+  k.max = hi;
+  k.description = desc;
+  return k;
+}
+io::KeySpec ikey(const char* name, std::int64_t def, double lo, double hi, const char* desc) {
+  io::KeySpec k;
+  k.name = name;
+  k.type = io::ValueType::Integer;
+  k.default_value = def;
+  k.min = lo;
+  k.max = hi;
+  k.description = desc;
+  return k;
+}
+io::KeySpec skey(const char* name, std::string def, std::vector<std::string> allowed, const char* desc) {
+  io::KeySpec k;
+  k.name = name;
+  k.type = io::ValueType::String;
+  k.default_value = std::move(def);
+  k.allowed = std::move(allowed);
+  k.description = desc;
+  return k;
+}
+io::KeySpec bkey(const char* name, bool def, const char* desc) {
+  io::KeySpec k;
+  k.name = name;
+  k.type = io::ValueType::Boolean;
+  k.default_value = def;
+  k.description = desc;
+  return k;
+}
+
+}  // namespace
+
+io::SectionSpec test_schema() {
+  const CompressionTestOptions d;
+  io::SectionSpec s;
+  s.name = "test";
+  s.required = true;
+  s.description = "the virtual lab test (UCS or triaxial compression)";
+  s.keys = {
+      skey("kind", "ucs", {"ucs", "triaxial"}, "ucs: platens only; triaxial: consolidation to sigma3, then axial loading"),
+      fkey("confining_pressure_mpa", 0.0, 0.0, false, 1000.0, "sigma3, MPa (0 for UCS, > 0 for triaxial)"),
+      skey("confinement", "membrane", {"membrane", "servo_cylinder"}, "how sigma3 is applied in a triaxial test"),
+      fkey("axial_strain_rate_per_s", 0.0, 0.0, false, 1e4, "numerical axial strain rate, 1/s (0 = automatic)"),
+      fkey("max_inertial_number", d.max_inertial_number, 0.0, true, 1e-2, "automatic rate: I = rate*d*sqrt(rho/p_ref) at most this"),
+      fkey("wave_transits_to_peak", d.wave_transits_to_peak, 1.0, false, 1e6, "automatic rate: elastic-wave transits of the height to reach sigma_c/E"),
+      fkey("stop_stress_fraction", d.stop_stress_fraction, 0.0, true, 1.0, "stop when the (deviator) stress falls to this fraction of the peak"),
+      fkey("peak_guard_fraction", d.peak_guard_fraction, 0.0, false, 1.0, "stress-drop rule armed once the peak exceeds this fraction of the mean bond strength"),
+      fkey("max_axial_strain", d.max_axial_strain, 0.0, true, 0.5, "stop at this axial strain"),
+      fkey("post_peak_axial_strain", d.post_peak_axial_strain, 0.0, false, 0.5, "stop this far in axial strain past the peak (0 = off)"),
+      fkey("record_every_axial_strain", d.record_every_axial_strain, 0.0, true, 0.01, "curve.csv row every this much axial strain"),
+      ikey("max_steps", 0, 0, 1e15, "cap on loading steps (0 = none)"),
+      fkey("consolidation_tolerance", d.consolidation_tolerance, 0.0, true, 0.5, "consolidation done when platen and lateral stresses are within this fraction of sigma3"),
+      ikey("max_consolidation_steps", static_cast<std::int64_t>(d.max_consolidation_steps), 200, 1e12, "consolidation step cap"),
+      ikey("membrane_update_steps", d.membrane_update_steps, 1, 1e6, "membrane forces recomputed every N steps"),
+      fkey("membrane_cell_diameters", d.membrane_cell_diameters, 0.0, true, 20.0, "membrane cell size in mean grain diameters"),
+      fkey("platen_friction_coefficient", d.platen_friction_coefficient, 0.0, false, 10.0, "grain-platen friction"),
+      fkey("gauge_half_height_fraction", d.gauge_half_height_fraction, 0.0, true, 0.5, "lateral gauge band: +/- this fraction of the height about mid-height"),
+      skey("specimen_dir", "", {}, "load this saved specimen (DIR/specimen.bin) instead of building one"),
+      skey("lab_curve", "", {}, "CSV (axial_stress_mpa, axial_strain, lateral_strain) to overlay and reduce"),
+  };
+  return s;
+}
+
+io::SectionSpec output_schema() {
+  const OutputOptions d;
+  io::SectionSpec s;
+  s.name = "output";
+  s.description = "what the run writes besides summary.json, curve.csv and cracks.csv";
+  s.keys = {
+      bkey("vtk", d.vtk, "write ParaView files to DIR/vtk"),
+      fkey("vtk_every_axial_strain", d.vtk_every_axial_strain, 0.0, true, 1.0, "a VTK frame every this much axial strain"),
+      bkey("plots", d.plots, "write PNG plots to DIR/plots (needs gnuplot)"),
+      fkey("section_half_thickness_diameters", d.section_half_thickness_diameters, 0.0, true, 10.0,
+           "mid-section slab half thickness, mean grain diameters"),
+      skey("progress", d.progress, {"auto", "on", "off"}, "progress line on stderr (auto: when stderr is a terminal, else every 30 s)"),
+  };
+  return s;
+}
+
+io::SectionSpec lattice_sample_schema() {
+  io::SectionSpec s;
+  s.name = "sample";
+  s.description = "the specimen (lattice development cylinder)";
+  s.keys = {
+      ikey("grains", 2000, 50, 1e8, "number of grains (about)"),
+      fkey("diameter_mm", 38.0, 0.0, true, 1e4, "cylinder diameter, mm (paper: 38)"),
+      fkey("height_mm", 90.0, 0.0, true, 1e4, "cylinder height, mm (paper: 90)"),
+      ikey("seed", 42, 0, 9e18, "random seed"),
+  };
+  return s;
+}
+
+io::Schema run_schema() {
+  io::Schema schema;
+  schema.sections.push_back(model::material_schema());
+  schema.sections.push_back(lattice_sample_schema());
+  schema.sections.push_back(engine::engine_schema());
+  schema.sections.push_back(test_schema());
+  schema.sections.push_back(output_schema());
+  return schema;
+}
+
+RunInputs parse_run_config(const fs::path& file, const std::vector<std::string>& overrides) {
+  const io::Config cfg = io::Config::load(file, run_schema(), overrides);
+  RunInputs in;
+  in.config_file = file;
+  in.config_json = cfg.to_json(false);
+  if (cfg.has_section("material")) in.material = model::material_from_config(cfg.section("material"));
+  try {
+    in.material.validate();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(fmt::format("{}: [material]: {}", file.string(), e.what()));
+  }
+  if (cfg.has_section("engine")) in.engine = engine::engine_options_from_config(cfg.section("engine"));
+  const auto& t = cfg.section("test");
+  auto& o = in.test;
+  o.kind = t.get_string("kind") == "ucs" ? TestKind::Ucs : TestKind::Triaxial;
+  o.confining_pressure_pa = t.get_float("confining_pressure_mpa") * 1e6;
+  if (o.kind == TestKind::Ucs && o.confining_pressure_pa != 0) {
+    throw InputError(fmt::format("{}: test.confining_pressure_mpa = {} with test.kind = \"ucs\": a UCS test has "
+                                 "no confinement (set kind = \"triaxial\" or the pressure to 0)",
+                                 t.origin("confining_pressure_mpa"), o.confining_pressure_pa * 1e-6));
+  }
+  if (o.kind == TestKind::Triaxial && !(o.confining_pressure_pa > 0)) {
+    throw InputError(fmt::format("{}: test.kind = \"triaxial\" needs test.confining_pressure_mpa > 0",
+                                 t.origin("kind")));
+  }
+  o.confinement = t.get_string("confinement") == "membrane" ? Confinement::Membrane : Confinement::ServoCylinder;
+  o.axial_strain_rate_per_s = t.get_float("axial_strain_rate_per_s");
+  o.max_inertial_number = t.get_float("max_inertial_number");
+  o.wave_transits_to_peak = t.get_float("wave_transits_to_peak");
+  o.stop_stress_fraction = t.get_float("stop_stress_fraction");
+  o.peak_guard_fraction = t.get_float("peak_guard_fraction");
+  o.max_axial_strain = t.get_float("max_axial_strain");
+  o.post_peak_axial_strain = t.get_float("post_peak_axial_strain");
+  o.record_every_axial_strain = t.get_float("record_every_axial_strain");
+  o.max_steps = static_cast<std::uint64_t>(t.get_int("max_steps"));
+  o.consolidation_tolerance = t.get_float("consolidation_tolerance");
+  o.max_consolidation_steps = static_cast<std::uint64_t>(t.get_int("max_consolidation_steps"));
+  o.membrane_update_steps = static_cast<int>(t.get_int("membrane_update_steps"));
+  o.membrane_cell_diameters = t.get_float("membrane_cell_diameters");
+  o.platen_friction_coefficient = t.get_float("platen_friction_coefficient");
+  o.gauge_half_height_fraction = t.get_float("gauge_half_height_fraction");
+  in.specimen_dir = t.get_string("specimen_dir");
+  in.lab_curve = t.get_string("lab_curve");
+  const auto base = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  if (!in.lab_curve.empty() && fs::path(in.lab_curve).is_relative()) in.lab_curve = (base / in.lab_curve).string();
+  if (!in.specimen_dir.empty() && fs::path(in.specimen_dir).is_relative()) in.specimen_dir = (base / in.specimen_dir).string();
+  if (!in.lab_curve.empty()) {  // read now: a bad file is bad input, before any output
+    const auto tab = io::read_numeric_csv(in.lab_curve, {"axial_stress_mpa", "axial_strain", "lateral_strain"}, 3);
+    (void)tab;
+  }
+  if (cfg.has_section("output")) {
+  const auto& out = cfg.section("output");
+  in.output.vtk = out.get_bool("vtk");
+  in.output.vtk_every_axial_strain = out.get_float("vtk_every_axial_strain");
+  in.output.plots = out.get_bool("plots");
+  in.output.section_half_thickness_diameters = out.get_float("section_half_thickness_diameters");
+  in.output.progress = out.get_string("progress");
+  }
+  in.sample_grains = 2000;
+  if (cfg.has_section("sample")) {
+  const auto& sm = cfg.section("sample");
+  in.sample_grains = static_cast<std::size_t>(sm.get_int("grains"));
+  in.sample_diameter_m = sm.get_float("diameter_mm") * 1e-3;
+  in.sample_height_m = sm.get_float("height_mm") * 1e-3;
+  in.sample_seed = static_cast<std::uint64_t>(sm.get_int("seed"));
+  }
+  return in;
+}
+
+sample::Specimen make_specimen(const RunInputs& in) {
+  if (!in.specimen_dir.empty()) return sample::load_specimen(in.specimen_dir);
+  LatticeCylinderOptions lo;
+  lo.grains = in.sample_grains;
+  lo.diameter_m = in.sample_diameter_m;
+  lo.height_m = in.sample_height_m;
+  lo.radius_ratio = in.material.radius_ratio;
+  lo.coordination_number = std::min(12.0, in.material.coordination_number);
+  lo.seed = in.sample_seed;
+  return make_lattice_cylinder(lo, in.material);
+}
+
+namespace {
+
+std::array<double, 3> a3(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+struct VtkSeries {
+  fs::path dir;
+  std::vector<report::PvdEntry> grains, bonds, cracks, walls;
+  int frame = 0;
+};
+
+void write_vtk_frame(VtkSeries& vs, const engine::Simulation& sim, const CompressionTestState& st,
+                     const std::vector<Vec3>& ref_by_id) {
+  const double t = sim.time();
+  const std::string tag = fmt::format("{:04d}", vs.frame++);
+  // grains (one point per sphere)
+  {
+    report::VtkMesh m;
+    const auto stress = measure::grain_stresses(sim, st.frame.porosity);
+    report::VtkArray radius{"radius_m", 1, {}, false}, gid{"grain_id", 1, {}, true}, vel{"velocity_m_s", 3, {}, false},
+        disp{"displacement_m", 3, {}, false}, sig{"stress_pa", 9, {}, false}, svm{"deviator_stress_pa", 1, {}, false};
+    for (std::size_t s = 0; s < sim.sphere_count(); ++s) {
+      const std::uint32_t g = sim.sphere_grains()[s];
+      m.points.push_back(a3(sim.sphere_positions()[s]));
+      radius.values.push_back(sim.sphere_radii()[s]);
+      gid.values.push_back(sim.grain_ids()[g]);
+      const Vec3 v = sim.grain_velocities()[g];
+      const Vec3 u = sim.grain_positions()[g] - ref_by_id[sim.grain_ids()[g]];
+      for (int k = 0; k < 3; ++k) {
+        vel.values.push_back(v[k]);
+        disp.values.push_back(u[k]);
+      }
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) sig.values.push_back(stress[g](r, c));
+      Eigen::SelfAdjointEigenSolver<Mat3> es(stress[g]);
+      svm.values.push_back(es.eigenvalues()(2) - es.eigenvalues()(0));
+    }
+    m.point_data = {radius, gid, vel, disp, sig, svm};
+    report::write_vtu(vs.dir / ("grains_" + tag + ".vtu"), m);
+    vs.grains.push_back({t, 0, "grains_" + tag + ".vtu"});
+  }
+  // bonds
+  {
+    report::VtkMesh m;
+    m.cell_kind = report::VtkCellKind::Line;
+    for (const auto& p : sim.sphere_positions()) m.points.push_back(a3(p));
+    report::VtkArray intact{"intact", 1, {}, true}, ts{"tensile_stress_pa", 1, {}, false}, ss{"shear_stress_pa", 1, {}, false};
+    for (std::size_t b = 0; b < sim.bond_count(); ++b) {
+      const auto v = sim.bond(b);
+      m.cells.push_back({static_cast<long>(v.sphere_a), static_cast<long>(v.sphere_b)});
+      intact.values.push_back(v.intact ? 1 : 0);
+      ts.values.push_back(v.intact ? v.tensile_stress_pa : 0.0);
+      ss.values.push_back(v.intact ? v.shear_stress_pa : 0.0);
+    }
+    m.cell_data = {intact, ts, ss};
+    report::write_vtu(vs.dir / ("bonds_" + tag + ".vtu"), m);
+    vs.bonds.push_back({t, 0, "bonds_" + tag + ".vtu"});
+  }
+  // cracks so far
+  {
+    report::VtkMesh m;
+    report::VtkArray mode{"mode_shear", 1, {}, true}, time{"time_s", 1, {}, false}, nrm{"normal", 3, {}, false},
+        rad{"radius_m", 1, {}, false};
+    for (const auto& c : sim.cracks()) {
+      m.points.push_back(a3(c.position));
+      mode.values.push_back(c.mode == engine::CrackMode::Shear ? 1 : 0);
+      time.values.push_back(c.time_s);
+      rad.values.push_back(c.radius_m);
+      for (int k = 0; k < 3; ++k) nrm.values.push_back(c.normal[k]);
+    }
+    m.point_data = {mode, time, nrm, rad};
+    report::write_vtu(vs.dir / ("cracks_" + tag + ".vtu"), m);
+    vs.cracks.push_back({t, 0, "cracks_" + tag + ".vtu"});
+  }
+  // walls: the platens as squares, the cylinder (if any) as a ring of quads
+  {
+    report::VtkMesh m;
+    m.cell_kind = report::VtkCellKind::Quad;
+    report::VtkArray force{"normal_force_n", 1, {}, false};
+    const double h = 1.2 * st.frame.radius_m;
+    for (const auto& p : sim.plane_walls()) {
+      const long base = static_cast<long>(m.points.size());
+      const Vec3 c = p.point;
+      for (const auto& [dx, dy] : {std::pair{-h, -h}, {h, -h}, {h, h}, {-h, h}}) m.points.push_back({c.x() + dx, c.y() + dy, c.z()});
+      m.cells.push_back({base, base + 1, base + 2, base + 3});
+      force.values.push_back(p.normal_force());
+    }
+    for (const auto& cw : sim.cylinder_walls()) {
+      constexpr int n = 32;
+      const long base = static_cast<long>(m.points.size());
+      for (int i = 0; i < n; ++i) {
+        const double a = 2 * 3.14159265358979323846 * i / n;
+        const Vec3 p = cw.axis_point + cw.radius_m * Vec3(std::cos(a), std::sin(a), 0);
+        m.points.push_back(a3(p));
+        m.points.push_back(a3(p + cw.height_m * cw.axis));
+      }
+      for (int i = 0; i < n; ++i) {
+        const long a = base + 2 * i, b = base + 2 * ((i + 1) % n);
+        m.cells.push_back({a, b, b + 1, a + 1});
+        force.values.push_back(cw.pressure());
+      }
+    }
+    m.cell_data = {force};
+    report::write_vtu(vs.dir / ("walls_" + tag + ".vtu"), m);
+    vs.walls.push_back({t, 0, "walls_" + tag + ".vtu"});
+  }
+  report::write_pvd(vs.dir / "grains.pvd", vs.grains);
+  report::write_pvd(vs.dir / "bonds.pvd", vs.bonds);
+  report::write_pvd(vs.dir / "cracks.pvd", vs.cracks);
+  report::write_pvd(vs.dir / "walls.pvd", vs.walls);
+}
+
+std::string format_duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  if (s < 90) return fmt::format("{:.0f} s", s);
+  if (s < 5400) return fmt::format("{:.1f} min", s / 60);
+  return fmt::format("{:.1f} h", s / 3600);
+}
+
+nlohmann::json isrm_json(const lab::IsrmResult& r) {
+  nlohmann::json j = {{"peak_axial_stress_mpa", r.peak_axial_stress_pa * 1e-6},
+                      {"peak_deviator_stress_mpa", r.peak_deviator_stress_pa * 1e-6},
+                      {"axial_strain_at_peak", r.axial_strain_at_peak},
+                      {"lateral_strain_at_peak", r.lateral_strain_at_peak},
+                      {"youngs_modulus_gpa", r.tangent_youngs_modulus_pa * 1e-9},
+                      {"secant_youngs_modulus_gpa", r.secant_youngs_modulus_pa * 1e-9},
+                      {"poisson_ratio", r.poisson_ratio},
+                      {"max_volumetric_strain", r.max_volumetric_strain}};
+  j["volumetric_reversal_stress_mpa"] =
+      r.volumetric_reversal_stress_pa ? nlohmann::json(*r.volumetric_reversal_stress_pa * 1e-6) : nlohmann::json();
+  j["volumetric_reversal_axial_strain"] =
+      r.volumetric_reversal_axial_strain ? nlohmann::json(*r.volumetric_reversal_axial_strain) : nlohmann::json();
+  j["post_peak_drop_fraction"] = r.post_peak_drop_fraction ? nlohmann::json(*r.post_peak_drop_fraction) : nlohmann::json();
+  return j;
+}
+
+std::vector<double> scaled(const std::vector<double>& v, double f) {
+  std::vector<double> o(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) o[i] = v[i] * f;
+  return o;
+}
+
+}  // namespace
+
+nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& ro) {
+  const auto wall0 = Clock::now();
+  const int threads = std::max(1, ro.threads);
+  omp_set_num_threads(threads);
+  engine::EngineOptions eo = in.engine;
+  eo.threads = threads;
+  std::shared_ptr<const sample::Specimen> spec = ro.specimen;
+  if (!spec) spec = std::make_shared<const sample::Specimen>(make_specimen(in));
+  auto sim = instantiate_specimen(*spec, in.material, eo);
+
+  fs::create_directories(ro.out_dir);
+  const fs::path vtk_dir = ro.out_dir / "vtk", plot_dir = ro.out_dir / "plots";
+  if (in.output.vtk) fs::create_directories(vtk_dir);
+  if (in.output.plots) fs::create_directories(plot_dir);
+  io::AppendingCsv curve_csv(ro.out_dir / "curve.csv", measure::curve_columns());
+
+  const bool tty = isatty(fileno(stderr)) != 0;
+  const bool progress = in.output.progress == "on" || (in.output.progress == "auto");
+  const double progress_every_s = tty ? 1.0 : 30.0;
+  const std::string label = ro.label.empty() ? std::string(to_string(in.test.kind)) : ro.label;
+
+  VtkSeries vtk{vtk_dir, {}, {}, {}, {}, 0};
+  std::vector<Vec3> ref_by_id;
+  double next_vtk_strain = 0.0;
+  std::vector<measure::SectionSnapshot> snapshots;  // at new maxima of the stress, thinned
+  std::vector<std::size_t> snapshot_curve_index;
+  std::size_t snapshot_stride = 1, snapshot_counter = 0;
+  const double strain_ref = in.material.bond_normal_strength_mean_pa / in.material.youngs_modulus_pa;
+  auto last_print = Clock::now();
+  std::uint64_t last_steps = 0;
+  auto last_steps_time = Clock::now();
+  double steps_per_s = 0.0;
+  const auto run_start = Clock::now();
+
+  auto print_progress = [&](const engine::Simulation& s, const CompressionTestState& st, bool force) {
+    if (!progress) return;
+    const auto now = Clock::now();
+    if (!force && std::chrono::duration<double>(now - last_print).count() < progress_every_s) return;
+    const double dt_wall = std::chrono::duration<double>(now - last_steps_time).count();
+    if (dt_wall > 0) steps_per_s = static_cast<double>(s.steps() - last_steps) / dt_wall;
+    last_steps = s.steps();
+    last_steps_time = now;
+    last_print = now;
+    std::string line;
+    if (st.phase == TestPhase::Consolidation) {
+      line = fmt::format("[{}] consolidating to {:.1f} MPa: platen {:.2f} MPa, {} steps, {:.3g} steps/s", label,
+                         in.test.confining_pressure_pa * 1e-6,
+                         s.plane_walls()[st.top_platen].normal_force() / st.frame.area_m2 * 1e-6,
+                         st.consolidation_steps, steps_per_s);
+    } else {
+      const auto& p = st.curve.back();
+      const double peak_strain = st.curve[st.peak_index].axial_strain;
+      const double end_strain = std::min(
+          in.test.max_axial_strain,
+          st.stop_rule_armed && p.deviator_stress_pa < st.peak_deviator_pa
+              ? peak_strain + (in.test.post_peak_axial_strain > 0 ? in.test.post_peak_axial_strain : 0.3 * peak_strain)
+              : std::max(1.6 * strain_ref, 1.3 * p.axial_strain));
+      const double steps_left = std::max(0.0, end_strain - p.axial_strain) / (st.strain_rate_per_s * s.timestep());
+      line = fmt::format("[{}] strain {:.3f} %  stress {:.1f} MPa (peak {:.1f})  cracks {}T/{}S  {:.3g} steps/s  ~{} left",
+                         label, 100 * p.axial_strain, p.axial_stress_pa * 1e-6,
+                         (st.peak_deviator_pa + p.confining_stress_pa) * 1e-6, p.cracks_tensile, p.cracks_shear,
+                         steps_per_s, format_duration(steps_per_s > 0 ? steps_left / steps_per_s : -1));
+    }
+    std::fprintf(stderr, tty ? "\r%-110s" : "%s\n", line.c_str());
+    std::fflush(stderr);
+  };
+
+  auto on_record = [&](const engine::Simulation& s, const CompressionTestState& st, const measure::CurvePoint& p) {
+    curve_csv.append(measure::curve_row(p));
+    if (st.curve.size() - 1 == st.peak_index) {  // new maximum: a candidate stage snapshot
+      if (snapshot_counter++ % snapshot_stride == 0) {
+        snapshots.push_back(measure::capture_section(
+            s, ref_by_id, st.frame.axis_y_m, in.output.section_half_thickness_diameters * st.frame.mean_grain_diameter_m));
+        snapshots.back().axial_strain = p.axial_strain;
+        snapshots.back().axial_stress_pa = p.axial_stress_pa;
+        snapshot_curve_index.push_back(st.curve.size() - 1);
+        if (snapshots.size() > 64) {  // thin: keep every other (always the first)
+          std::vector<measure::SectionSnapshot> keep;
+          std::vector<std::size_t> keep_i;
+          for (std::size_t i = 0; i < snapshots.size(); i += 2) {
+            keep.push_back(std::move(snapshots[i]));
+            keep_i.push_back(snapshot_curve_index[i]);
+          }
+          snapshots = std::move(keep);
+          snapshot_curve_index = std::move(keep_i);
+          snapshot_stride *= 2;
+        }
+      }
+    }
+    if (in.output.vtk && p.axial_strain >= next_vtk_strain) {
+      write_vtk_frame(vtk, s, st, ref_by_id);
+      next_vtk_strain = p.axial_strain + in.output.vtk_every_axial_strain;
+    }
+    print_progress(s, st, false);
+  };
+  CompressionTestObserver obs;
+  obs.on_consolidation_chunk = [&](const engine::Simulation& s, const CompressionTestState& st) { print_progress(s, st, false); };
+  obs.on_loading_start = [&](const engine::Simulation& s, const CompressionTestState&) { ref_by_id = measure::positions_by_id(s); };
+  obs.on_record = on_record;
+
+  auto st = start_compression_test(sim, in.test, spec->stats.porosity);
+  if (st.phase == TestPhase::Loading) {  // UCS: loading began inside start
+    ref_by_id = measure::positions_by_id(sim);
+    on_record(sim, st, st.curve.front());
+  }
+  const auto loop_start = Clock::now();
+  const std::uint64_t steps_before = sim.steps();
+  run_compression_test(sim, st, in.test, obs);
+  const double loop_s = std::chrono::duration<double>(Clock::now() - loop_start).count();
+  print_progress(sim, st, true);
+  if (progress && tty) std::fprintf(stderr, "\n");
+  if (in.output.vtk) write_vtk_frame(vtk, sim, st, ref_by_id);
+
+  // cracks.csv
+  {
+    std::vector<std::vector<double>> cols(13);
+    for (const auto& c : sim.cracks()) {
+      const double row[13] = {c.time_s - st.loading_start_time_s, static_cast<double>(c.step), c.position.x(), c.position.y(),
+                              c.position.z(), c.normal.x(), c.normal.y(), c.normal.z(),
+                              c.mode == engine::CrackMode::Shear ? 1.0 : 0.0, c.tensile_stress_pa * 1e-6,
+                              c.shear_stress_pa * 1e-6, c.radius_m, c.time_s >= st.loading_start_time_s ? 1.0 : 0.0};
+      for (int k = 0; k < 13; ++k) cols[static_cast<std::size_t>(k)].push_back(row[k]);
+    }
+    io::write_file_atomic(ro.out_dir / "cracks.csv",
+                          io::format_csv({"time_s", "step", "x_m", "y_m", "z_m", "normal_x", "normal_y", "normal_z",
+                                          "mode_shear", "tensile_stress_mpa", "shear_stress_mpa", "radius_m", "during_loading"},
+                                         cols));
+  }
+
+  // reduction
+  nlohmann::json notes = nlohmann::json::array();
+  nlohmann::json results;
+  lab::IsrmResult isrm;
+  bool reduced = false;
+  try {
+    isrm = measure::reduce_curve(st.curve, in.test.kind == TestKind::Ucs ? 0.0 : in.test.confining_pressure_pa);
+    reduced = true;
+    results = isrm_json(isrm);
+  } catch (const std::invalid_argument& e) {
+    notes.push_back(std::string("ISRM reduction refused the simulated curve: ") + e.what());
+    results["peak_axial_stress_mpa"] = nullptr;
+  }
+  results["confining_pressure_mpa"] = in.test.confining_pressure_pa * 1e-6;
+  results["stop_reason"] = st.stop_reason;
+  const auto& last = st.curve.back();
+  results["cracks_tensile"] = last.cracks_tensile;
+  results["cracks_shear"] = last.cracks_shear;
+  results["cracks_total"] = last.cracks_tensile + last.cracks_shear;
+  results["final_axial_strain"] = last.axial_strain;
+  // failure plane: post-peak cracks (else the last 30 % of the loading cracks)
+  {
+    const double t_peak = st.loading_start_time_s + st.curve[st.peak_index].time_s;
+    std::vector<Vec3> post, loading;
+    for (const auto& c : sim.cracks()) {
+      if (c.time_s >= st.loading_start_time_s) loading.push_back(c.position);
+      if (c.time_s > t_peak) post.push_back(c.position);
+    }
+    std::string used = "post-peak cracks";
+    if (post.size() < 10) {
+      post.assign(loading.begin() + static_cast<std::ptrdiff_t>(loading.size() * 7 / 10), loading.end());
+      used = "last 30 % of the cracks (fewer than 10 after the peak)";
+    }
+    measure::PlaneFitOptions po;
+    po.inlier_distance_m = 2.0 * st.frame.mean_grain_diameter_m;
+    const auto plane = measure::fit_failure_plane(post, po);
+    results["failure_plane_angle_deg"] = plane.valid ? nlohmann::json(plane.angle_to_horizontal_deg) : nlohmann::json();
+    results["failure_plane"] = {{"valid", plane.valid},
+                                {"cracks_used", used},
+                                {"points", plane.points},
+                                {"inliers", plane.inliers},
+                                {"normal", {plane.normal.x(), plane.normal.y(), plane.normal.z()}},
+                                {"point_m", {plane.point.x(), plane.point.y(), plane.point.z()}},
+                                {"rms_distance_m", plane.rms_distance_m},
+                                {"note", plane.note}};
+  }
+  const double inertial_peak = inertial_number_at_peak(st, in.material.grain_density_kg_m3);
+  if (inertial_peak > 1e-3) notes.push_back(fmt::format("inertial number at the peak {:.3g} exceeds 1e-3: not quasi-static", inertial_peak));
+  if (in.test.kind == TestKind::Triaxial && !st.consolidation_converged) {
+    notes.push_back("consolidation reached max_consolidation_steps before the stresses settled within tolerance");
+  }
+
+  // lab curve overlay
+  std::optional<io::CsvTable> lab_tab;
+  if (!in.lab_curve.empty()) {
+    lab_tab = io::read_numeric_csv(in.lab_curve, {"axial_stress_mpa", "axial_strain", "lateral_strain"}, 3);
+    try {
+      lab::IsrmOptions lo;
+      lo.confining_pressure_pa = in.test.kind == TestKind::Ucs ? 0.0 : in.test.confining_pressure_pa;
+      const auto lr = lab::reduce_compression_curve(scaled(lab_tab->column("axial_stress_mpa"), 1e6),
+                                                    lab_tab->column("axial_strain"), lab_tab->column("lateral_strain"), lo);
+      results["lab_curve"] = isrm_json(lr);
+      results["lab_curve"]["file"] = in.lab_curve;
+    } catch (const std::invalid_argument& e) {
+      throw InputError(fmt::format("{}: {}", in.lab_curve, e.what()));
+    }
+  }
+
+  // plots
+  nlohmann::json plots = nlohmann::json::array();
+  if (in.output.plots) {
+    try {
+      if (!report::gnuplot_available()) throw std::runtime_error("gnuplot with the pngcairo terminal was not found");
+      std::vector<double> ea, el, ev, s1, q, ct, cs;
+      for (const auto& p : st.curve) {
+        ea.push_back(100 * p.axial_strain);
+        el.push_back(100 * p.lateral_strain);
+        ev.push_back(100 * p.volumetric_strain);
+        s1.push_back(p.axial_stress_pa * 1e-6);
+        q.push_back(p.deviator_stress_pa * 1e-6);
+        ct.push_back(static_cast<double>(p.cracks_tensile));
+        cs.push_back(static_cast<double>(p.cracks_shear));
+      }
+      const std::string what = in.test.kind == TestKind::Ucs ? "UCS"
+                                                             : fmt::format("triaxial, sigma3 = {:g} MPa", in.test.confining_pressure_pa * 1e-6);
+      std::vector<report::CurveSeries> ss{{"simulation", ea, s1, "lines lw 2"}};
+      std::vector<report::CurveSeries> sv{{"axial (sim.)", ea, s1, "lines lw 2 lc rgb '#1f77b4'"},
+                                          {"lateral (sim.)", el, s1, "lines lw 2 lc rgb '#2ca02c'"},
+                                          {"volumetric (sim.)", ev, s1, "lines lw 2 lc rgb '#d62728'"}};
+      std::vector<report::CurveSeries> sq{{"simulation", ea, q, "lines lw 2"}};
+      if (lab_tab) {
+        const auto lea = scaled(lab_tab->column("axial_strain"), 100), lel = scaled(lab_tab->column("lateral_strain"), 100);
+        std::vector<double> lev(lea.size()), lq(lea.size());
+        const auto& ls = lab_tab->column("axial_stress_mpa");
+        for (std::size_t i = 0; i < lea.size(); ++i) {
+          lev[i] = lea[i] + 2 * lel[i];
+          lq[i] = ls[i] - in.test.confining_pressure_pa * 1e-6;
+        }
+        ss.push_back({"lab", lea, ls, "lines lw 2 dt 2 lc rgb 'black'"});
+        sv.push_back({"axial (lab)", lea, ls, "lines lw 2 dt 2 lc rgb '#1f77b4'"});
+        sv.push_back({"lateral (lab)", lel, ls, "lines lw 2 dt 2 lc rgb '#2ca02c'"});
+        sv.push_back({"volumetric (lab)", lev, ls, "lines lw 2 dt 2 lc rgb '#d62728'"});
+        sq.push_back({"lab", lea, lq, "lines lw 2 dt 2 lc rgb 'black'"});
+      }
+      report::plot_curves(plot_dir / "stress_strain.png", "Axial stress - axial strain (" + what + ")", "axial strain (%)",
+                          "axial stress (MPa)", ss);
+      report::plot_curves(plot_dir / "strains_vs_stress.png", "Axial, lateral and volumetric strain (" + what + ")",
+                          "strain (%)", "axial stress (MPa)", sv);
+      report::plot_curves(plot_dir / "deviator.png", "Deviator stress (" + what + ")", "axial strain (%)",
+                          "deviator stress q = sigma1 - sigma3 (MPa)", sq);
+      report::plot_curves(plot_dir / "cracks.png", "Micro-cracks (" + what + ")", "axial strain (%)", "cracks",
+                          {{"tensile", ea, ct, "lines lw 2"}, {"shear", ea, cs, "lines lw 2"}});
+      plots.push_back("plots/stress_strain.png");
+      plots.push_back("plots/strains_vs_stress.png");
+      plots.push_back("plots/deviator.png");
+      plots.push_back("plots/cracks.png");
+      if (!snapshots.empty() && reduced) {
+        // stages: initial, 50 % and 90 % of the peak (pre-peak), verge of failure (the peak)
+        auto nearest = [&](double frac) {
+          std::size_t best = 0;
+          for (std::size_t i = 0; i < snapshots.size(); ++i) {
+            if (std::fabs(snapshots[i].axial_stress_pa - frac * isrm.peak_axial_stress_pa) <
+                std::fabs(snapshots[best].axial_stress_pa - frac * isrm.peak_axial_stress_pa))
+              best = i;
+          }
+          return best;
+        };
+        const std::size_t idx[4] = {0, nearest(0.5), nearest(0.9), snapshots.size() - 1};
+        const char* names[4] = {"(i) initial", "(ii) intermediate", "(iii) intermediate", "(iv) verge of failure"};
+        std::vector<report::ArrowField> vf, df;
+        for (int k = 0; k < 4; ++k) {
+          const auto& s = snapshots[idx[k]];
+          const std::string t = fmt::format("{} {:.2f} MPa", names[k], s.axial_stress_pa * 1e-6);
+          vf.push_back({t, scaled(s.x_m, 1e3), scaled(s.z_m, 1e3), s.vx_m_s, s.vz_m_s, s.speed_m_s, "m/s"});
+          df.push_back({t, scaled(s.x_m, 1e3), scaled(s.z_m, 1e3), s.ux_m, s.uz_m, s.displacement_m, "m"});
+        }
+        const double arrow = 1.5 * st.frame.mean_grain_diameter_m * 1e3;
+        report::plot_arrow_fields(plot_dir / "velocity_section.png", "Grain velocity, vertical mid-section (" + what + ")", vf, arrow);
+        report::plot_arrow_fields(plot_dir / "displacement_section.png",
+                                  "Grain displacement since loading began, vertical mid-section (" + what + ")", df, arrow);
+        plots.push_back("plots/velocity_section.png");
+        plots.push_back("plots/displacement_section.png");
+        nlohmann::json stages = nlohmann::json::array();
+        for (int k = 0; k < 4; ++k) {
+          const auto& s = snapshots[idx[k]];
+          stages.push_back({{"stage", names[k]}, {"axial_stress_mpa", s.axial_stress_pa * 1e-6}, {"axial_strain", s.axial_strain},
+                            {"grains", s.size()}, {"max_speed_m_s", s.max_speed_m_s()}, {"max_displacement_m", s.max_displacement_m()}});
+        }
+        results["section_stages"] = stages;
+      }
+    } catch (const std::runtime_error& e) {
+      notes.push_back(std::string("plots skipped: ") + e.what());
+    }
+  }
+
+  const double wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+  const std::uint64_t steps = sim.steps();
+  nlohmann::json summary;
+  summary["arenite_version"] = ARENITE_VERSION;
+  summary["test"] = {{"kind", to_string(in.test.kind)},
+                     {"confinement", in.test.kind == TestKind::Ucs ? "none" : to_string(in.test.confinement)},
+                     {"confining_pressure_mpa", in.test.confining_pressure_pa * 1e-6},
+                     {"stop_stress_fraction", in.test.stop_stress_fraction}};
+  summary["results"] = results;
+  summary["specimen"] = {{"grains", sim.grain_count()},
+                         {"spheres", sim.sphere_count()},
+                         {"bonds", sim.bond_count()},
+                         {"bonds_intact_at_end", sim.intact_bond_count()},
+                         {"porosity", spec->stats.porosity},
+                         {"coordination_number", spec->stats.coordination_number},
+                         {"radius_ratio", spec->stats.radius_ratio},
+                         {"mean_grain_diameter_m", st.frame.mean_grain_diameter_m},
+                         {"diameter_m", 2 * st.frame.radius_m},
+                         {"height_m", st.frame.top_z_m - st.frame.bottom_z_m},
+                         {"source", in.specimen_dir.empty() ? (ro.specimen ? "provided" : "built") : in.specimen_dir},
+                         {"notes", spec->stats.notes}};
+  summary["numerics"] = {{"timestep_s", sim.timestep()},
+                         {"steps", steps},
+                         {"consolidation_steps", st.consolidation_steps},
+                         {"loading_steps", steps - st.loading_start_step},
+                         {"axial_strain_rate_per_s", st.strain_rate_per_s},
+                         {"strain_rate_inertial_limit_per_s", st.strain_rate_inertial_limit_per_s},
+                         {"strain_rate_wave_limit_per_s", st.strain_rate_wave_limit_per_s},
+                         {"platen_speed_m_s", st.platen_speed_m_s},
+                         {"inertial_number", inertial_peak},
+                         {"inertial_number_reference", st.inertial_number_reference},
+                         {"reference_pressure_mpa", st.reference_pressure_pa * 1e-6},
+                         {"density_scaling", eo.density_scaling},
+                         {"energy_closure_error", eo.track_energy ? nlohmann::json(sim.energy().closure_error()) : nlohmann::json()}};
+  summary["performance"] = {{"wall_s", wall_s},
+                            {"stepping_wall_s", loop_s},
+                            {"particle_steps_per_s", loop_s > 0 ? static_cast<double>(sim.grain_count()) *
+                                                                      static_cast<double>(steps - steps_before) / loop_s
+                                                                : 0.0},
+                            {"threads", threads},
+                            {"memory_bytes", sim.memory_bytes()}};
+  summary["outputs"] = {{"curve", "curve.csv"}, {"cracks", "cracks.csv"}, {"plots", plots},
+                        {"vtk", in.output.vtk ? nlohmann::json({"vtk/grains.pvd", "vtk/bonds.pvd", "vtk/cracks.pvd", "vtk/walls.pvd"})
+                                              : nlohmann::json::array()}};
+  summary["notes"] = notes;
+  summary["config"] = in.config_json;
+  io::write_file_atomic(ro.out_dir / "summary.json", summary.dump(2) + "\n");
+  (void)run_start;
+  return summary;
+}
+
+}  // namespace arenite::lab_tests

@@ -1,0 +1,85 @@
+// lab_tests/run_lab_test.hpp — one virtual lab test end to end, as `arenite run` does it:
+// validated configuration → specimen → UCS or triaxial test → outputs.
+//
+// Promise: parse_run_config validates the whole configuration ([material], [sample],
+// [engine], [test], [output]; `--set section.key=value` overrides through the same
+// validation) and throws io::ConfigError / InputError (exit 2) before anything is written.
+// run_lab_test then writes into the output directory:
+//   curve.csv      one row per record (measure::curve_columns()), appended during the run
+//                  (always a valid CSV prefix);
+//   cracks.csv     every micro-crack: time, step, position, normal, mode, stresses, radius;
+//   summary.json   results (ISRM reduction of the simulated curve, failure plane, cracks),
+//                  specimen, numerics (time step, steps, loading rate, inertial number),
+//                  performance (wall time, particle-steps/s, threads), the effective config;
+//   vtk/           grains_NNNN.vtu (velocity, displacement, Love–Weber stress), bonds_NNNN.vtu
+//                  (intact flag), cracks_NNNN.vtu, walls_NNNN.vtu and one .pvd per kind;
+//   plots/         stress_strain.png, strains_vs_stress.png, deviator.png, cracks.png,
+//                  velocity_section.png, displacement_section.png (gnuplot; skipped with
+//                  a note in summary.json when gnuplot is missing);
+// and prints a progress line (strain, stress, cracks, steps/s, time left) to stderr.
+// A user's lab curve (CSV: axial_stress_mpa, axial_strain, lateral_strain) is reduced by
+// the same ISRM call and overlaid in the plots.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "arenite/engine/simulation.hpp"
+#include "arenite/io/config.hpp"
+#include "arenite/lab_tests/compression_test.hpp"
+#include "arenite/sample/specimen.hpp"
+
+namespace arenite::lab_tests {
+
+/// [test] and [output] sections.
+io::SectionSpec test_schema();
+io::SectionSpec output_schema();
+/// [sample] for the lattice development specimen (grains, diameter_mm, height_mm, seed).
+io::SectionSpec lattice_sample_schema();
+/// The whole run schema: material + sample + engine + test + output.
+io::Schema run_schema();
+
+struct OutputOptions {
+  bool vtk = true;
+  double vtk_every_axial_strain = 0.002;
+  bool plots = true;
+  double section_half_thickness_diameters = 0.5;
+  std::string progress = "auto";  ///< auto | on | off
+};
+
+struct RunInputs {
+  std::filesystem::path config_file;
+  nlohmann::json config_json;  ///< effective configuration, for the summary
+  model::Material material;
+  engine::EngineOptions engine;
+  CompressionTestOptions test;
+  OutputOptions output;
+  std::size_t sample_grains = 0;
+  double sample_diameter_m = 0.038, sample_height_m = 0.090;
+  std::uint64_t sample_seed = 42;
+  std::string specimen_dir;  ///< load this saved specimen instead of building one
+  std::string lab_curve;     ///< user's lab curve CSV ("" = none)
+};
+
+RunInputs parse_run_config(const std::filesystem::path& file, const std::vector<std::string>& overrides);
+
+struct RunOptions {
+  std::filesystem::path out_dir;
+  int threads = 1;
+  std::string label;  ///< shown in the progress line
+  /// A specimen already built (reproduce builds once and reuses it); else RunInputs decide.
+  std::shared_ptr<const sample::Specimen> specimen;
+};
+
+/// Builds or loads the specimen the inputs ask for.
+sample::Specimen make_specimen(const RunInputs& in);
+
+/// Runs the test, writes the outputs, returns summary.json's content.
+nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& options);
+
+}  // namespace arenite::lab_tests
