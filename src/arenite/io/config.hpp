@@ -12,7 +12,11 @@
 // marked `repeated` is an array of tables ([[ultrasound.sample]]). A section marked
 // `includable` may hold `file = "other.toml"`: that file's table of the same name is read
 // first (path relative to the including file) and the including section's own keys
-// override it — this is how a run config points at a material file.
+// override it — this is how a run config points at a material file. An included file must
+// be a regular file; includes nest up to 8 deep and cycles are reported.
+//
+// The text must be UTF-8 TOML 1.0: raw control characters, invalid UTF-8 and non-ASCII
+// characters outside strings and comments are syntax errors with their line and column.
 //
 // Every spec member has a default member initializer so that designated initializers
 // (KeySpec{.name = "porosity", .min = 0.0}) compile cleanly under -Wextra.

@@ -5,7 +5,9 @@
 // 1-based index): missing required column, non-numeric or empty cell, a row with a
 // different number of fields than the header, an empty file, fewer rows than required.
 // Blank lines and lines starting with '#' are skipped (they keep their row numbers).
-// Extra columns beyond the required ones are allowed and kept.
+// Extra columns beyond the required ones are allowed and kept. Column names must be
+// non-empty, unique and free of control characters; NaN and infinity are refused as
+// non-finite; CRLF line ends, a UTF-8 byte-order mark and "quoted" names are accepted.
 #pragma once
 
 #include <cstddef>
