@@ -1,0 +1,47 @@
+// report/reproduce_report.hpp — the markdown report of `arenite reproduce`: each run
+// against the paper's values (Antony et al.: UCS ≈ 125 MPa, E = 18.6 GPa, failure plane
+// ≈ 45°) with the relative error, the triaxial peaks against σ3, and the figure list.
+//
+// Promise: format_reproduce_report is a pure function of its inputs (plain values): a
+// table row per run with the measured value, the paper's value where the paper gives one,
+// and the error (measured/paper − 1, or the difference in degrees for angles); missing
+// values print as "n/a". Nothing is adjusted: the numbers are the runs' summaries.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace arenite::report {
+
+struct ReproduceRun {
+  std::string name;            ///< e.g. "ucs_K2.5"
+  std::string kind;            ///< "ucs" or "triaxial"
+  double stiffness_ratio = 0;  ///< K
+  double confining_pressure_mpa = 0;
+  std::optional<double> peak_axial_stress_mpa, peak_deviator_stress_mpa, youngs_modulus_gpa, poisson_ratio,
+      axial_strain_at_peak, failure_plane_angle_deg, dilation_onset_stress_mpa;
+  long cracks_tensile = 0, cracks_shear = 0;
+  double wall_s = 0;
+  std::string status;  ///< "ok" or the failure
+};
+
+struct PaperValues {
+  double ucs_mpa = 125.0;
+  double youngs_modulus_gpa = 18.6;
+  double failure_plane_angle_deg = 45.0;
+};
+
+struct ReproduceContext {
+  std::string specimen_description;  ///< grains, porosity, coordination number, source
+  bool quick = false;
+  double total_wall_s = 0;
+  std::vector<std::string> figures;  ///< relative PNG paths
+  std::vector<std::string> notes;
+  std::vector<std::string> mohr_coulomb;  ///< one line per K
+};
+
+std::string format_reproduce_report(const std::vector<ReproduceRun>& runs, const PaperValues& paper,
+                                    const ReproduceContext& context);
+
+}  // namespace arenite::report
