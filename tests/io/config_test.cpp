@@ -605,6 +605,10 @@ TEST_F(ConfigTest, SetValueMustBeUtf8) {
             "--set material.name=caf\xe9: not valid UTF-8 text");
   EXPECT_EQ(one_error(kGood, {"material.name=\xed\xa0\x80"}),  // an encoded surrogate
             "--set material.name=\xed\xa0\x80: not valid UTF-8 text");
+  // Found by fuzz_toml_config: a non-ASCII bare word reached toml++ (marzer/tomlplusplus#295).
+  EXPECT_EQ(one_error(kGood, {"material.friction_coefficient=\xcb\x9biaterod = \"cs\""}),
+            "--set material.friction_coefficient=\xcb\x9biaterod = \"cs\": expected a float (an "
+            "integer is accepted), got string \"\xcb\x9biaterod = \"cs\"\" (allowed: value >= 0)");
   const Config c = Config::parse(kGood, "run.toml", schema_, {"material.name=Grès des Vosges"});
   EXPECT_EQ(c.get_string("material.name"), "Grès des Vosges");
   EXPECT_NO_THROW((void)c.to_json().dump());

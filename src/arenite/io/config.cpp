@@ -1134,9 +1134,13 @@ class Validator {
       return;
     }
     // The value in TOML syntax; anything that is not one TOML value is a bare string.
+    // It is screened like a file (toml++ must not see what it mishandles).
     auto doc = std::make_unique<toml::table>();
     try {
-      *doc = toml::parse("v = " + value, std::string_view("--set"));
+      const std::string as_toml = "v = " + value;
+      const Screened screened = screen_toml(as_toml);
+      if (!screened.ok) throw std::runtime_error("not TOML");
+      *doc = toml::parse(screened.rewritten ? *screened.rewritten : as_toml, std::string_view("--set"));
       if (doc->size() != 1 || !doc->get("v")) throw std::runtime_error("not one value");
     } catch (const std::exception&) {
       doc = std::make_unique<toml::table>();
