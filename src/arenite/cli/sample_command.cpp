@@ -1,0 +1,83 @@
+// cli/sample_command.cpp — `arenite sample CONFIG.toml --out DIR [--set k=v ...] [--threads N]`:
+// validates the whole configuration ([material], [sample], [sample.clump_mix], [engine])
+// before anything is created (exit 2 listing every problem), builds the specimen with a
+// progress line every few seconds, saves DIR/specimen.bin and DIR/specimen.json, prints
+// the report and where it went.
+#include <omp.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "arenite/cli/commands.hpp"
+#include "arenite/engine/engine_config.hpp"
+#include "arenite/io/config.hpp"
+#include "arenite/io/errors.hpp"
+#include "arenite/model/material.hpp"
+#include "arenite/sample/builder.hpp"
+#include "arenite/sample/sample_config.hpp"
+
+namespace arenite::cli {
+namespace {
+
+struct SampleCommandOptions {
+  std::string config;
+  std::string out_dir;
+  std::vector<std::string> overrides;
+  int threads = 0;
+};
+
+int run_sample(const SampleCommandOptions& o) {
+  io::Schema schema;
+  io::SectionSpec mat = model::material_schema();
+  schema.sections.push_back(mat);
+  schema.add(sample::sample_config_schema());
+  schema.sections.push_back(engine::engine_schema());
+  const io::Config cfg = io::Config::load(o.config, schema, o.overrides);
+  const model::Material material = cfg.has_section("material")
+                                       ? model::material_from_config(cfg.section("material"))
+                                       : model::Material::niger_delta_sandstone();
+  try {
+    material.validate();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(fmt::format("{}: {}", o.config, e.what()));
+  }
+  sample::SampleOptions so = sample::sample_options_from_config(cfg, material);
+  if (o.threads > 0) {
+    so.threads = o.threads;
+    omp_set_num_threads(o.threads);
+  }
+  fmt::print("arenite sample: {} grains in a {}, targets porosity {:.3f}, coordination {:.2f}, seed {}\n",
+             so.grains, so.geometry->describe(), so.target_porosity, so.target_coordination_number,
+             so.seed);
+  std::fflush(stdout);
+  const sample::Specimen sp = sample::build_specimen(so, material, [](const std::string& line) {
+    fmt::print("{}\n", line);
+    std::fflush(stdout);
+  });
+  sample::save_specimen(sp, o.out_dir);
+  fmt::print("{}", sample::specimen_report(sp));
+  fmt::print("specimen written to {} (specimen.bin, specimen.json)\n",
+             std::filesystem::path(o.out_dir).string());
+  return 0;
+}
+
+}  // namespace
+
+void register_sample_command(CLI::App& app, CommandRunner& runner) {
+  auto opts = std::make_shared<SampleCommandOptions>();
+  auto* sub = app.add_subcommand("sample", "Build a bonded specimen and save it for the lab tests");
+  sub->add_option("config", opts->config, "configuration TOML ([material], [sample], [engine])")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--out,-o", opts->out_dir, "output directory (created)")->required();
+  sub->add_option("--set", opts->overrides, "override section.key=value (repeatable)");
+  sub->add_option("--threads", opts->threads, "OpenMP threads")->check(CLI::Range(1, 1024));
+  sub->callback([opts, &runner] { runner = [opts] { return run_sample(*opts); }; });
+}
+
+ARENITE_COMMAND(register_sample_command);
+
+}  // namespace arenite::cli

@@ -1,0 +1,171 @@
+// sample/sample_config.cpp — [sample] keys (units in the names), ranges and defaults.
+#include "arenite/sample/sample_config.hpp"
+
+#include <cmath>
+
+#include "arenite/io/errors.hpp"
+#include "arenite/model/clump_shape.hpp"
+
+namespace arenite::sample {
+
+namespace {
+
+io::KeySpec num(const char* name, double def, double lo, bool lo_ex, double hi, bool hi_ex,
+                const char* desc, bool integer = false, bool with_default = true) {
+  io::KeySpec k;
+  k.name = name;
+  k.type = integer ? io::ValueType::Integer : io::ValueType::Float;
+  if (with_default) {
+    if (integer) k.default_value = static_cast<std::int64_t>(def);
+    else k.default_value = def;
+  }
+  k.min = lo;
+  k.min_exclusive = lo_ex;
+  k.max = hi;
+  k.max_exclusive = hi_ex;
+  k.description = desc;
+  return k;
+}
+
+}  // namespace
+
+io::SectionSpec sample_schema() {
+  const SampleOptions d;
+  const CylinderDimensions cyl;
+  const VNotchBlockDimensions vn;
+  const BrazilianDiscDimensions bd;
+  io::SectionSpec s;
+  s.name = "sample";
+  s.description = "the virtual specimen: geometry, resolution, structure targets";
+  io::KeySpec geom;
+  geom.name = "geometry";
+  geom.type = io::ValueType::String;
+  geom.default_value = std::string("cylinder");
+  geom.allowed = {"cylinder", "vnotch", "brazilian"};
+  geom.description = "specimen shape";
+  s.keys.push_back(geom);
+  s.keys.push_back(num("diameter_mm", cyl.diameter_m * 1e3, 0, true, 1e4, false,
+                       "cylinder or disc diameter, mm (cylinder default 38, disc 38)"));
+  s.keys.push_back(num("height_mm", cyl.height_m * 1e3, 0, true, 1e4, false,
+                       "cylinder height, mm (default 90)"));
+  s.keys.push_back(num("width_mm", vn.width_m * 1e3, 0, true, 1e4, false, "V-notch block width, mm"));
+  s.keys.push_back(num("block_height_mm", vn.height_m * 1e3, 0, true, 1e4, false,
+                       "V-notch block height, mm"));
+  s.keys.push_back(num("thickness_mm", vn.thickness_m * 1e3, 0, true, 1e4, false,
+                       "V-notch block thickness, mm (disc: thickness_mm too, default 19)",
+                       false, false));
+  s.keys.push_back(num("notch_angle_deg", vn.notch_angle_deg, 0, true, 180, true,
+                       "V-notch opening angle, degrees (paper: 50)"));
+  s.keys.push_back(num("notch_depth_mm", vn.notch_depth_m * 1e3, 0, true, 1e4, false,
+                       "V-notch depth, mm"));
+  (void)bd;
+  s.keys.push_back(num("grains", static_cast<double>(d.grains), 10, false, 5e7, false,
+                       "target number of grains (resolution; the builder upscales)", true));
+  s.keys.push_back(num("target_porosity", 0.22, 0, true, 1, true,
+                       "target porosity, fraction (default: the material's)", false, false));
+  s.keys.push_back(num("target_coordination_number", 9.0, 0, true, 14, false,
+                       "target bonded contacts per grain (default: the material's)", false,
+                       false));
+  s.keys.push_back(num("porosity_tolerance", d.porosity_tolerance, 0, true, 0.1, false,
+                       "allowed |achieved - target| porosity, absolute"));
+  s.keys.push_back(num("coordination_tolerance", d.coordination_tolerance, 0, true, 3, false,
+                       "allowed |achieved - target| coordination number"));
+  s.keys.push_back(num("seed", static_cast<double>(d.seed), 0, false, 9.2e18, false,
+                       "random seed (placement, sizes, orientations, strengths)", true));
+  s.keys.push_back(num("radius_ratio", 1.66, 1, false, 10, false,
+                       "largest / smallest sphere radius (default: the material's)", false,
+                       false));
+  s.keys.push_back(num("max_spheres_per_grain", d.max_spheres_per_grain, 1, false, 8, false,
+                       "auto clump mix: most overlapping spheres a grain may grow to", true));
+  s.keys.push_back(num("max_gap_fraction", d.max_gap_fraction, 0, false, 1, false,
+                       "largest bond gap tolerance, fraction of the mean sphere radius"));
+  s.keys.push_back(num("relaxation_stress_mpa", d.relaxation_stress_pa * 1e-6, 0, true, 1e3,
+                       false, "isotropic stress the packing is relaxed to, MPa"));
+  io::KeySpec mix;
+  mix.name = "clump_mix";
+  mix.type = io::ValueType::String;
+  mix.default_value = std::string("auto");
+  mix.allowed = {"auto", "table"};
+  mix.description =
+      "auto: the builder grows clumps to reach the targets; table: use [sample.clump_mix]";
+  s.keys.push_back(mix);
+  return s;
+}
+
+io::SectionSpec clump_mix_schema() {
+  io::SectionSpec s;
+  s.name = "sample.clump_mix";
+  s.description = "fractions of the grains per clump shape (used when sample.clump_mix = \"table\")";
+  for (const auto& t : model::clump_library()) {
+    io::KeySpec k = num(t.name.c_str(), 0.0, 0, false, 1, false, "fraction of the grains");
+    s.keys.push_back(k);
+  }
+  return s;
+}
+
+io::Schema sample_config_schema() {
+  io::Schema sc;
+  sc.sections.push_back(sample_schema());
+  sc.sections.push_back(clump_mix_schema());
+  return sc;
+}
+
+SampleOptions sample_options_from_config(const io::Config& config, const model::Material& m) {
+  SampleOptions o;
+  const auto& s = config.section("sample");
+  const std::string g = s.get_string("geometry");
+  if (g == "cylinder") {
+    o.geometry = std::make_shared<CylinderSpecimen>(
+        CylinderDimensions{s.get_float("diameter_mm") * 1e-3, s.get_float("height_mm") * 1e-3});
+  } else if (g == "vnotch") {
+    VNotchBlockDimensions d;
+    d.width_m = s.get_float("width_mm") * 1e-3;
+    d.height_m = s.get_float("block_height_mm") * 1e-3;
+    if (s.has("thickness_mm")) d.thickness_m = s.get_float("thickness_mm") * 1e-3;
+    d.notch_angle_deg = s.get_float("notch_angle_deg");
+    d.notch_depth_m = s.get_float("notch_depth_mm") * 1e-3;
+    try {
+      o.geometry = std::make_shared<VNotchBlock>(d);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("[sample] V-notch block: ") + e.what());
+    }
+  } else {
+    BrazilianDiscDimensions d;
+    d.diameter_m = s.given("diameter_mm") ? s.get_float("diameter_mm") * 1e-3 : d.diameter_m;
+    if (s.has("thickness_mm")) d.thickness_m = s.get_float("thickness_mm") * 1e-3;
+    o.geometry = std::make_shared<BrazilianDisc>(d);
+  }
+  o.grains = static_cast<std::size_t>(s.get_int("grains"));
+  o.target_porosity = s.has("target_porosity") ? s.get_float("target_porosity") : m.porosity;
+  o.target_coordination_number = s.has("target_coordination_number")
+                                     ? s.get_float("target_coordination_number")
+                                     : m.coordination_number;
+  o.porosity_tolerance = s.get_float("porosity_tolerance");
+  o.coordination_tolerance = s.get_float("coordination_tolerance");
+  o.seed = static_cast<std::uint64_t>(s.get_int("seed"));
+  o.radius_ratio = s.has("radius_ratio") ? s.get_float("radius_ratio") : m.radius_ratio;
+  o.max_spheres_per_grain = static_cast<int>(s.get_int("max_spheres_per_grain"));
+  o.max_gap_fraction = s.get_float("max_gap_fraction");
+  o.relaxation_stress_pa = s.get_float("relaxation_stress_mpa") * 1e6;
+  o.auto_clump_mix = s.get_string("clump_mix") == "auto";
+  if (!o.auto_clump_mix) {
+    if (!config.has_section("sample.clump_mix")) {
+      throw InputError("[sample] clump_mix = \"table\" needs a [sample.clump_mix] table of fractions");
+    }
+    const auto& t = config.section("sample.clump_mix");
+    o.clump_mix.clear();
+    double sum = 0.0;
+    for (const auto& tpl : model::clump_library()) {
+      const double f = t.get_float(tpl.name);
+      if (f > 0) o.clump_mix.push_back({tpl.name, f});
+      sum += f;
+    }
+    if (std::fabs(sum - 1.0) > 1e-6) {
+      throw InputError("[sample.clump_mix]: the fractions sum to " + std::to_string(sum) +
+                       ", they must sum to 1");
+    }
+  }
+  return o;
+}
+
+}  // namespace arenite::sample

@@ -1,0 +1,54 @@
+// sample/sample_config.hpp — the [sample] section of a configuration and the options of
+// the specimen builder.
+//
+// Promise: sample_schema() lists every [sample] key with its unit, range and default (the
+// paper's specimen: a 38 mm x 90 mm cylinder, targets from the material: porosity 0.22,
+// coordination number 9, radius ratio 1.66); sample_options_from_config() turns a
+// validated section into SampleOptions, taking the targets and radius ratio from the
+// material when the keys are absent. Keys relied on by scripts: sample.grains,
+// sample.target_porosity, sample.target_coordination_number, sample.seed.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "arenite/io/config.hpp"
+#include "arenite/model/material.hpp"
+#include "arenite/sample/geometry.hpp"
+#include "arenite/sample/packing.hpp"
+
+namespace arenite::sample {
+
+struct SampleOptions {
+  std::shared_ptr<const SpecimenGeometry> geometry = std::make_shared<CylinderSpecimen>();
+  std::size_t grains = 20000;
+  double target_porosity = 0.22;
+  double target_coordination_number = 9.0;
+  double porosity_tolerance = 0.005;        ///< absolute
+  double coordination_tolerance = 0.25;
+  std::uint64_t seed = 1;
+  /// "auto": single spheres packed, then grown in place into clumps of up to
+  /// max_spheres_per_grain overlapping spheres until the porosity is reached; otherwise
+  /// the library mix given here is packed as is (no overgrowth).
+  bool auto_clump_mix = true;
+  std::vector<ClumpMixEntry> clump_mix{{"sphere", 1.0}};
+  int max_spheres_per_grain = 4;
+  double radius_ratio = 1.66;
+  /// Largest gap (fraction of the mean sphere radius) across which a bond may form; the
+  /// builder picks the tolerance ≤ this that hits the target coordination number.
+  double max_gap_fraction = 0.1;
+  double relaxation_stress_pa = 1e6;
+  int threads = 0;
+};
+
+io::SectionSpec sample_schema();
+/// [sample.clump_mix]: fractions of library shapes (sphere, doublet, triplet, tetrad, rod3).
+io::SectionSpec clump_mix_schema();
+/// The [sample] + [sample.clump_mix] sections as one schema.
+io::Schema sample_config_schema();
+/// Reads the validated sections; `material` supplies the default targets.
+SampleOptions sample_options_from_config(const io::Config& config, const model::Material& material);
+
+}  // namespace arenite::sample
