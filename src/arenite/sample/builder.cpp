@@ -166,10 +166,10 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
   }
   if (o.target_coordination_number < 3.0 || o.target_coordination_number > 13.0) {
     throw InputError(fmt::format(
-        "sample.target_coordination_number = {:.2f} cannot be reached: a bonded random packing "
-        "has about 3 to 13 bonded neighbours per grain (touching contacts up to the gap "
-        "tolerance sample.max_gap_fraction = {})",
-        o.target_coordination_number, o.max_gap_fraction));
+        "sample.target_coordination_number = {:.2f} cannot be reached with clump mix {}: a bonded "
+        "random packing has 3 to 13 bonded neighbours per grain (reachable: 3 to 13; touching "
+        "contacts plus those within the gap tolerance sample.max_gap_fraction = {})",
+        o.target_coordination_number, mix_name, o.max_gap_fraction));
   }
 
   // ---- (1) dynamic packing ----

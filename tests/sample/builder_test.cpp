@@ -1,0 +1,168 @@
+// tests/sample/builder_test.cpp — the specimen builder on small cylinders: targets it can
+// reach are reached (porosity and coordination re-measured independently here), the same
+// seed gives the same specimen and another seed another one, unreachable targets are
+// refused with the reachable range, and the [sample] schema reads its keys.
+#include "arenite/sample/builder.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+#include <string>
+
+#include "arenite/io/errors.hpp"
+#include "arenite/sample/structure.hpp"
+
+namespace arenite::sample {
+namespace {
+
+SampleOptions small(std::size_t grains, std::uint64_t seed) {
+  SampleOptions o;
+  const double s = std::cbrt(static_cast<double>(grains) / 20000.0);
+  o.geometry = std::make_shared<CylinderSpecimen>(CylinderDimensions{0.038 * s, 0.090 * s});
+  o.grains = grains;
+  o.seed = seed;
+  o.threads = 1;
+  o.target_porosity = 0.45;  // reachable by the dense packing of this small cylinder
+  o.porosity_tolerance = 0.02;
+  o.target_coordination_number = 4.0;
+  o.coordination_tolerance = 0.1;
+  o.max_gap_fraction = 0.2;
+  return o;
+}
+
+void sphere_arrays(const Specimen& sp, std::vector<Eigen::Vector3d>& c, std::vector<double>& r,
+                   std::vector<std::size_t>& grain_of) {
+  for (std::size_t g = 0; g < sp.grains.size(); ++g) {
+    const auto& gr = sp.grains[g];
+    const Mat3 R = gr.orientation.toRotationMatrix();
+    for (const auto& s : gr.spheres) {
+      c.push_back(gr.position + R * s.offset);
+      r.push_back(s.radius);
+      grain_of.push_back(g);
+    }
+  }
+}
+
+TEST(Builder, ReachesReachableTargetsAndMeasurementsAgree) {
+  const model::Material mat;
+  const SampleOptions o = small(600, 3);
+  const Specimen sp = build_specimen(o, mat);
+  EXPECT_EQ(sp.stats.grains, sp.grains.size());
+  EXPECT_EQ(sp.stats.bonds, sp.bonds.size());
+  EXPECT_NEAR(sp.stats.porosity, o.target_porosity, o.porosity_tolerance);
+  EXPECT_NEAR(sp.stats.coordination_number, o.target_coordination_number, o.coordination_tolerance);
+  // coordination = 2 bonds / grains, by hand
+  EXPECT_DOUBLE_EQ(sp.stats.coordination_number,
+                   2.0 * static_cast<double>(sp.bonds.size()) / static_cast<double>(sp.grains.size()));
+  // independent re-measurement of the porosity with a finer line grid
+  std::vector<Eigen::Vector3d> c;
+  std::vector<double> r;
+  std::vector<std::size_t> gof;
+  sphere_arrays(sp, c, r, gof);
+  EXPECT_EQ(c.size(), sp.stats.spheres);
+  PorosityOptions po;
+  po.lines_per_mean_radius = 12;
+  const auto m = measure_porosity(*sp.geometry, c, r, po);
+  EXPECT_NEAR(m.porosity, sp.stats.porosity, 5 * (m.standard_error + sp.stats.porosity_uncertainty) + 1e-3);
+  // every bond joins two grains, once per grain pair, within the reported gap tolerance
+  std::set<std::pair<std::size_t, std::size_t>> seen;
+  double rmax = 0, rmin = 1e9;
+  for (double x : r) rmax = std::max(rmax, x), rmin = std::min(rmin, x);
+  for (const auto& b : sp.bonds) {
+    ASSERT_LT(b.sphere_a, c.size());
+    ASSERT_LT(b.sphere_b, c.size());
+    EXPECT_NE(gof[b.sphere_a], gof[b.sphere_b]);
+    EXPECT_TRUE(seen.insert(std::minmax(gof[b.sphere_a], gof[b.sphere_b])).second);
+    const double gap = (c[b.sphere_a] - c[b.sphere_b]).norm() - r[b.sphere_a] - r[b.sphere_b];
+    EXPECT_LE(gap, o.max_gap_fraction * rmax);
+  }
+  EXPECT_NEAR(sp.stats.radius_ratio, rmax / rmin, 1e-12);
+  EXPECT_LE(sp.stats.radius_ratio, o.radius_ratio + 1e-9);
+  EXPECT_GT(sp.stats.radius_ratio, 1.5);
+  // every sphere inside the cylinder walls
+  const auto* cyl = dynamic_cast<const CylinderSpecimen*>(sp.geometry.get());
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    EXPECT_LE(std::hypot(c[i].x(), c[i].y()) + r[i], cyl->radius_m() * (1 + 1e-3));
+  }
+  // deviates are standard normal-ish
+  double mean = 0;
+  for (const auto& b : sp.bonds) mean += b.normal_strength_deviate;
+  mean /= static_cast<double>(sp.bonds.size());
+  EXPECT_NEAR(mean, 0.0, 5.0 / std::sqrt(static_cast<double>(sp.bonds.size())));
+  EXPECT_GT(sp.stats.upscaling_factor, 1.0);
+}
+
+TEST(Builder, SameSeedSameSpecimenOtherSeedOther) {
+  const model::Material mat;
+  const Specimen a = build_specimen(small(400, 11), mat);
+  const Specimen b = build_specimen(small(400, 11), mat);
+  const Specimen c = build_specimen(small(400, 12), mat);
+  ASSERT_EQ(a.grains.size(), b.grains.size());
+  for (std::size_t i = 0; i < a.grains.size(); ++i) {
+    ASSERT_EQ(a.grains[i].position, b.grains[i].position) << i;
+    ASSERT_EQ(a.grains[i].mass, b.grains[i].mass) << i;
+  }
+  ASSERT_EQ(a.bonds.size(), b.bonds.size());
+  for (std::size_t i = 0; i < a.bonds.size(); ++i) {
+    EXPECT_EQ(a.bonds[i].sphere_a, b.bonds[i].sphere_a);
+    EXPECT_EQ(a.bonds[i].normal_strength_deviate, b.bonds[i].normal_strength_deviate);
+  }
+  EXPECT_EQ(a.stats.porosity, b.stats.porosity);
+  EXPECT_NE(a.grains[0].position, c.grains[0].position);
+  EXPECT_NE(a.stats.porosity, c.stats.porosity);
+}
+
+void expect_refusal(const SampleOptions& o, const std::string& fragment) {
+  try {
+    build_specimen(o, model::Material{});
+    FAIL() << "built a specimen for an unreachable target";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("reachable"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find("sample."), 0u) << msg;
+    EXPECT_NE(msg.find(fragment), std::string::npos) << msg;
+  }
+}
+
+TEST(Builder, UnreachableTargetsAreRefusedWithTheReachableRange) {
+  SampleOptions o = small(400, 5);
+  o.auto_clump_mix = false;
+  o.clump_mix = {{"sphere", 1.0}};
+  o.target_porosity = 0.05;  // single spheres: refused before packing
+  expect_refusal(o, "0.300 to 0.500");
+  o = small(400, 5);
+  o.target_coordination_number = 14.0;
+  expect_refusal(o, "coordination");
+  o = small(400, 5);
+  o.target_porosity = 0.35;  // below what this small packing and growth reach
+  expect_refusal(o, "porosity");
+  o = small(400, 5);
+  o.target_coordination_number = 12.0;  // more than the gap tolerance allows
+  o.max_gap_fraction = 0.01;
+  expect_refusal(o, "max_gap_fraction");
+}
+
+TEST(SampleConfig, KeysScriptsRelyOnAndMaterialDefaults) {
+  io::Schema schema;
+  schema.sections.push_back(model::material_schema());
+  schema.add(sample_config_schema());
+  const auto cfg = io::Config::parse("[sample]\ngrains = 1234\nseed = 9\n", "t.toml", schema,
+                                     {"sample.target_coordination_number=8.5"});
+  model::Material m;
+  m.porosity = 0.3;
+  const SampleOptions o = sample_options_from_config(cfg, m);
+  EXPECT_EQ(o.grains, 1234u);
+  EXPECT_EQ(o.seed, 9u);
+  EXPECT_DOUBLE_EQ(o.target_porosity, 0.3);  // from the material
+  EXPECT_DOUBLE_EQ(o.target_coordination_number, 8.5);
+  EXPECT_DOUBLE_EQ(o.radius_ratio, 1.66);
+  EXPECT_EQ(o.geometry->kind(), "cylinder");
+  EXPECT_NEAR(o.geometry->volume_m3(), M_PI * 0.019 * 0.019 * 0.09, 1e-12);
+  EXPECT_THROW(io::Config::parse("[sample]\ntarget_porosity = 1.5\n", "t.toml", schema), InputError);
+  const auto v = io::Config::parse("[sample]\ngeometry = \"vnotch\"\n", "t.toml", schema);
+  EXPECT_EQ(sample_options_from_config(v, m).geometry->kind(), "v_notch_block");
+}
+
+}  // namespace
+}  // namespace arenite::sample
