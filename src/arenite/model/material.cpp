@@ -150,9 +150,10 @@ std::string material_to_toml(const Material& m,
   quoted += '"';
   line("name", quoted);
   for (const auto& k : kKeys) {
-    // Shortest round-trip representation; integers are written with a decimal point so the
-    // value stays a TOML float.
-    std::string v = fmt::format("{}", m.*k.field / k.to_si);
+    // 15 significant digits hide the SI↔file unit conversion's last-bit noise
+    // (60e-6 m → 60 um, not 60.00000000000001); integers keep a decimal point so the value
+    // stays a TOML float.
+    std::string v = fmt::format("{:.15g}", m.*k.field / k.to_si);
     if (v.find_first_of(".eEn") == std::string::npos) v += ".0";
     line(k.name, v);
   }
