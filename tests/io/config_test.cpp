@@ -565,6 +565,11 @@ TEST_F(ConfigTest, NonAsciiOutsideStringsIsASyntaxError) {
             "run.toml:2:1: TOML syntax error: character '\xcc\xaa' (U+032A) is not allowed "
             "outside a string or comment");
   EXPECT_EQ(one_error("x = \xff\n"), "run.toml:1:5: TOML syntax error: invalid UTF-8 byte 0xFF");
+  // Found by fuzz_toml_config: quotes inside a bare value do not open a string for toml++.
+  EXPECT_EQ(one_error("2y = 0'''a[pu\xef\xbb\x87"),
+            "run.toml:1:14: TOML syntax error: character '\xef\xbb\x87' (U+FEC7) is not allowed "
+            "outside a string or comment");
+  EXPECT_THAT(one_error("a = x\"\xc3\xa9\"\n"), HasSubstr("run.toml:1:7: TOML syntax error: character"));
 }
 
 TEST_F(ConfigTest, RawControlCharactersAreSyntaxErrors) {

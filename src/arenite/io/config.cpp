@@ -128,6 +128,7 @@ Screened screen_toml(std::string_view text) {
   std::size_t copied = 0;  ///< text[0, copied) is already in `rewritten`
   bool rewrite = false;
   State st = State::Normal;
+  char last = '\n';  ///< last non-blank character outside strings and comments
   int line = 1;
   std::size_t line_start = 0;
   const auto column_of = [&](std::size_t at) {
@@ -157,6 +158,7 @@ Screened screen_toml(std::string_view text) {
       ++line;
       line_start = i + 1;
       if (st == State::Comment || st == State::Basic || st == State::Literal) st = State::Normal;
+      if (st == State::Normal) last = '\n';
       ++i;
       continue;
     }
@@ -178,38 +180,40 @@ Screened screen_toml(std::string_view text) {
     }
     switch (st) {
       case State::Normal:
+        // A quote opens a string only where TOML allows one (after a line start, '=', '[',
+        // ',', '{' or '.'); elsewhere, as in "0'''x", toml++ reads it as part of a bad
+        // bare value, so what follows is still checked as outside any string.
         if (c == '#') {
           st = State::Comment;
-        } else if (c == '"') {
-          if (starts(i, "\"\"\"")) {
-            st = State::MultiBasic;
-            i += 2;
-          } else {
-            st = State::Basic;
-          }
-        } else if (c == '\'') {
-          if (starts(i, "'''")) {
-            st = State::MultiLiteral;
-            i += 2;
-          } else {
-            st = State::Literal;
-          }
+        } else if ((c == '"' || c == '\'') && std::string_view("\n=[,{.").find(last) != std::string_view::npos) {
+          const bool multi = starts(i, c == '"' ? "\"\"\"" : "'''");
+          st = c == '"' ? (multi ? State::MultiBasic : State::Basic)
+                        : (multi ? State::MultiLiteral : State::Literal);
+          if (multi) i += 2;
         }
+        if (c != ' ' && c != '\t') last = c;
         break;
       case State::Comment:
         break;
       case State::Basic:
         if (c == '\\' && printable_ascii_at(i + 1)) ++i;  // skip the escaped character
-        else if (c == '"') st = State::Normal;
+        else if (c == '"') {
+          st = State::Normal;
+          last = c;
+        }
         break;
       case State::Literal:
-        if (c == '\'') st = State::Normal;
+        if (c == '\'') {
+          st = State::Normal;
+          last = c;
+        }
         break;
       case State::MultiBasic:
         if (starts(i, "\"\"\"")) {
           i += 2;
           while (i + 1 < text.size() && text[i + 1] == '"') ++i;  // quotes that end the content
           st = State::Normal;
+          last = '"';
         } else if (c == '\\') {
           std::size_t j = i + 1;
           while (j < text.size() && (text[j] == ' ' || text[j] == '\t')) ++j;
@@ -246,6 +250,7 @@ Screened screen_toml(std::string_view text) {
           i += 2;
           while (i + 1 < text.size() && text[i + 1] == '\'') ++i;
           st = State::Normal;
+          last = '\'';
         }
         break;
     }
