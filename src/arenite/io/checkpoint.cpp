@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <charconv>
 #include <cstring>
 #include <fstream>
@@ -306,10 +307,22 @@ Checkpoint read_checkpoint(const fs::path& file) {
   if (!in)
     throw InputError(fmt::format("checkpoint '{}': cannot open it: {}", file.string(),
                                  std::strerror(errno)));
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                   std::istreambuf_iterator<char>());
-  if (in.bad())
-    throw InputError(fmt::format("checkpoint '{}': read error", file.string()));
+  std::vector<unsigned char> bytes;
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (size > 0 && in) {  // one read of the whole file (engine states run to 100s of MB)
+    bytes.resize(static_cast<std::size_t>(size));
+    in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
+    bytes.resize(static_cast<std::size_t>(in.gcount()));  // shorter if it shrank meanwhile
+    if (in.bad())
+      throw InputError(fmt::format("checkpoint '{}': read error", file.string()));
+  } else {  // not seekable (a pipe): read to the end
+    in.clear();
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (in.bad())
+      throw InputError(fmt::format("checkpoint '{}': read error", file.string()));
+  }
   return parse_checkpoint(bytes.data(), bytes.size(), file.string());
 }
 
