@@ -30,44 +30,54 @@ Schema make_schema() {
   Schema s;
   s.sections.push_back(SectionSpec{
       .name = "material",
-      .keys = {KeySpec{.name = "name", .type = ValueType::String, .default_value = std::string("x")},
-               KeySpec{.name = "porosity", .required = true, .min = 0.0, .max = 1.0,
-                       .max_exclusive = true},
-               KeySpec{.name = "friction_coefficient", .default_value = 0.6, .min = 0.0},
-               KeySpec{.name = "stiffness_ratio", .default_value = 2.5, .min = 0.0,
-                       .min_exclusive = true},
-               KeySpec{.name = "bond_normal_strength_mean_mpa", .default_value = 120.0,
-                       .min = 0.0, .max = 1e4}},
+      .keys =
+          {KeySpec{.name = "name", .type = ValueType::String, .default_value = std::string("x")},
+           KeySpec{
+               .name = "porosity", .required = true, .min = 0.0, .max = 1.0, .max_exclusive = true},
+           KeySpec{.name = "friction_coefficient", .default_value = 0.6, .min = 0.0},
+           KeySpec{
+               .name = "stiffness_ratio", .default_value = 2.5, .min = 0.0, .min_exclusive = true},
+           KeySpec{.name = "bond_normal_strength_mean_mpa",
+                   .default_value = 120.0,
+                   .min = 0.0,
+                   .max = 1e4}},
       .required = true,
       .includable = true});
   s.sections.push_back(SectionSpec{
       .name = "sample",
       .keys = {KeySpec{.name = "grains", .type = ValueType::Integer, .required = true, .min = 1.0},
-               KeySpec{.name = "seed", .type = ValueType::Integer, .default_value = std::int64_t{1}},
-               KeySpec{.name = "shape", .type = ValueType::String,
-                       .default_value = std::string("cylinder"), .allowed = {"cylinder", "block"}},
+               KeySpec{
+                   .name = "seed", .type = ValueType::Integer, .default_value = std::int64_t{1}},
+               KeySpec{.name = "shape",
+                       .type = ValueType::String,
+                       .default_value = std::string("cylinder"),
+                       .allowed = {"cylinder", "block"}},
                KeySpec{.name = "dense", .type = ValueType::Boolean, .default_value = true}},
       .required = true});
   s.sections.push_back(SectionSpec{
       .name = "sample.clump_mix",
       .keys = {KeySpec{.name = "fractions", .type = ValueType::FloatArray, .min = 0.0, .max = 1.0},
-               KeySpec{.name = "shapes", .type = ValueType::StringArray,
+               KeySpec{.name = "shapes",
+                       .type = ValueType::StringArray,
                        .allowed = {"sphere", "pair", "triplet"}},
                KeySpec{.name = "tags", .type = ValueType::StringArray}},
       .includable = true});
-  s.sections.push_back(SectionSpec{
-      .name = "test",
-      .keys = {KeySpec{.name = "kind", .type = ValueType::String, .required = true,
-                       .allowed = {"ucs", "triaxial", "vnotch"}},
-               KeySpec{.name = "confining_pressures_mpa", .type = ValueType::FloatArray,
-                       .default_value = std::vector<double>{}, .min = 0.0}}});
+  s.sections.push_back(SectionSpec{.name = "test",
+                                   .keys = {KeySpec{.name = "kind",
+                                                    .type = ValueType::String,
+                                                    .required = true,
+                                                    .allowed = {"ucs", "triaxial", "vnotch"}},
+                                            KeySpec{.name = "confining_pressures_mpa",
+                                                    .type = ValueType::FloatArray,
+                                                    .default_value = std::vector<double>{},
+                                                    .min = 0.0}}});
   s.sections.push_back(SectionSpec{
       .name = "ultrasound.sample",
       .keys = {KeySpec{.name = "length_mm", .required = true, .min = 0.0, .min_exclusive = true},
                KeySpec{.name = "tp_us", .min = 0.0, .min_exclusive = true}},
       .repeated = true});
-  s.sections.push_back(SectionSpec{
-      .name = "output", .keys = {KeySpec{.name = "dir", .type = ValueType::String}}});
+  s.sections.push_back(
+      SectionSpec{.name = "output", .keys = {KeySpec{.name = "dir", .type = ValueType::String}}});
   return s;
 }
 

@@ -23,8 +23,9 @@ constexpr void toml_assert(bool ok, const char* expr, const char* function, cons
     const char* function;
     const char* expr;
   };
-  for (const Benign& b : {Benign{"parse_key", "is_bare_key_character(*cp) || is_string_delimiter(*cp)"},
-                          Benign{"parse_value", "!is_value_terminator(*cp)"}})
+  for (const Benign& b :
+       {Benign{"parse_key", "is_bare_key_character(*cp) || is_string_delimiter(*cp)"},
+        Benign{"parse_value", "!is_value_terminator(*cp)"}})
     if (std::strcmp(function, b.function) == 0 && std::strcmp(expr, b.expr) == 0) return;
   std::fprintf(stderr, "%s:%d: toml++ assertion failed in %s: %s\n", file, line, function, expr);
   std::abort();

@@ -41,7 +41,8 @@ class AtomicFileTest : public ::testing::Test {
   }
   std::vector<std::string> listing() const {
     std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(dir_))
+      names.push_back(e.path().filename().string());
     std::sort(names.begin(), names.end());
     return names;
   }
@@ -69,8 +70,7 @@ TEST_F(AtomicFileTest, AtomicFileIsInvisibleUntilCommit) {
   {
     AtomicFile out(f);
     EXPECT_EQ(out.temp_path().parent_path(), dir_);
-    EXPECT_EQ(out.temp_path().filename().string(),
-              "curve.csv.tmp." + std::to_string(::getpid()));
+    EXPECT_EQ(out.temp_path().filename().string(), "curve.csv.tmp." + std::to_string(::getpid()));
     out.stream() << "new content\n";
     out.stream().flush();
     EXPECT_TRUE(fs::exists(out.temp_path()));

@@ -21,129 +21,125 @@ using ::testing::Not;
 
 Schema test_schema() {
   Schema s;
-  s.sections.push_back(SectionSpec{
-      .name = "material",
-      .keys =
-          {
-              KeySpec{.name = "name",
-                      .type = ValueType::String,
-                      .default_value = std::string("Niger Delta sandstone"),
-                      .description = "material name"},
-              KeySpec{.name = "porosity",
-                      .type = ValueType::Float,
-                      .required = true,
-                      .min = 0.0,
-                      .max = 1.0,
-                      .max_exclusive = true,
-                      .description = "porosity, fraction"},
-              KeySpec{.name = "friction_coefficient",
-                      .default_value = 0.6,
-                      .min = 0.0,
-                      .description = "Coulomb friction mu"},
-              KeySpec{.name = "stiffness_ratio",
-                      .default_value = 2.5,
-                      .min = 0.0,
-                      .min_exclusive = true,
-                      .description = "K = kn/ks"},
-              KeySpec{.name = "bond_normal_strength_mean_mpa",
-                      .default_value = 120.0,
-                      .min = 0.0,
-                      .min_exclusive = true,
-                      .description = "mean bond normal strength, MPa"},
-          },
-      .required = true,
-      .includable = true,
-      .description = "grain and cement parameters"});
-  s.sections.push_back(SectionSpec{
-      .name = "sample",
-      .keys =
-          {
-              KeySpec{.name = "grains",
-                      .type = ValueType::Integer,
-                      .required = true,
-                      .min = 1.0,
-                      .description = "number of grains"},
-              KeySpec{.name = "seed",
-                      .type = ValueType::Integer,
-                      .default_value = std::int64_t{42},
-                      .min = 0.0,
-                      .description = "random seed"},
-              KeySpec{.name = "shape",
-                      .type = ValueType::String,
-                      .default_value = std::string("cylinder"),
-                      .allowed = {"cylinder", "block"},
-                      .description = "specimen shape"},
-              KeySpec{.name = "diameter_mm",
-                      .default_value = 38.0,
-                      .min = 0.0,
-                      .max = 1000.0,
-                      .min_exclusive = true,
-                      .description = "specimen diameter, mm"},
-          },
-      .required = true,
-      .description = "specimen"});
-  s.sections.push_back(SectionSpec{
-      .name = "sample.clump_mix",
-      .keys =
-          {
-              KeySpec{.name = "fractions",
-                      .type = ValueType::FloatArray,
-                      .default_value = std::vector<double>{1.0},
-                      .min = 0.0,
-                      .max = 1.0,
-                      .description = "fraction of each clump shape"},
-              KeySpec{.name = "shapes",
-                      .type = ValueType::StringArray,
-                      .default_value = std::vector<std::string>{"sphere"},
-                      .allowed = {"sphere", "pair", "triplet"},
-                      .description = "clump shapes"},
-          },
-      .description = "clump shape mix"});
-  s.sections.push_back(SectionSpec{
-      .name = "test",
-      .keys =
-          {
-              KeySpec{.name = "kind",
-                      .type = ValueType::String,
-                      .required = true,
-                      .allowed = {"ucs", "triaxial", "vnotch"},
-                      .description = "lab test"},
-              KeySpec{.name = "confining_pressures_mpa",
-                      .type = ValueType::FloatArray,
-                      .default_value = std::vector<double>{},
-                      .min = 0.0,
-                      .description = "confining pressures, MPa"},
-              KeySpec{.name = "verbose",
-                      .type = ValueType::Boolean,
-                      .default_value = false,
-                      .description = "print progress"},
-          },
-      .required = true,
-      .description = "the virtual lab test"});
-  s.sections.push_back(SectionSpec{
-      .name = "ultrasound.sample",
-      .keys =
-          {
-              KeySpec{.name = "length_mm",
-                      .required = true,
-                      .min = 0.0,
-                      .min_exclusive = true,
-                      .description = "core length, mm"},
-              KeySpec{.name = "tp_us",
-                      .required = true,
-                      .min = 0.0,
-                      .min_exclusive = true,
-                      .description = "P-wave travel time, us"},
-          },
-      .repeated = true,
-      .description = "one ultrasound measurement"});
-  s.sections.push_back(SectionSpec{
-      .name = "output",
-      .keys = {KeySpec{.name = "dir",
-                       .type = ValueType::String,
-                       .default_value = std::string("results"),
-                       .description = "output directory"}},
-      .description = "where results go"});
+  s.sections.push_back(
+      SectionSpec{.name = "material",
+                  .keys =
+                      {
+                          KeySpec{.name = "name",
+                                  .type = ValueType::String,
+                                  .default_value = std::string("Niger Delta sandstone"),
+                                  .description = "material name"},
+                          KeySpec{.name = "porosity",
+                                  .type = ValueType::Float,
+                                  .required = true,
+                                  .min = 0.0,
+                                  .max = 1.0,
+                                  .max_exclusive = true,
+                                  .description = "porosity, fraction"},
+                          KeySpec{.name = "friction_coefficient",
+                                  .default_value = 0.6,
+                                  .min = 0.0,
+                                  .description = "Coulomb friction mu"},
+                          KeySpec{.name = "stiffness_ratio",
+                                  .default_value = 2.5,
+                                  .min = 0.0,
+                                  .min_exclusive = true,
+                                  .description = "K = kn/ks"},
+                          KeySpec{.name = "bond_normal_strength_mean_mpa",
+                                  .default_value = 120.0,
+                                  .min = 0.0,
+                                  .min_exclusive = true,
+                                  .description = "mean bond normal strength, MPa"},
+                      },
+                  .required = true,
+                  .includable = true,
+                  .description = "grain and cement parameters"});
+  s.sections.push_back(SectionSpec{.name = "sample",
+                                   .keys =
+                                       {
+                                           KeySpec{.name = "grains",
+                                                   .type = ValueType::Integer,
+                                                   .required = true,
+                                                   .min = 1.0,
+                                                   .description = "number of grains"},
+                                           KeySpec{.name = "seed",
+                                                   .type = ValueType::Integer,
+                                                   .default_value = std::int64_t{42},
+                                                   .min = 0.0,
+                                                   .description = "random seed"},
+                                           KeySpec{.name = "shape",
+                                                   .type = ValueType::String,
+                                                   .default_value = std::string("cylinder"),
+                                                   .allowed = {"cylinder", "block"},
+                                                   .description = "specimen shape"},
+                                           KeySpec{.name = "diameter_mm",
+                                                   .default_value = 38.0,
+                                                   .min = 0.0,
+                                                   .max = 1000.0,
+                                                   .min_exclusive = true,
+                                                   .description = "specimen diameter, mm"},
+                                       },
+                                   .required = true,
+                                   .description = "specimen"});
+  s.sections.push_back(
+      SectionSpec{.name = "sample.clump_mix",
+                  .keys =
+                      {
+                          KeySpec{.name = "fractions",
+                                  .type = ValueType::FloatArray,
+                                  .default_value = std::vector<double>{1.0},
+                                  .min = 0.0,
+                                  .max = 1.0,
+                                  .description = "fraction of each clump shape"},
+                          KeySpec{.name = "shapes",
+                                  .type = ValueType::StringArray,
+                                  .default_value = std::vector<std::string>{"sphere"},
+                                  .allowed = {"sphere", "pair", "triplet"},
+                                  .description = "clump shapes"},
+                      },
+                  .description = "clump shape mix"});
+  s.sections.push_back(SectionSpec{.name = "test",
+                                   .keys =
+                                       {
+                                           KeySpec{.name = "kind",
+                                                   .type = ValueType::String,
+                                                   .required = true,
+                                                   .allowed = {"ucs", "triaxial", "vnotch"},
+                                                   .description = "lab test"},
+                                           KeySpec{.name = "confining_pressures_mpa",
+                                                   .type = ValueType::FloatArray,
+                                                   .default_value = std::vector<double>{},
+                                                   .min = 0.0,
+                                                   .description = "confining pressures, MPa"},
+                                           KeySpec{.name = "verbose",
+                                                   .type = ValueType::Boolean,
+                                                   .default_value = false,
+                                                   .description = "print progress"},
+                                       },
+                                   .required = true,
+                                   .description = "the virtual lab test"});
+  s.sections.push_back(SectionSpec{.name = "ultrasound.sample",
+                                   .keys =
+                                       {
+                                           KeySpec{.name = "length_mm",
+                                                   .required = true,
+                                                   .min = 0.0,
+                                                   .min_exclusive = true,
+                                                   .description = "core length, mm"},
+                                           KeySpec{.name = "tp_us",
+                                                   .required = true,
+                                                   .min = 0.0,
+                                                   .min_exclusive = true,
+                                                   .description = "P-wave travel time, us"},
+                                       },
+                                   .repeated = true,
+                                   .description = "one ultrasound measurement"});
+  s.sections.push_back(SectionSpec{.name = "output",
+                                   .keys = {KeySpec{.name = "dir",
+                                                    .type = ValueType::String,
+                                                    .default_value = std::string("results"),
+                                                    .description = "output directory"}},
+                                   .description = "where results go"});
   return s;
 }
 
@@ -162,8 +158,8 @@ class ConfigTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           fmt_name(std::string("arenite_config_") + info->name() + "_" + std::to_string(::getpid()));
+    dir_ = fs::temp_directory_path() / fmt_name(std::string("arenite_config_") + info->name() +
+                                                "_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -244,9 +240,10 @@ TEST_F(ConfigTest, GivenAndOriginTellFileValuesFromDefaults) {
 }
 
 TEST_F(ConfigTest, IntegerIsAcceptedForFloatKeys) {
-  const Config c = Config::parse("[material]\nporosity = 0\nfriction_coefficient = 1\n"
-                                 "[sample]\ngrains = 3\ndiameter_mm = 50\n[test]\nkind = \"ucs\"\n",
-                                 "run.toml", schema_);
+  const Config c = Config::parse(
+      "[material]\nporosity = 0\nfriction_coefficient = 1\n"
+      "[sample]\ngrains = 3\ndiameter_mm = 50\n[test]\nkind = \"ucs\"\n",
+      "run.toml", schema_);
   EXPECT_DOUBLE_EQ(c.get_float("material.porosity"), 0.0);
   EXPECT_DOUBLE_EQ(c.get_float("material.friction_coefficient"), 1.0);
   EXPECT_DOUBLE_EQ(c.get_float("sample.diameter_mm"), 50.0);
@@ -340,8 +337,9 @@ TEST_F(ConfigTest, ToTomlRoundTripsThroughLoad) {
 }
 
 TEST_F(ConfigTest, ToJsonNestsSectionsAndCanCarryOrigins) {
-  const Config c = Config::parse(std::string(kGood) + "[[ultrasound.sample]]\nlength_mm = 5\n"
-                                                      "tp_us = 1\n",
+  const Config c = Config::parse(std::string(kGood) +
+                                     "[[ultrasound.sample]]\nlength_mm = 5\n"
+                                     "tp_us = 1\n",
                                  "run.toml", schema_);
   const nlohmann::json j = c.to_json();
   EXPECT_DOUBLE_EQ(j["material"]["porosity"].get<double>(), 0.22);
@@ -369,8 +367,7 @@ TEST(ConfigHelpers, DidYouMean) {
 TEST(ConfigHelpers, DescribeAllowed) {
   EXPECT_EQ(describe_allowed(KeySpec{.name = "p", .min = 0.0, .max = 1.0, .max_exclusive = true}),
             "0 <= value < 1");
-  EXPECT_EQ(describe_allowed(KeySpec{.name = "k", .min = 0.0, .min_exclusive = true}),
-            "value > 0");
+  EXPECT_EQ(describe_allowed(KeySpec{.name = "k", .min = 0.0, .min_exclusive = true}), "value > 0");
   EXPECT_EQ(describe_allowed(KeySpec{.name = "k", .max = 5.5}), "value <= 5.5");
   EXPECT_EQ(describe_allowed(KeySpec{.name = "n", .type = ValueType::Integer, .min = 1.0}),
             "integer, value >= 1");
@@ -385,7 +382,8 @@ TEST(ConfigHelpers, SchemaMarkdownListsEveryKey) {
   const std::string md = schema_to_markdown(s);
   EXPECT_THAT(md, HasSubstr("### [material]"));
   EXPECT_THAT(md, HasSubstr("### [[ultrasound.sample]]"));
-  EXPECT_THAT(md, HasSubstr("| `porosity` | float | yes | — | 0 <= value < 1 | porosity, fraction |"));
+  EXPECT_THAT(md,
+              HasSubstr("| `porosity` | float | yes | — | 0 <= value < 1 | porosity, fraction |"));
   EXPECT_THAT(md, HasSubstr("| `seed` | integer | no | `42` |"));
   for (const auto& sec : s.sections)
     for (const auto& k : sec.keys) EXPECT_THAT(md, HasSubstr("`" + k.name + "`"));
@@ -435,9 +433,10 @@ TEST_F(ConfigTest, UnknownSubsection) {
 }
 
 TEST_F(ConfigTest, WrongTypeForFloat) {
-  EXPECT_EQ(one_error("[material]\nporosity = \"high\"\n[sample]\ngrains = 1\n[test]\nkind='ucs'\n"),
-            "run.toml:2:12: material.porosity: expected a float (an integer is accepted), got "
-            "string \"high\" (allowed: 0 <= value < 1)");
+  EXPECT_EQ(
+      one_error("[material]\nporosity = \"high\"\n[sample]\ngrains = 1\n[test]\nkind='ucs'\n"),
+      "run.toml:2:12: material.porosity: expected a float (an integer is accepted), got "
+      "string \"high\" (allowed: 0 <= value < 1)");
 }
 
 TEST_F(ConfigTest, FloatGivenForIntegerKey) {
@@ -489,9 +488,10 @@ TEST_F(ConfigTest, ExclusiveBounds) {
                       "[test]\nkind='ucs'\n"),
             "run.toml:3:19: material.stiffness_ratio: 0 is too small (allowed: value > 0)");
   // The inclusive end of the same range is accepted.
-  EXPECT_NO_THROW(Config::parse("[material]\nporosity = 0.0\n[sample]\ngrains = 1\n[test]\n"
-                                "kind='ucs'\n",
-                                "run.toml", schema_));
+  EXPECT_NO_THROW(
+      Config::parse("[material]\nporosity = 0.0\n[sample]\ngrains = 1\n[test]\n"
+                    "kind='ucs'\n",
+                    "run.toml", schema_));
 }
 
 TEST_F(ConfigTest, ZeroGrainsIsOutOfRange) {
@@ -538,8 +538,8 @@ TEST_F(ConfigTest, MalformedTableHeadersAreSyntaxErrors) {
   // Found by fuzz_toml_config: headers whose first character cannot start a key trip a
   // precondition inside toml++ 3.3 (marzer/tomlplusplus#294); they must come out as plain
   // syntax errors at the header.
-  for (const std::string text : {"[=]\n", "[[=\n", "[[[1]]]\n", "[&\n", "[ @]\n", "[{]\n",
-                                 "a = [1, }\n", "a = [}\n"}) {
+  for (const std::string text :
+       {"[=]\n", "[[=\n", "[[[1]]]\n", "[&\n", "[ @]\n", "[{]\n", "a = [1, }\n", "a = [}\n"}) {
     EXPECT_THAT(one_error(text), HasSubstr("run.toml:1:")) << text;
     EXPECT_THAT(one_error(text), HasSubstr("TOML syntax error")) << text;
   }
@@ -569,18 +569,20 @@ TEST_F(ConfigTest, NonAsciiOutsideStringsIsASyntaxError) {
   EXPECT_EQ(one_error("2y = 0'''a[pu\xef\xbb\x87"),
             "run.toml:1:14: TOML syntax error: character '\xef\xbb\x87' (U+FEC7) is not allowed "
             "outside a string or comment");
-  EXPECT_THAT(one_error("a = x\"\xc3\xa9\"\n"), HasSubstr("run.toml:1:7: TOML syntax error: character"));
+  EXPECT_THAT(one_error("a = x\"\xc3\xa9\"\n"),
+              HasSubstr("run.toml:1:7: TOML syntax error: character"));
 }
 
 TEST_F(ConfigTest, RawControlCharactersAreSyntaxErrors) {
-  EXPECT_EQ(one_error("[material]\nname = \"a\x01" "b\"\n"),
+  EXPECT_EQ(one_error("[material]\nname = \"a\x01"
+                      "b\"\n"),
             "run.toml:2:10: TOML syntax error: control character U+0001 is not allowed (inside a "
             "string write it as an escape)");
   EXPECT_EQ(one_error("# comment \x7f\n"),
             "run.toml:1:11: TOML syntax error: control character U+007F is not allowed (inside a "
             "string write it as an escape)");
   EXPECT_THAT(one_error("a = 1\rb = 2\n"), HasSubstr("run.toml:1:6: TOML syntax error: control "
-                                                      "character U+000D"));
+                                                     "character U+000D"));
   EXPECT_THAT(one_error("s = \"caf\xc3\"\n"),
               HasSubstr("run.toml:1:9: TOML syntax error: invalid UTF-8 byte 0xC3"));
 }
@@ -598,10 +600,13 @@ TEST_F(ConfigTest, NonAsciiAfterLineEndingBackslashKeepsItsMeaning) {
   // The case of marzer/tomlplusplus#190: a multi-line basic string whose continued line
   // starts with a non-ASCII character. It is valid TOML and must parse unchanged.
   const Config c = Config::parse(
-      "[material]\nname = \"\"\"\\\n   \xc3\x89" "chantillon \\\r\n\n \xf0\x9f\xaa\xa8 \"\"\"\n"
+      "[material]\nname = \"\"\"\\\n   \xc3\x89"
+      "chantillon \\\r\n\n \xf0\x9f\xaa\xa8 \"\"\"\n"
       "porosity = 0.2\n[sample]\ngrains = 1\n[test]\nkind = 'ucs'\n",
       "run.toml", schema_);
-  EXPECT_EQ(c.get_string("material.name"), "\xc3\x89" "chantillon \xf0\x9f\xaa\xa8 ");
+  EXPECT_EQ(c.get_string("material.name"),
+            "\xc3\x89"
+            "chantillon \xf0\x9f\xaa\xa8 ");
   EXPECT_EQ(c.section("material").origin("porosity"), "run.toml:6:12");  // lines kept
 }
 
@@ -655,12 +660,14 @@ TEST_F(ConfigTest, KeyOutsideAnySection) {
 
 TEST_F(ConfigTest, UnknownKeyInRepeatedEntry) {
   // The typo is reported, and so is the required key it was meant to be.
-  const auto e = errors(std::string(kGood) + "[[ultrasound.sample]]\nlength_mm = 1\ntp_us = 1\n"
-                                             "[[ultrasound.sample]]\nlenght_mm = 1\ntp_us = 1\n");
+  const auto e = errors(std::string(kGood) +
+                        "[[ultrasound.sample]]\nlength_mm = 1\ntp_us = 1\n"
+                        "[[ultrasound.sample]]\nlenght_mm = 1\ntp_us = 1\n");
   ASSERT_EQ(e.size(), 2u) << ::testing::PrintToString(e);
   EXPECT_THAT(e[0], HasSubstr("run.toml:12:1: ultrasound.sample.length_mm: missing required key"));
-  EXPECT_EQ(e[1], "run.toml:13:1: ultrasound.sample.lenght_mm: unknown key 'lenght_mm' in "
-                  "[ultrasound.sample] (did you mean 'length_mm'?)");
+  EXPECT_EQ(e[1],
+            "run.toml:13:1: ultrasound.sample.lenght_mm: unknown key 'lenght_mm' in "
+            "[ultrasound.sample] (did you mean 'length_mm'?)");
 }
 
 TEST_F(ConfigTest, MissingKeyInRepeatedEntryPointsAtThatEntry) {
@@ -702,8 +709,7 @@ TEST_F(ConfigTest, SetWithoutEqualsOrSection) {
 }
 
 TEST_F(ConfigTest, SetIntoRepeatedSectionIsRefused) {
-  EXPECT_THAT(one_error(kGood, {"ultrasound.sample.tp_us=3"}),
-              HasSubstr("is a repeated section"));
+  EXPECT_THAT(one_error(kGood, {"ultrasound.sample.tp_us=3"}), HasSubstr("is a repeated section"));
 }
 
 TEST_F(ConfigTest, SetArrayElementOutOfRange) {
@@ -751,13 +757,16 @@ TEST_F(ConfigTest, IncludeFileKeyOfWrongType) {
 
 TEST_F(ConfigTest, ErrorInsideIncludedFileNamesThatFile) {
   const fs::path mat = write("mat.toml", "[material]\nporosity = 2\nfricton_coefficient = 1\n");
-  const auto e = errors("[material]\nfile = \"mat.toml\"\n[sample]\ngrains = 1\n[test]\n"
-                        "kind='ucs'\n");
+  const auto e = errors(
+      "[material]\nfile = \"mat.toml\"\n[sample]\ngrains = 1\n[test]\n"
+      "kind='ucs'\n");
   ASSERT_EQ(e.size(), 2u) << ::testing::PrintToString(e);
-  EXPECT_EQ(e[0], mat.string() + ":2:12: material.porosity: 2 is too large (allowed: 0 <= value < 1)");
-  EXPECT_EQ(e[1], mat.string() + ":3:1: material.fricton_coefficient: unknown key "
-                                 "'fricton_coefficient' in [material] (did you mean "
-                                 "'friction_coefficient'?)");
+  EXPECT_EQ(e[0],
+            mat.string() + ":2:12: material.porosity: 2 is too large (allowed: 0 <= value < 1)");
+  EXPECT_EQ(e[1], mat.string() +
+                      ":3:1: material.fricton_coefficient: unknown key "
+                      "'fricton_coefficient' in [material] (did you mean "
+                      "'friction_coefficient'?)");
 }
 
 TEST_F(ConfigTest, SyntaxErrorInsideIncludedFileNamesThatFile) {
@@ -778,8 +787,9 @@ TEST_F(ConfigTest, IncludedFileWithoutTheSection) {
 TEST_F(ConfigTest, IncludeCycleIsReported) {
   write("a.toml", "[material]\nfile = 'b.toml'\nporosity = 0.1\n");
   write("b.toml", "[material]\nfile = 'a.toml'\n");
-  const fs::path run = write("run.toml", "[material]\nfile = 'a.toml'\n[sample]\ngrains = 1\n"
-                                         "[test]\nkind='ucs'\n");
+  const fs::path run = write("run.toml",
+                             "[material]\nfile = 'a.toml'\n[sample]\ngrains = 1\n"
+                             "[test]\nkind='ucs'\n");
   try {
     Config::load(run, schema_);
     FAIL() << "expected a ConfigError";
@@ -819,17 +829,17 @@ TEST_F(ConfigTest, MissingConfigFile) {
 
 TEST_F(ConfigTest, SeveralErrorsReportedTogetherInFileOrder) {
   const std::string text =
-      "[material]\n"                    // 1
-      "porosity = 1.22\n"               // 2  above max
-      "friction_coeficient = 0.6\n"     // 3  unknown key
-      "\n"                              // 4
-      "[sample]\n"                      // 5
-      "grains = -5\n"                   // 6  below min
-      "shape = 'sphere'\n"              // 7  not allowed
-      "\n"                              // 8
-      "[test]\n"                        // 9  kind missing
+      "[material]\n"                          // 1
+      "porosity = 1.22\n"                     // 2  above max
+      "friction_coeficient = 0.6\n"           // 3  unknown key
+      "\n"                                    // 4
+      "[sample]\n"                            // 5
+      "grains = -5\n"                         // 6  below min
+      "shape = 'sphere'\n"                    // 7  not allowed
+      "\n"                                    // 8
+      "[test]\n"                              // 9  kind missing
       "confining_pressures_mpa = [5, 'x']\n"  // 10 element type
-      "[sampel]\n";                     // 11 unknown section
+      "[sampel]\n";                           // 11 unknown section
   const auto e = errors(text, {"material.stiffness_ratio=-1", "test.kind=ucs"});
   ASSERT_EQ(e.size(), 7u) << ::testing::PrintToString(e);
   EXPECT_THAT(e[0], HasSubstr("run.toml:2:12: material.porosity: 1.22 is too large"));

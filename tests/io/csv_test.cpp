@@ -45,9 +45,10 @@ TEST(Csv, ParsesHeaderAndColumns) {
 }
 
 TEST(Csv, SkipsBlankLinesAndCommentsKeepingRowNumbers) {
-  const CsvTable t = parse_numeric_csv("# PSA load steps\n\nload_n,disp_um\n  # mid comment\n"
-                                       "10,1\n\n   \n20,2\n",
-                                       "psa.csv");
+  const CsvTable t = parse_numeric_csv(
+      "# PSA load steps\n\nload_n,disp_um\n  # mid comment\n"
+      "10,1\n\n   \n20,2\n",
+      "psa.csv");
   ASSERT_EQ(t.rows(), 2u);
   EXPECT_EQ(t.source_rows, (std::vector<int>{5, 8}));
   EXPECT_EQ(t.column("disp_um"), (std::vector<double>{1, 2}));
@@ -88,7 +89,8 @@ TEST(Csv, ReadsFromFile) {
     read_numeric_csv(path, {"u"});
     FAIL() << "expected an InputError";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), path.string() + ": row 3, column 'v' (2): not a number: 'oops'");
+    EXPECT_EQ(std::string(e.what()),
+              path.string() + ": row 3, column 'v' (2): not a number: 'oops'");
   }
   std::ofstream(path) << "u,v\n1,2\n";
   EXPECT_EQ(read_numeric_csv(path).column("v"), (std::vector<double>{2}));
@@ -159,11 +161,13 @@ TEST(CsvBad, EmptyFile) {
 TEST(CsvBad, TooFewRows) {
   EXPECT_EQ(error_of("a,b\n1,2\n", {}, 3),
             "load.csv: 1 data row after the header (row 1), at least 3 required");
-  EXPECT_EQ(error_of("a,b\n"), "load.csv: 0 data rows after the header (row 1), at least 1 required");
+  EXPECT_EQ(error_of("a,b\n"),
+            "load.csv: 0 data rows after the header (row 1), at least 1 required");
 }
 
 TEST(CsvBad, EmptyAndDuplicateColumnNames) {
-  EXPECT_EQ(error_of("a,,c\n1,2,3\n"), "load.csv: row 1, column 2: empty column name in the header");
+  EXPECT_EQ(error_of("a,,c\n1,2,3\n"),
+            "load.csv: row 1, column 2: empty column name in the header");
   EXPECT_EQ(error_of("a,b,a\n1,2,3\n"), "load.csv: row 1, column 'a' (3): duplicate column name");
 }
 

@@ -83,8 +83,10 @@ void write_file_atomic(const fs::path& file, std::string_view content) {
   rename_over(temp, file);
 }
 
-AtomicFile::AtomicFile(fs::path file, bool binary) : file_(std::move(file)), temp_(temp_name(file_)) {
-  out_.open(temp_, std::ios::out | std::ios::trunc | (binary ? std::ios::binary : std::ios::openmode{}));
+AtomicFile::AtomicFile(fs::path file, bool binary)
+    : file_(std::move(file)), temp_(temp_name(file_)) {
+  out_.open(temp_,
+            std::ios::out | std::ios::trunc | (binary ? std::ios::binary : std::ios::openmode{}));
   if (!out_) fail("cannot create", temp_, errno);
 }
 
@@ -141,8 +143,8 @@ AppendingCsv::AppendingCsv(fs::path file, std::vector<std::string> header, bool 
     if (!in) fail("cannot open to resume", file_, errno);
     std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     in.close();
-    const bool partial_header = content.size() < header_line.size() &&
-                                header_line.compare(0, content.size(), content) == 0;
+    const bool partial_header =
+        content.size() < header_line.size() && header_line.compare(0, content.size(), content) == 0;
     if (partial_header && keep_rows == 0) content.clear();  // killed while writing the header
     if (content.empty()) {
       out_.open(file_, std::ios::out | std::ios::trunc | std::ios::binary);
@@ -153,9 +155,9 @@ AppendingCsv::AppendingCsv(fs::path file, std::vector<std::string> header, bool 
       return;
     }
     if (content.compare(0, header_line.size(), header_line) != 0)
-      throw std::runtime_error(fmt::format(
-          "cannot resume '{}': its header is not '{}'", file_.string(),
-          header_line.substr(0, header_line.size() - 1)));
+      throw std::runtime_error(fmt::format("cannot resume '{}': its header is not '{}'",
+                                           file_.string(),
+                                           header_line.substr(0, header_line.size() - 1)));
     // Keep the header and the first keep_rows complete lines; drop anything after,
     // including a partial last line written when the run was killed.
     std::size_t end = header_line.size();
@@ -167,9 +169,9 @@ AppendingCsv::AppendingCsv(fs::path file, std::vector<std::string> header, bool 
       ++kept;
     }
     if (kept < keep_rows)
-      throw std::runtime_error(fmt::format(
-          "cannot resume '{}': it has {} complete data rows, the checkpoint expects {}",
-          file_.string(), kept, keep_rows));
+      throw std::runtime_error(
+          fmt::format("cannot resume '{}': it has {} complete data rows, the checkpoint expects {}",
+                      file_.string(), kept, keep_rows));
     if (end != content.size()) {
       fs::resize_file(file_, end, ec);
       if (ec)

@@ -8,18 +8,18 @@
 #include "arenite/io/config.hpp"
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <deque>
 #include <fstream>
 #include <memory>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <system_error>
-#include <toml++/toml.h>
 #include <tuple>
 
 namespace arenite::io {
@@ -170,7 +170,8 @@ Screened screen_toml(std::string_view text) {
                                  static_cast<unsigned>(u)));
     if (u >= 0x80) {
       const Utf8Char ch = decode_utf8(text, i);
-      if (!ch.valid) return fail(i, fmt::format("invalid UTF-8 byte 0x{:02X}", static_cast<unsigned>(u)));
+      if (!ch.valid)
+        return fail(i, fmt::format("invalid UTF-8 byte 0x{:02X}", static_cast<unsigned>(u)));
       if (st == State::Normal)
         return fail(i, fmt::format("character '{}' (U+{:04X}) is not allowed outside a string or "
                                    "comment",
@@ -185,7 +186,8 @@ Screened screen_toml(std::string_view text) {
         // bare value, so what follows is still checked as outside any string.
         if (c == '#') {
           st = State::Comment;
-        } else if ((c == '"' || c == '\'') && std::string_view("\n=[,{.").find(last) != std::string_view::npos) {
+        } else if ((c == '"' || c == '\'') &&
+                   std::string_view("\n=[,{.").find(last) != std::string_view::npos) {
           const bool multi = starts(i, c == '"' ? "\"\"\"" : "'''");
           st = c == '"' ? (multi ? State::MultiBasic : State::Basic)
                         : (multi ? State::MultiLiteral : State::Literal);
@@ -196,7 +198,8 @@ Screened screen_toml(std::string_view text) {
       case State::Comment:
         break;
       case State::Basic:
-        if (c == '\\' && printable_ascii_at(i + 1)) ++i;  // skip the escaped character
+        if (c == '\\' && printable_ascii_at(i + 1))
+          ++i;  // skip the escaped character
         else if (c == '"') {
           st = State::Normal;
           last = c;
@@ -230,11 +233,13 @@ Screened screen_toml(std::string_view text) {
             const Utf8Char ch = decode_utf8(text, j);
             if (j < text.size() && static_cast<unsigned char>(text[j]) >= 0x80) {
               if (!ch.valid)
-                return fail(j, fmt::format("invalid UTF-8 byte 0x{:02X}",
-                                           static_cast<unsigned>(static_cast<unsigned char>(text[j]))));
+                return fail(
+                    j, fmt::format("invalid UTF-8 byte 0x{:02X}",
+                                   static_cast<unsigned>(static_cast<unsigned char>(text[j]))));
               rewritten.append(text.substr(copied, j - copied));
               const auto code = static_cast<std::uint32_t>(ch.code);
-              rewritten += code > 0xFFFF ? fmt::format("\\U{:08X}", code) : fmt::format("\\u{:04X}", code);
+              rewritten +=
+                  code > 0xFFFF ? fmt::format("\\U{:08X}", code) : fmt::format("\\u{:04X}", code);
               copied = j + ch.length;
               rewrite = true;
               j += ch.length;
@@ -263,28 +268,42 @@ Screened screen_toml(std::string_view text) {
   return out;
 }
 
-std::string format_number(double v) { return fmt::format("{}", v); }
+std::string format_number(double v) {
+  return fmt::format("{}", v);
+}
 
 std::string type_name(ValueType t) {
   switch (t) {
-    case ValueType::Float: return "float";
-    case ValueType::Integer: return "integer";
-    case ValueType::Boolean: return "boolean";
-    case ValueType::String: return "string";
-    case ValueType::FloatArray: return "array of floats";
-    case ValueType::StringArray: return "array of strings";
+    case ValueType::Float:
+      return "float";
+    case ValueType::Integer:
+      return "integer";
+    case ValueType::Boolean:
+      return "boolean";
+    case ValueType::String:
+      return "string";
+    case ValueType::FloatArray:
+      return "array of floats";
+    case ValueType::StringArray:
+      return "array of strings";
   }
   return "value";
 }
 
 std::string expected_phrase(ValueType t) {
   switch (t) {
-    case ValueType::Float: return "expected a float (an integer is accepted)";
-    case ValueType::Integer: return "expected an integer";
-    case ValueType::Boolean: return "expected a boolean (true or false)";
-    case ValueType::String: return "expected a string";
-    case ValueType::FloatArray: return "expected an array of floats";
-    case ValueType::StringArray: return "expected an array of strings";
+    case ValueType::Float:
+      return "expected a float (an integer is accepted)";
+    case ValueType::Integer:
+      return "expected an integer";
+    case ValueType::Boolean:
+      return "expected a boolean (true or false)";
+    case ValueType::String:
+      return "expected a string";
+    case ValueType::FloatArray:
+      return "expected an array of floats";
+    case ValueType::StringArray:
+      return "expected an array of strings";
   }
   return "unexpected value";
 }
@@ -299,16 +318,24 @@ std::string describe_node(const toml::node& n) {
   switch (n.type()) {
     case toml::node_type::string:
       return fmt::format("string \"{}\"", shorten(n.as_string()->get()));
-    case toml::node_type::integer: return fmt::format("integer {}", n.as_integer()->get());
+    case toml::node_type::integer:
+      return fmt::format("integer {}", n.as_integer()->get());
     case toml::node_type::floating_point:
       return fmt::format("float {}", n.as_floating_point()->get());
-    case toml::node_type::boolean: return n.as_boolean()->get() ? "boolean true" : "boolean false";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::table: return "a table";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    case toml::node_type::none: break;
+    case toml::node_type::boolean:
+      return n.as_boolean()->get() ? "boolean true" : "boolean false";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    case toml::node_type::none:
+      break;
   }
   return "nothing";
 }
@@ -340,8 +367,8 @@ std::vector<std::string> split_dots(std::string_view name) {
 bool is_bare_key(std::string_view k) {
   if (k.empty()) return false;
   return std::all_of(k.begin(), k.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-           c == '_' || c == '-';
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-';
   });
 }
 
@@ -408,10 +435,8 @@ nlohmann::json to_json_value(const ConfigValue& v) {
 }
 
 std::string value_type_name(const ConfigValue& v) {
-  static const char* const names[] = {"nothing",        "float",
-                                      "integer",        "boolean",
-                                      "string",         "array of floats",
-                                      "array of strings"};
+  static const char* const names[] = {"nothing", "float",           "integer",         "boolean",
+                                      "string",  "array of floats", "array of strings"};
   return names[v.index()];
 }
 
@@ -499,7 +524,8 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
     for (std::size_t j = 1; j <= m; ++j) {
       const std::size_t cost = lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1;
       at(i, j) = std::min({at(i - 1, j) + 1, at(i, j - 1) + 1, at(i - 1, j - 1) + cost});
-      if (i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) && lower(a[i - 2]) == lower(b[j - 1]))
+      if (i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) &&
+          lower(a[i - 2]) == lower(b[j - 1]))
         at(i, j) = std::min(at(i, j), at(i - 2, j - 2) + 1);
     }
   }
@@ -547,13 +573,18 @@ std::string describe_allowed(const KeySpec& spec) {
       range = fmt::format("value {} {}", hi_op, format_number(*spec.max));
   }
   switch (spec.type) {
-    case ValueType::Float: return range.empty() ? "any finite float" : range;
-    case ValueType::Integer: return range.empty() ? "any integer" : "integer, " + range;
-    case ValueType::Boolean: return "true or false";
-    case ValueType::String: return "any string";
+    case ValueType::Float:
+      return range.empty() ? "any finite float" : range;
+    case ValueType::Integer:
+      return range.empty() ? "any integer" : "integer, " + range;
+    case ValueType::Boolean:
+      return "true or false";
+    case ValueType::String:
+      return "any string";
     case ValueType::FloatArray:
       return range.empty() ? "array of finite floats" : "array of floats, each " + range;
-    case ValueType::StringArray: return "array of strings";
+    case ValueType::StringArray:
+      return "array of strings";
   }
   return {};
 }
@@ -562,9 +593,12 @@ std::string schema_to_markdown(const Schema& schema) {
   const auto cell = [](std::string s) {
     std::string out;
     for (char c : s) {
-      if (c == '|') out += "\\|";
-      else if (c == '\n') out += ' ';
-      else out += c;
+      if (c == '|')
+        out += "\\|";
+      else if (c == '\n')
+        out += ' ';
+      else
+        out += c;
     }
     return out;
   };
@@ -583,8 +617,9 @@ std::string schema_to_markdown(const Schema& schema) {
     md += "|---|---|---|---|---|---|\n";
     for (const auto& k : s.keys) {
       const ConfigValue def = normalised_default(k);
-      const std::string def_text =
-          std::holds_alternative<std::monostate>(def) ? "—" : fmt::format("`{}`", toml_value_text(def));
+      const std::string def_text = std::holds_alternative<std::monostate>(def)
+                                       ? "—"
+                                       : fmt::format("`{}`", toml_value_text(def));
       md += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", k.name, type_name(k.type),
                         k.required ? "yes" : "no", cell(def_text), cell(describe_allowed(k)),
                         cell(k.description));
@@ -605,10 +640,10 @@ const ConfigSection::Entry& ConfigSection::entry(std::string_view key) const {
 }
 
 namespace {
-[[noreturn]] void wrong_access(std::string_view section, std::string_view key,
-                               const ConfigValue& v, std::string_view wanted) {
-  throw std::invalid_argument(fmt::format("config {}.{} is a {}, not a {}", section, key,
-                                          value_type_name(v), wanted));
+[[noreturn]] void wrong_access(std::string_view section, std::string_view key, const ConfigValue& v,
+                               std::string_view wanted) {
+  throw std::invalid_argument(
+      fmt::format("config {}.{} is a {}, not a {}", section, key, value_type_name(v), wanted));
 }
 }  // namespace
 
@@ -654,9 +689,13 @@ bool ConfigSection::given(std::string_view key) const {
   return it != entries_.end() && it->second.given;
 }
 
-bool ConfigSection::has(std::string_view key) const { return entries_.count(key) > 0; }
+bool ConfigSection::has(std::string_view key) const {
+  return entries_.count(key) > 0;
+}
 
-std::string ConfigSection::origin(std::string_view key) const { return entry(key).origin; }
+std::string ConfigSection::origin(std::string_view key) const {
+  return entry(key).origin;
+}
 
 // ---------------------------------------------------------------------------------------
 // The validator: walks parsed documents against the schema and collects issues.
@@ -679,7 +718,7 @@ struct SectionState {
   bool present = false;
   bool where_from_main = false;
   bool include_failed = false;  ///< its included file was unreadable: skip missing-key checks
-  Where where;  ///< the table header, for "missing required key" messages
+  Where where;                  ///< the table header, for "missing required key" messages
   std::map<std::string, Given, std::less<>> values;
   std::set<std::string, std::less<>> invalid;  ///< given but rejected: not also "missing"
 };
@@ -811,8 +850,9 @@ class Validator {
                                                const Where& w, std::string_view what) {
     const auto* s = n.as_string();
     if (!s) {
-      add_issue(w, fmt::format("{}, got {}{}", what, describe_node(n),
-                               spec.allowed.empty() ? "" : " (allowed: " + describe_allowed(spec) + ")"));
+      add_issue(
+          w, fmt::format("{}, got {}{}", what, describe_node(n),
+                         spec.allowed.empty() ? "" : " (allowed: " + describe_allowed(spec) + ")"));
       return std::nullopt;
     }
     const std::string& text = s->get();
@@ -875,8 +915,10 @@ class Validator {
         for (std::size_t i = 0; i < a->size(); ++i) {
           const Where ew = element_where((*a)[i], w, i);
           auto v = as_number(spec, (*a)[i], ew, fmt::format("element {}: expected a float", i));
-          if (v) out.push_back(*v);
-          else ok = false;
+          if (v)
+            out.push_back(*v);
+          else
+            ok = false;
         }
         if (!ok) return std::nullopt;
         return ConfigValue{std::move(out)};
@@ -891,10 +933,12 @@ class Validator {
         bool ok = true;
         for (std::size_t i = 0; i < a->size(); ++i) {
           const Where ew = element_where((*a)[i], w, i);
-          auto s = as_allowed_string(spec, (*a)[i], ew,
-                                     fmt::format("element {}: expected a string", i));
-          if (s) out.push_back(std::move(*s));
-          else ok = false;
+          auto s =
+              as_allowed_string(spec, (*a)[i], ew, fmt::format("element {}: expected a string", i));
+          if (s)
+            out.push_back(std::move(*s));
+          else
+            ok = false;
         }
         if (!ok) return std::nullopt;
         return ConfigValue{std::move(out)};
@@ -918,8 +962,10 @@ class Validator {
       const KeySpec* ks = find_key(spec, k.str());
       if (!ks) continue;
       const Where w = at(v, join_path(spec.name, k.str()));
-      if (auto value = convert(*ks, v, w)) st.values[ks->name] = Given{*value, origin_text(w)};
-      else st.invalid.insert(ks->name);
+      if (auto value = convert(*ks, v, w))
+        st.values[ks->name] = Given{*value, origin_text(w)};
+      else
+        st.invalid.insert(ks->name);
     }
   }
 
@@ -947,16 +993,20 @@ class Validator {
     if (spec.includable && !spec.repeated) candidates.push_back("file");
     const std::string hint = did_you_mean(key, candidates);
     std::string msg = fmt::format("unknown key '{}' in [{}]", key, spec.name);
-    if (!hint.empty()) msg += fmt::format(" (did you mean '{}'?)", hint);
-    else if (!candidates.empty()) msg += " (allowed keys: " + join(candidates, ", ") + ")";
+    if (!hint.empty())
+      msg += fmt::format(" (did you mean '{}'?)", hint);
+    else if (!candidates.empty())
+      msg += " (allowed keys: " + join(candidates, ", ") + ")";
     add_issue(at_key(k, join_path(spec.name, key)), std::move(msg));
   }
 
   void report_unknown_section(const std::string& path, const toml::node& v) {
     const std::string hint = did_you_mean(path, section_names());
     std::string msg = fmt::format("unknown section [{}]", path);
-    if (!hint.empty()) msg += fmt::format(" (did you mean [{}]?)", hint);
-    else msg += " (known sections: " + join(section_names(), ", ") + ")";
+    if (!hint.empty())
+      msg += fmt::format(" (did you mean [{}]?)", hint);
+    else
+      msg += " (known sections: " + join(section_names(), ", ") + ")";
     add_issue(at(v, path), std::move(msg));
   }
 
@@ -992,19 +1042,20 @@ class Validator {
                     fmt::format("expected the table [{}], got {}", child, describe_node(v)));
         }
       } else if (has_sections_under(child)) {
-        if (const auto* sub = v.as_table()) walk(*sub, child, depth);
+        if (const auto* sub = v.as_table())
+          walk(*sub, child, depth);
         else
           add_issue(at(v, child), fmt::format("expected the table [{}] (it holds sections), got {}",
                                               child, describe_node(v)));
-      } else if (self && !v.is_table() &&
-                 !(v.is_array() && v.as_array()->is_array_of_tables())) {
+      } else if (self && !v.is_table() && !(v.is_array() && v.as_array()->is_array_of_tables())) {
         report_unknown_key(*self, key);
       } else if (!v.is_table() && !(v.is_array() && v.as_array()->is_array_of_tables())) {
         const std::string hint = did_you_mean(child, section_names());
-        add_issue(at_key(key, child),
-                  fmt::format("unknown key '{}' outside any section{}", child,
-                              hint.empty() ? " (every key belongs in a [section])"
-                                           : fmt::format(" (did you mean the section [{}]?)", hint)));
+        add_issue(
+            at_key(key, child),
+            fmt::format("unknown key '{}' outside any section{}", child,
+                        hint.empty() ? " (every key belongs in a [section])"
+                                     : fmt::format(" (did you mean the section [{}]?)", hint)));
       } else {
         report_unknown_section(child, v);
       }
@@ -1013,15 +1064,16 @@ class Validator {
 
   // ---- includes ---------------------------------------------------------------------
 
-  const toml::table* load_included(const fs::path& path, const std::string& canon,
-                                   const Where& w) {
+  const toml::table* load_included(const fs::path& path, const std::string& canon, const Where& w) {
     if (auto it = included_.find(canon); it != included_.end()) return it->second;
     // Only regular files of config size: a device, FIFO or directory would hang or mislead.
     std::error_code ec;
     const auto status = fs::status(path, ec);
     std::string why;
-    if (!fs::exists(status)) why = "does not exist";
-    else if (!fs::is_regular_file(status)) why = "is not a regular file";
+    if (!fs::exists(status))
+      why = "does not exist";
+    else if (!fs::is_regular_file(status))
+      why = "is not a regular file";
     else if (fs::file_size(path, ec) > kMaxIncludeBytes)
       why = fmt::format("is larger than {} MB", kMaxIncludeBytes >> 20);
     std::ifstream in;
@@ -1109,8 +1161,7 @@ class Validator {
     const std::string path(eq == std::string::npos ? std::string_view(text)
                                                    : trim(std::string_view(text).substr(0, eq)));
     const auto dot = path.rfind('.');
-    if (eq == std::string::npos || dot == std::string::npos || dot == 0 ||
-        dot + 1 == path.size()) {
+    if (eq == std::string::npos || dot == std::string::npos || dot == 0 || dot + 1 == path.size()) {
       add_issue(w, "expected section.key=value (e.g. material.porosity=0.2)");
       return;
     }
@@ -1120,9 +1171,10 @@ class Validator {
     const SectionSpec* spec = schema_.find_section(section);
     if (!spec) {
       const std::string hint = did_you_mean(section, section_names());
-      add_issue(w, fmt::format("unknown section [{}]{}", section,
-                               hint.empty() ? " (known sections: " + join(section_names(), ", ") + ")"
-                                            : fmt::format(" (did you mean [{}]?)", hint)));
+      add_issue(w,
+                fmt::format("unknown section [{}]{}", section,
+                            hint.empty() ? " (known sections: " + join(section_names(), ", ") + ")"
+                                         : fmt::format(" (did you mean [{}]?)", hint)));
       return;
     }
     if (spec->repeated) {
@@ -1133,9 +1185,10 @@ class Validator {
     const KeySpec* ks = find_key(*spec, key);
     if (!ks) {
       const std::string hint = did_you_mean(key, key_names(*spec));
-      add_issue(w, fmt::format("unknown key '{}' in [{}]{}", key, section,
-                               hint.empty() ? " (allowed keys: " + join(key_names(*spec), ", ") + ")"
-                                            : fmt::format(" (did you mean '{}'?)", hint)));
+      add_issue(w,
+                fmt::format("unknown key '{}' in [{}]{}", key, section,
+                            hint.empty() ? " (allowed keys: " + join(key_names(*spec), ", ") + ")"
+                                         : fmt::format(" (did you mean '{}'?)", hint)));
       return;
     }
     // The value in TOML syntax; anything that is not one TOML value is a bare string.
@@ -1145,7 +1198,8 @@ class Validator {
       const std::string as_toml = "v = " + value;
       const Screened screened = screen_toml(as_toml);
       if (!screened.ok) throw std::runtime_error("not TOML");
-      *doc = toml::parse(screened.rewritten ? *screened.rewritten : as_toml, std::string_view("--set"));
+      *doc = toml::parse(screened.rewritten ? *screened.rewritten : as_toml,
+                         std::string_view("--set"));
       if (doc->size() != 1 || !doc->get("v")) throw std::runtime_error("not one value");
     } catch (const std::exception&) {
       doc = std::make_unique<toml::table>();
@@ -1156,8 +1210,10 @@ class Validator {
     auto& st = sections[section];
     if (!st.present) st.where = Where{source_name_, 0, 0, section};
     st.present = true;
-    if (auto v = convert(*ks, *node, w)) st.values[key] = Given{*v, "--set"};
-    else st.invalid.insert(key);
+    if (auto v = convert(*ks, *node, w))
+      st.values[key] = Given{*v, "--set"};
+    else
+      st.invalid.insert(key);
   }
 
   const Schema& schema_;
@@ -1181,9 +1237,9 @@ Config Config::load(const fs::path& file, const Schema& schema,
     throw ConfigError({ConfigIssue{file.string(), 0, 0, "", "is a directory, not a config file"}});
   std::ifstream in(file, std::ios::binary);
   if (!in) {
-    throw ConfigError({ConfigIssue{file.string(), 0, 0, "",
-                                   fs::exists(file, ec) ? "cannot read the config file"
-                                                        : "config file does not exist"}});
+    throw ConfigError({ConfigIssue{
+        file.string(), 0, 0, "",
+        fs::exists(file, ec) ? "cannot read the config file" : "config file does not exist"}});
   }
   std::ostringstream ss;
   ss << in.rdbuf();
@@ -1207,10 +1263,10 @@ Config Config::parse(std::string_view text, std::string_view source_name, const 
         sec.entries_[k.name] = ConfigSection::Entry{it->second.value, it->second.origin, true};
       } else if (k.required && !st.include_failed && !st.invalid.count(k.name)) {
         Where w = st.where;
-        v.add_issue(Where{w.file, w.line, w.column, spec.name + "." + k.name},
-                    fmt::format("missing required key{} (allowed: {})",
-                                k.description.empty() ? "" : " — " + k.description,
-                                describe_allowed(k)));
+        v.add_issue(
+            Where{w.file, w.line, w.column, spec.name + "." + k.name},
+            fmt::format("missing required key{} (allowed: {})",
+                        k.description.empty() ? "" : " — " + k.description, describe_allowed(k)));
       } else if (!std::holds_alternative<std::monostate>(k.default_value)) {
         sec.entries_[k.name] = ConfigSection::Entry{normalised_default(k), "default", false};
       }
@@ -1222,9 +1278,10 @@ Config Config::parse(std::string_view text, std::string_view source_name, const 
       auto it = v.repeated.find(spec.name);
       if (it == v.repeated.end() || it->second.empty()) {
         if (spec.required)
-          v.add_issue(Where{std::string(source_name), 0, 0, spec.name},
-                      fmt::format("missing required section [[{}]] (at least one entry){}",
-                                  spec.name, spec.description.empty() ? "" : " — " + spec.description));
+          v.add_issue(
+              Where{std::string(source_name), 0, 0, spec.name},
+              fmt::format("missing required section [[{}]] (at least one entry){}", spec.name,
+                          spec.description.empty() ? "" : " — " + spec.description));
         continue;
       }
       auto& list = c.repeated_[spec.name];
@@ -1248,8 +1305,10 @@ Config Config::parse(std::string_view text, std::string_view source_name, const 
     auto issues = std::move(v.issues);
     const std::string main(source_name);
     const auto rank = [&](const ConfigIssue& i) {
-      return std::make_tuple(i.file == "--set" ? 2 : i.file == main ? 0 : 1, i.file, i.line,
-                             i.column);
+      return std::make_tuple(i.file == "--set" ? 2
+                             : i.file == main  ? 0
+                                               : 1,
+                             i.file, i.line, i.column);
     };
     std::stable_sort(issues.begin(), issues.end(),
                      [&](const ConfigIssue& a, const ConfigIssue& b) { return rank(a) < rank(b); });
@@ -1287,7 +1346,8 @@ namespace {
 std::pair<std::string_view, std::string_view> split_dotted(std::string_view dotted) {
   const auto dot = dotted.rfind('.');
   if (dot == std::string_view::npos)
-    throw std::out_of_range(fmt::format("config key '{}' has no section (use section.key)", dotted));
+    throw std::out_of_range(
+        fmt::format("config key '{}' has no section (use section.key)", dotted));
   return {dotted.substr(0, dot), dotted.substr(dot + 1)};
 }
 }  // namespace
@@ -1322,8 +1382,10 @@ nlohmann::json Config::to_json(bool with_origin) const {
   const auto section_json = [&](const ConfigSection& s) {
     nlohmann::json o = nlohmann::json::object();
     for (const auto& [k, e] : s.entries_) {
-      if (with_origin) o[k] = {{"value", to_json_value(e.value)}, {"origin", e.origin}};
-      else o[k] = to_json_value(e.value);
+      if (with_origin)
+        o[k] = {{"value", to_json_value(e.value)}, {"origin", e.origin}};
+      else
+        o[k] = to_json_value(e.value);
     }
     return o;
   };

@@ -42,7 +42,8 @@ std::vector<std::string_view> split_fields(std::string_view line) {
   std::size_t start = 0;
   while (true) {
     const auto comma = line.find(',', start);
-    fields.push_back(unquote(trim(line.substr(start, comma == line.npos ? line.npos : comma - start))));
+    fields.push_back(
+        unquote(trim(line.substr(start, comma == line.npos ? line.npos : comma - start))));
     if (comma == line.npos) break;
     start = comma + 1;
   }
@@ -53,8 +54,10 @@ std::string printable(std::string_view s) {
   std::string out;
   for (char c : s.substr(0, 40)) {
     const auto u = static_cast<unsigned char>(c);
-    if (u < 0x20 || u == 0x7f) out += fmt::format("\\x{:02x}", u);
-    else out += c;
+    if (u < 0x20 || u == 0x7f)
+      out += fmt::format("\\x{:02x}", u);
+    else
+      out += c;
   }
   if (s.size() > 40) out += "...";
   return out;
@@ -115,8 +118,8 @@ class Problems {
 const std::vector<double>& CsvTable::column(std::string_view name) const {
   for (std::size_t c = 0; c < header.size(); ++c)
     if (header[c] == name) return columns[c];
-  throw InputError(fmt::format("{}: no column '{}' (columns: {})", file.string(), name,
-                               join_names(header)));
+  throw InputError(
+      fmt::format("{}: no column '{}' (columns: {})", file.string(), name, join_names(header)));
 }
 
 bool CsvTable::has_column(std::string_view name) const {
@@ -124,8 +127,7 @@ bool CsvTable::has_column(std::string_view name) const {
 }
 
 CsvTable parse_numeric_csv(std::string_view text, std::string_view source_name,
-                           const std::vector<std::string>& required_columns,
-                           std::size_t min_rows) {
+                           const std::vector<std::string>& required_columns, std::size_t min_rows) {
   CsvTable table;
   table.file = std::filesystem::path(source_name);
   Problems problems{std::string(source_name)};
@@ -154,7 +156,8 @@ CsvTable parse_numeric_csv(std::string_view text, std::string_view source_name,
           return (u < 0x20 && ch != '\t') || u == 0x7f;
         });
         if (name.empty()) {
-          problems.add(fmt::format("row {}, column {}: empty column name in the header", row, c + 1));
+          problems.add(
+              fmt::format("row {}, column {}: empty column name in the header", row, c + 1));
         } else if (control) {
           problems.add(fmt::format("row {}, column '{}' ({}): control character in the column name",
                                    row, printable(name), c + 1));
@@ -177,14 +180,15 @@ CsvTable parse_numeric_csv(std::string_view text, std::string_view source_name,
     if (fields.size() != table.header.size()) {
       if (fields.size() < table.header.size()) {
         const std::size_t c = fields.size();
-        problems.add(fmt::format("row {}: {} fields but the header has {}: column '{}' ({}) "
-                                 "is missing",
-                                 row, fields.size(), table.header.size(), table.header[c], c + 1));
+        problems.add(
+            fmt::format("row {}: {} fields but the header has {}: column '{}' ({}) "
+                        "is missing",
+                        row, fields.size(), table.header.size(), table.header[c], c + 1));
       } else {
-        problems.add(fmt::format("row {}: {} fields but the header has {}: extra field at "
-                                 "column {}",
-                                 row, fields.size(), table.header.size(),
-                                 table.header.size() + 1));
+        problems.add(
+            fmt::format("row {}: {} fields but the header has {}: extra field at "
+                        "column {}",
+                        row, fields.size(), table.header.size(), table.header.size() + 1));
       }
       continue;
     }
@@ -209,21 +213,19 @@ CsvTable parse_numeric_csv(std::string_view text, std::string_view source_name,
   if (problems.any()) problems.raise();
   if (table.rows() < min_rows) {
     problems.add(fmt::format("{} data row{} after the header (row {}), at least {} required",
-                             table.rows(), table.rows() == 1 ? "" : "s", header_row,
-                             min_rows));
+                             table.rows(), table.rows() == 1 ? "" : "s", header_row, min_rows));
     problems.raise();
   }
   return table;
 }
 
 CsvTable read_numeric_csv(const std::filesystem::path& file,
-                          const std::vector<std::string>& required_columns,
-                          std::size_t min_rows) {
+                          const std::vector<std::string>& required_columns, std::size_t min_rows) {
   std::ifstream in(file, std::ios::binary);
   if (!in) {
     const int err = errno;
-    throw InputError(fmt::format("{}: cannot open the CSV file: {}", file.string(),
-                                 std::strerror(err)));
+    throw InputError(
+        fmt::format("{}: cannot open the CSV file: {}", file.string(), std::strerror(err)));
   }
   std::ostringstream ss;
   ss << in.rdbuf();
@@ -236,8 +238,8 @@ CsvTable read_numeric_csv(const std::filesystem::path& file,
 std::string format_csv(const std::vector<std::string>& header,
                        const std::vector<std::vector<double>>& columns) {
   if (header.size() != columns.size())
-    throw std::invalid_argument(fmt::format("format_csv: {} header names for {} columns",
-                                            header.size(), columns.size()));
+    throw std::invalid_argument(
+        fmt::format("format_csv: {} header names for {} columns", header.size(), columns.size()));
   const std::size_t rows = columns.empty() ? 0 : columns.front().size();
   for (std::size_t c = 0; c < columns.size(); ++c) {
     if (columns[c].size() != rows)

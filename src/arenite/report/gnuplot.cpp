@@ -84,7 +84,8 @@ struct GnuplotRun {
 GnuplotRun run_gnuplot(const fs::path& script) {
   int pipefd[2];
   if (::pipe2(pipefd, O_CLOEXEC) != 0)
-    throw std::runtime_error(fmt::format("cannot create a pipe for gnuplot: {}", std::strerror(errno)));
+    throw std::runtime_error(
+        fmt::format("cannot create a pipe for gnuplot: {}", std::strerror(errno)));
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
@@ -174,12 +175,23 @@ std::string gnuplot_quote(const std::string& text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '\\': out += "\\\\"; break;
-      case '"': out += "\\\""; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      default: out += c;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -196,8 +208,8 @@ void render_png(const fs::path& png, const std::vector<DataBlock>& data, const s
           fmt::format("render_png: data block name '{}' is not an identifier", block.name));
     for (const auto& col : block.columns)
       if (col.size() != block.columns.front().size())
-        throw std::invalid_argument(fmt::format(
-            "render_png: data block ${} has columns of different lengths", block.name));
+        throw std::invalid_argument(
+            fmt::format("render_png: data block ${} has columns of different lengths", block.name));
   }
 
   fs::path temp_png = png;
@@ -214,8 +226,10 @@ void render_png(const fs::path& png, const std::vector<DataBlock>& data, const s
       for (std::size_t c = 0; c < block.columns.size(); ++c) {
         const double v = block.columns[c][r];
         if (c) script.push_back(' ');
-        if (std::isfinite(v)) fmt::format_to(out, "{:.10g}", v);
-        else fmt::format_to(out, "NaN");
+        if (std::isfinite(v))
+          fmt::format_to(out, "{:.10g}", v);
+        else
+          fmt::format_to(out, "NaN");
       }
       script.push_back('\n');
     }
@@ -229,8 +243,9 @@ void render_png(const fs::path& png, const std::vector<DataBlock>& data, const s
   const std::string err = trimmed(run.stderr_text);
   if (run.exit_code != 0)
     throw std::runtime_error(fmt::format("gnuplot failed ({}) drawing '{}':\n{}",
-                                         run.exit_code < 0 ? std::string("killed by a signal")
-                                                           : fmt::format("exit code {}", run.exit_code),
+                                         run.exit_code < 0
+                                             ? std::string("killed by a signal")
+                                             : fmt::format("exit code {}", run.exit_code),
                                          png.string(), err.empty() ? "(no message)" : err));
   std::error_code ec;
   if (!fs::exists(temp_png, ec) || !has_png_signature(temp_png))
