@@ -596,6 +596,30 @@ TEST_F(ConfigTest, NonAsciiInsideStringsAndCommentsIsFine) {
   EXPECT_EQ(c.get_string("material.name"), "Gr\xc3\xa8s \" \xc2\xb5");
 }
 
+TEST_F(ConfigTest, NonAsciiInEveryStringKindKeepsValueAndPositions) {
+  // Literal and multi-line strings with backslashes, quotes and non-ASCII text; the key
+  // after the strings on the same line keeps its exact column.
+  const std::string text =
+      "material = { name = 'C:\\Gr\xc3\xa8s \"q\"', porosity = 0.2 }\n"
+      "[sample]\ngrains = 1\n"
+      "[test]\nkind = 'ucs'\n"
+      "[sample.clump_mix]\ntags = ['''\n\xc2\xb5m ''x'' \"\"\" \\''''', \"\"\"\xce\xbb\\n\"\"\"\"]\n";
+  Schema schema = schema_;
+  schema.sections[2].keys.push_back(KeySpec{.name = "tags", .type = ValueType::StringArray});
+  const Config c = Config::parse(text, "run.toml", schema);
+  EXPECT_EQ(c.get_string("material.name"), "C:\\Gr\xc3\xa8s \"q\"");
+  EXPECT_EQ(c.section("material").origin("porosity"), "run.toml:1:47");
+  EXPECT_EQ(c.section("sample.clump_mix").get_string_array("tags"),
+            (std::vector<std::string>{"\xc2\xb5m ''x'' \"\"\" \\''", "\xce\xbb\n\""}));
+}
+
+TEST_F(ConfigTest, SyntaxErrorAfterNonAsciiStringHasTheTextColumn) {
+  EXPECT_THAT(one_error("[material]\nname = \"Gr\xc3\xa8s\" oops\n"),
+              HasSubstr("run.toml:2:15: TOML syntax error:"));
+  EXPECT_THAT(one_error("[material]\nname = 'Gr\xc3\xa8s' = 2\n"),
+              HasSubstr("run.toml:2:15: TOML syntax error:"));
+}
+
 TEST_F(ConfigTest, NonAsciiAfterLineEndingBackslashKeepsItsMeaning) {
   // The case of marzer/tomlplusplus#190: a multi-line basic string whose continued line
   // starts with a non-ASCII character. It is valid TOML and must parse unchanged.

@@ -21,6 +21,7 @@
 #include <sstream>
 #include <system_error>
 #include <tuple>
+#include <variant>
 
 namespace arenite::io {
 
@@ -106,57 +107,74 @@ bool valid_utf8(std::string_view s) {
   return true;
 }
 
-/// Result of screening a TOML text before toml++ sees it.
+/// The outcome of preparing a TOML text for toml++.
 struct Screened {
   bool ok = true;
   int line = 0;  ///< of the offending character when !ok
   int column = 0;
   std::string message;
-  std::optional<std::string> rewritten;  ///< set when the text had to be rewritten
+  std::string ascii;  ///< the text in pure ASCII with the same meaning (see screen_toml)
+  std::optional<std::string> exact;  ///< the text with only continuations rewritten, if changed
+  std::vector<std::vector<int>> columns;  ///< columns[line-1][ascii column-1] = text column
 };
 
-/// toml++ 3.3 reaches __builtin_unreachable (undefined behaviour) when it asks whether some
-/// non-ASCII code points are whitespace (marzer/tomlplusplus issues #190 and #295, fixed
-/// upstream by pull request #305). It asks only about characters outside strings and
-/// comments, where TOML allows no non-ASCII character at all (reported here as the syntax
-/// error it is), and about the first character after a line-ending backslash in a
-/// multi-line basic string, which is rewritten here as the equivalent \uXXXX escape.
+/// Prepares a TOML text for toml++ 3.3, which reaches __builtin_unreachable (undefined
+/// behaviour) when it asks whether certain non-ASCII code points are whitespace
+/// (marzer/tomlplusplus issues #190 and #295, fixed upstream by pull request #305).
+///  - Raw control characters, invalid UTF-8 and non-ASCII characters outside strings and
+///    comments are refused here, as the syntax errors they are.
+///  - `ascii` is the same document in pure ASCII: non-ASCII characters in strings become
+///    \uXXXX escapes (literal strings are turned into the equivalent basic strings), those
+///    in comments become '?'. toml++ parses this first, so it never sees a non-ASCII
+///    character unless the document is known to be valid.
+///  - `exact` is the text for the second, position-exact parse of a valid document: the
+///    only place toml++ then looks at a string's characters is after a line-ending
+///    backslash in a multi-line basic string, so that one character is escaped.
 Screened screen_toml(std::string_view text) {
   enum class State { Normal, Comment, Basic, Literal, MultiBasic, MultiLiteral };
   Screened out;
-  std::string rewritten;
-  std::size_t copied = 0;  ///< text[0, copied) is already in `rewritten`
-  bool rewrite = false;
+  std::string& ascii = out.ascii;
+  ascii.reserve(text.size() + 16);
+  std::string exact;
+  std::size_t copied = 0;  ///< text[0, copied) is already in `exact`
+  bool exact_changed = false;
   State st = State::Normal;
   char last = '\n';  ///< last non-blank character outside strings and comments
   int line = 1;
-  std::size_t line_start = 0;
-  const auto column_of = [&](std::size_t at) {
-    int col = 1;
-    for (std::size_t k = line_start; k < at; ++k)
-      if ((static_cast<unsigned char>(text[k]) & 0xC0) != 0x80) ++col;
-    return col;
-  };
+  int column = 1;  ///< of text[i], in code points
+  out.columns.emplace_back();
   const auto starts = [&](std::size_t at, std::string_view w) {
     return text.substr(std::min(at, text.size()), w.size()) == w;
   };
   const auto printable_ascii_at = [&](std::size_t at) {
     return at < text.size() && text[at] >= 0x20 && text[at] < 0x7F;
   };
-  std::size_t i = starts(0, "\xEF\xBB\xBF") ? 3 : 0;  // toml++ accepts a byte-order mark
-  const auto fail = [&](std::size_t at, std::string message) {
+  /// Appends ASCII text that stands for the character at `column`.
+  const auto emit = [&](std::string_view s) {
+    ascii += s;
+    for (std::size_t k = 0; k < s.size(); ++k) out.columns.back().push_back(column);
+  };
+  const auto fail = [&](std::string message) {
     out.ok = false;
     out.line = line;
-    out.column = column_of(at);
+    out.column = column;
     out.message = std::move(message);
     return out;
   };
+  const auto escape = [](char32_t code) {
+    const auto c = static_cast<std::uint32_t>(code);
+    return c > 0xFFFF ? fmt::format("\\U{:08X}", c) : fmt::format("\\u{:04X}", c);
+  };
+  std::size_t i = 0;
+  if (starts(0, "\xEF\xBB\xBF")) i = 3;  // toml++ accepts a byte-order mark; dropped here
   while (i < text.size()) {
     const char c = text[i];
     const auto u = static_cast<unsigned char>(c);
     if (c == '\n') {
+      emit("\n");
       ++line;
-      line_start = i + 1;
+      column = 1;
+      out.columns.emplace_back();
       if (st == State::Comment || st == State::Basic || st == State::Literal) st = State::Normal;
       if (st == State::Normal) last = '\n';
       ++i;
@@ -165,107 +183,164 @@ Screened screen_toml(std::string_view text) {
     // TOML allows no raw control character but tab (and CR before LF), in strings and
     // comments too, and the text must be UTF-8.
     if ((u < 0x20 && c != '\t' && !(c == '\r' && starts(i, "\r\n"))) || u == 0x7F)
-      return fail(i, fmt::format("control character U+{:04X} is not allowed (inside a string "
-                                 "write it as an escape)",
-                                 static_cast<unsigned>(u)));
+      return fail(fmt::format("control character U+{:04X} is not allowed (inside a string "
+                              "write it as an escape)",
+                              static_cast<unsigned>(u)));
     if (u >= 0x80) {
       const Utf8Char ch = decode_utf8(text, i);
-      if (!ch.valid)
-        return fail(i, fmt::format("invalid UTF-8 byte 0x{:02X}", static_cast<unsigned>(u)));
+      if (!ch.valid) return fail(fmt::format("invalid UTF-8 byte 0x{:02X}", static_cast<unsigned>(u)));
       if (st == State::Normal)
-        return fail(i, fmt::format("character '{}' (U+{:04X}) is not allowed outside a string or "
-                                   "comment",
-                                   text.substr(i, ch.length), static_cast<std::uint32_t>(ch.code)));
+        return fail(fmt::format("character '{}' (U+{:04X}) is not allowed outside a string or "
+                                "comment",
+                                text.substr(i, ch.length), static_cast<std::uint32_t>(ch.code)));
+      emit(st == State::Comment ? std::string("?") : escape(ch.code));
       i += ch.length;
+      ++column;
       continue;
     }
+    std::size_t used = 1;  // bytes of text consumed by this step
     switch (st) {
       case State::Normal:
         // A quote opens a string only where TOML allows one (after a line start, '=', '[',
-        // ',', '{' or '.'); elsewhere, as in "0'''x", toml++ reads it as part of a bad
-        // bare value, so what follows is still checked as outside any string.
+        // ',', '{' or '.'); elsewhere, as in "0'''x", it is part of a bad bare value.
         if (c == '#') {
           st = State::Comment;
+          emit("#");
         } else if ((c == '"' || c == '\'') &&
                    std::string_view("\n=[,{.").find(last) != std::string_view::npos) {
           const bool multi = starts(i, c == '"' ? "\"\"\"" : "'''");
           st = c == '"' ? (multi ? State::MultiBasic : State::Basic)
                         : (multi ? State::MultiLiteral : State::Literal);
-          if (multi) i += 2;
+          used = multi ? 3 : 1;
+          emit(multi ? "\"\"\"" : "\"");
+        } else {
+          emit(std::string_view(&text[i], 1));
         }
         if (c != ' ' && c != '\t') last = c;
         break;
       case State::Comment:
+        emit(std::string_view(&text[i], 1));
         break;
       case State::Basic:
-        if (c == '\\' && printable_ascii_at(i + 1))
-          ++i;  // skip the escaped character
-        else if (c == '"') {
-          st = State::Normal;
-          last = c;
+        if (c == '\\' && printable_ascii_at(i + 1)) {
+          emit(text.substr(i, 2));  // an escape: the escaped character cannot end the string
+          used = 2;
+        } else {
+          if (c == '"') {
+            st = State::Normal;
+            last = c;
+          }
+          emit(std::string_view(&text[i], 1));
         }
         break;
       case State::Literal:
         if (c == '\'') {
           st = State::Normal;
           last = c;
+          emit("\"");
+        } else {
+          emit(c == '\\' ? "\\\\" : c == '"' ? "\\\"" : std::string_view(&text[i], 1));
         }
         break;
       case State::MultiBasic:
         if (starts(i, "\"\"\"")) {
-          i += 2;
-          while (i + 1 < text.size() && text[i + 1] == '"') ++i;  // quotes that end the content
+          used = 3;
+          while (i + used < text.size() && text[i + used] == '"') ++used;  // content quotes
+          emit(text.substr(i, used));
           st = State::Normal;
           last = '"';
         } else if (c == '\\') {
           std::size_t j = i + 1;
           while (j < text.size() && (text[j] == ' ' || text[j] == '\t')) ++j;
           if (j < text.size() && (text[j] == '\n' || starts(j, "\r\n"))) {
-            // A line-ending backslash trims whitespace and newlines up to the next character.
-            while (j < text.size() &&
-                   (text[j] == ' ' || text[j] == '\t' || text[j] == '\n' || text[j] == '\r')) {
-              if (text[j] == '\n') {
+            // A line-ending backslash trims whitespace and newlines up to the next character,
+            // which toml++ inspects: in `exact` a non-ASCII one is written as its escape.
+            emit("\\");
+            ++i;
+            ++column;
+            while (i < text.size() &&
+                   (text[i] == ' ' || text[i] == '\t' || text[i] == '\n' || text[i] == '\r')) {
+              emit(std::string_view(&text[i], 1));
+              if (text[i] == '\n') {
                 ++line;
-                line_start = j + 1;
+                column = 1;
+                out.columns.emplace_back();
+              } else {
+                ++column;
               }
-              ++j;
+              ++i;
             }
-            const Utf8Char ch = decode_utf8(text, j);
-            if (j < text.size() && static_cast<unsigned char>(text[j]) >= 0x80) {
-              if (!ch.valid)
-                return fail(
-                    j, fmt::format("invalid UTF-8 byte 0x{:02X}",
-                                   static_cast<unsigned>(static_cast<unsigned char>(text[j]))));
-              rewritten.append(text.substr(copied, j - copied));
-              const auto code = static_cast<std::uint32_t>(ch.code);
-              rewritten +=
-                  code > 0xFFFF ? fmt::format("\\U{:08X}", code) : fmt::format("\\u{:04X}", code);
-              copied = j + ch.length;
-              rewrite = true;
-              j += ch.length;
+            const Utf8Char ch = decode_utf8(text, i);
+            if (i < text.size() && static_cast<unsigned char>(text[i]) >= 0x80 && ch.valid) {
+              exact.append(text.substr(copied, i - copied));
+              exact += escape(ch.code);
+              copied = i + ch.length;
+              exact_changed = true;
             }
-            i = j;
             continue;
           }
-          if (printable_ascii_at(i + 1)) ++i;  // an ordinary escape: skip the escaped character
+          used = printable_ascii_at(i + 1) ? 2 : 1;  // an ordinary escape
+          emit(text.substr(i, used));
+        } else {
+          emit(std::string_view(&text[i], 1));
         }
         break;
       case State::MultiLiteral:
         if (starts(i, "'''")) {
-          i += 2;
-          while (i + 1 < text.size() && text[i + 1] == '\'') ++i;
+          used = 3;
+          while (i + used < text.size() && text[i + used] == '\'') ++used;
+          emit(std::string(used - 3, '\''));  // quotes of content, then the closing delimiter
+          emit("\"\"\"");
           st = State::Normal;
           last = '\'';
+        } else {
+          emit(c == '\\' ? "\\\\" : c == '"' ? "\\\"" : std::string_view(&text[i], 1));
         }
         break;
     }
-    ++i;
+    i += used;
+    column += static_cast<int>(used);
   }
-  if (rewrite) {
-    rewritten.append(text.substr(copied));
-    out.rewritten = std::move(rewritten);
+  if (exact_changed) {
+    exact.append(text.substr(copied));
+    out.exact = std::move(exact);
   }
   return out;
+}
+
+struct TomlSyntaxError {
+  int line = 0;
+  int column = 0;
+  std::string message;
+};
+
+/// Parses a TOML text with toml++ without ever exposing it to the undefined behaviour
+/// described at screen_toml: first the ASCII form, then, when that is valid and differs,
+/// the text itself for exact source positions.
+std::variant<toml::table, TomlSyntaxError> parse_toml(std::string_view text,
+                                                      const std::string& name) {
+  const Screened s = screen_toml(text);
+  if (!s.ok) return TomlSyntaxError{s.line, s.column, s.message};
+  try {
+    toml::table t = toml::parse(std::string_view(s.ascii), std::string_view(name));
+    if (s.ascii == text) return t;
+  } catch (const toml::parse_error& e) {
+    const int line = static_cast<int>(e.source().begin.line);
+    int column = static_cast<int>(e.source().begin.column);
+    if (line >= 1 && static_cast<std::size_t>(line) <= s.columns.size()) {
+      const auto& map = s.columns[static_cast<std::size_t>(line - 1)];
+      if (column >= 1 && static_cast<std::size_t>(column) <= map.size())
+        column = map[static_cast<std::size_t>(column - 1)];
+    }
+    return TomlSyntaxError{line, column, std::string(e.description())};
+  }
+  try {
+    return toml::parse(s.exact ? std::string_view(*s.exact) : text, std::string_view(name));
+  } catch (const toml::parse_error& e) {  // not expected: the ASCII form was valid
+    return TomlSyntaxError{static_cast<int>(e.source().begin.line),
+                           static_cast<int>(e.source().begin.column),
+                           std::string(e.description())};
+  }
 }
 
 std::string format_number(double v) {
@@ -792,23 +867,14 @@ class Validator {
 
   /// Parses one document; a syntax error becomes an issue at its own line and column.
   const toml::table* parse_doc(std::string_view text, const std::string& name) {
-    const Screened screened = screen_toml(text);
-    if (!screened.ok) {
-      add_issue(Where{name, screened.line, screened.column, ""},
-                fmt::format("TOML syntax error: {}", screened.message));
+    auto parsed = parse_toml(text, name);
+    if (auto* err = std::get_if<TomlSyntaxError>(&parsed)) {
+      add_issue(Where{name, err->line, err->column, ""},
+                fmt::format("TOML syntax error: {}", err->message));
       return nullptr;
     }
-    if (screened.rewritten) text = *screened.rewritten;
-    try {
-      docs_.push_back(std::make_unique<toml::table>(toml::parse(text, std::string_view(name))));
-      return docs_.back().get();
-    } catch (const toml::parse_error& e) {
-      const auto& src = e.source();
-      add_issue(Where{src.path ? *src.path : name, static_cast<int>(src.begin.line),
-                      static_cast<int>(src.begin.column), ""},
-                fmt::format("TOML syntax error: {}", e.description()));
-      return nullptr;
-    }
+    docs_.push_back(std::make_unique<toml::table>(std::move(std::get<toml::table>(parsed))));
+    return docs_.back().get();
   }
 
   // ---- value conversion -------------------------------------------------------------
@@ -1194,17 +1260,11 @@ class Validator {
     // The value in TOML syntax; anything that is not one TOML value is a bare string.
     // It is screened like a file (toml++ must not see what it mishandles).
     auto doc = std::make_unique<toml::table>();
-    try {
-      const std::string as_toml = "v = " + value;
-      const Screened screened = screen_toml(as_toml);
-      if (!screened.ok) throw std::runtime_error("not TOML");
-      *doc = toml::parse(screened.rewritten ? *screened.rewritten : as_toml,
-                         std::string_view("--set"));
-      if (doc->size() != 1 || !doc->get("v")) throw std::runtime_error("not one value");
-    } catch (const std::exception&) {
-      doc = std::make_unique<toml::table>();
+    auto parsed = parse_toml("v = " + value, "--set");
+    if (auto* t = std::get_if<toml::table>(&parsed); t && t->size() == 1 && t->get("v"))
+      *doc = std::move(*t);
+    else
       doc->insert("v", value);
-    }
     const toml::node* node = doc->get("v");
     docs_.push_back(std::move(doc));
     auto& st = sections[section];
