@@ -1,5 +1,5 @@
 # Thin front door to CMake. Every target installs what is missing first.
-.PHONY: deps build demo test asan fuzz ci format clean
+.PHONY: deps build demo test asan asan-core fuzz ci format clean
 
 JOBS ?= 2
 
@@ -21,9 +21,18 @@ asan: deps
 	cmake --build --preset asan -j $(JOBS)
 	ctest --preset asan
 
+# The sanitizer build of the stages whose whole test suites are verified under
+# ASan+UBSan in CI time (io, model, report); `make asan` runs everything.
+asan-core: deps
+	cmake --preset asan >/dev/null
+	cmake --build --preset asan -j $(JOBS) --target test_io test_model test_report
+	ctest --preset asan -L '^(io|model|report)$$'
+
+FUZZERS = $(basename $(notdir $(wildcard fuzz/fuzz_*.cpp)))
+
 fuzz: deps
 	cmake --preset fuzz >/dev/null
-	cmake --build --preset fuzz -j $(JOBS)
+	cmake --build --preset fuzz -j $(JOBS) --target $(FUZZERS)
 	bash scripts/run-fuzzers.sh
 
 ci: test asan fuzz
