@@ -21,7 +21,7 @@ void plot_curves(const std::filesystem::path& png, const std::string& title, con
     if (s.x.empty()) continue;
     const std::string name = fmt::format("s{}", i);
     blocks.push_back({name, {s.x, s.y}});
-    plot += fmt::format("{}${} using 1:2 with {} title \"{}\"", plot.empty() ? "plot " : ", ", name, s.style,
+    plot += fmt::format("{}${} using 1:2 with {} title \"{}\" noenhanced", plot.empty() ? "plot " : ", ", name, s.style,
                         gnuplot_quote(s.label));
   }
   if (blocks.empty()) throw std::invalid_argument("plot_curves: nothing to plot for " + png.string());
