@@ -336,6 +336,19 @@ TEST_F(ConfigTest, ToTomlRoundTripsThroughLoad) {
   EXPECT_THAT(text, Not(HasSubstr("file =")));
 }
 
+TEST_F(ConfigTest, ToTomlQuotesAnyString) {
+  // Found by fuzz_toml_config: a value holding ''' and newlines was written as a broken
+  // multi-line literal string.
+  const std::string tricky = "a'''b\n''')x \"q\" \\ \t \xc3\xa9 '''";
+  Config c = Config::parse(kGood, "run.toml", schema_);
+  c = Config::parse(std::string(kGood) + "[output]\ndir = " + "\"a'''b\\n''')x \\\"q\\\" \\\\ \\t \xc3\xa9 '''\"\n",
+                    "run.toml", schema_);
+  ASSERT_EQ(c.get_string("output.dir"), tricky);
+  const Config d = Config::parse(c.to_toml(), "again.toml", schema_);
+  EXPECT_EQ(d.get_string("output.dir"), tricky);
+  EXPECT_EQ(c.to_json(), d.to_json());
+}
+
 TEST_F(ConfigTest, ToJsonNestsSectionsAndCanCarryOrigins) {
   const Config c = Config::parse(std::string(kGood) +
                                      "[[ultrasound.sample]]\nlength_mm = 5\n"

@@ -447,9 +447,12 @@ bool is_bare_key(std::string_view k) {
   });
 }
 
+/// A TOML basic string. toml++'s default printing may choose a multi-line literal string,
+/// which breaks for text that itself contains ''' (found by fuzz_toml_config), so only
+/// single-line basic strings with escapes are allowed here.
 std::string toml_string_literal(const std::string& s) {
   std::ostringstream os;
-  os << toml::value<std::string>(s);
+  os << toml::toml_formatter{toml::value<std::string>(s), toml::format_flags::allow_unicode_strings};
   return os.str();
 }
 
