@@ -341,7 +341,8 @@ TEST_F(ConfigTest, ToTomlQuotesAnyString) {
   // multi-line literal string.
   const std::string tricky = "a'''b\n''')x \"q\" \\ \t \xc3\xa9 '''";
   Config c = Config::parse(kGood, "run.toml", schema_);
-  c = Config::parse(std::string(kGood) + "[output]\ndir = " + "\"a'''b\\n''')x \\\"q\\\" \\\\ \\t \xc3\xa9 '''\"\n",
+  c = Config::parse(std::string(kGood) +
+                        "[output]\ndir = " + "\"a'''b\\n''')x \\\"q\\\" \\\\ \\t \xc3\xa9 '''\"\n",
                     "run.toml", schema_);
   ASSERT_EQ(c.get_string("output.dir"), tricky);
   const Config d = Config::parse(c.to_toml(), "again.toml", schema_);
@@ -616,7 +617,8 @@ TEST_F(ConfigTest, NonAsciiInEveryStringKindKeepsValueAndPositions) {
       "material = { name = 'C:\\Gr\xc3\xa8s \"q\"', porosity = 0.2 }\n"
       "[sample]\ngrains = 1\n"
       "[test]\nkind = 'ucs'\n"
-      "[sample.clump_mix]\ntags = ['''\n\xc2\xb5m ''x'' \"\"\" \\''''', \"\"\"\xce\xbb\\n\"\"\"\"]\n";
+      "[sample.clump_mix]\ntags = ['''\n\xc2\xb5m ''x'' \"\"\" \\''''', "
+      "\"\"\"\xce\xbb\\n\"\"\"\"]\n";
   Schema schema = schema_;
   schema.sections[2].keys.push_back(KeySpec{.name = "tags", .type = ValueType::StringArray});
   const Config c = Config::parse(text, "run.toml", schema);
@@ -895,6 +897,34 @@ TEST_F(ConfigTest, ErrorIsAnInputError) {
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("run.toml"));
   }
+}
+
+}  // namespace
+}  // namespace arenite::io
+
+namespace arenite::io {
+namespace {
+
+// Fuzz finding: a backslash before a non-ASCII character is no TOML escape; it must be a
+// syntax error at its own position, not turned into a valid escaped backslash.
+TEST(ConfigNonAscii, BackslashBeforeNonAsciiIsASyntaxError) {
+  Schema schema;
+  schema.sections.push_back(SectionSpec{
+      .name = "material", .keys = {KeySpec{.name = "name", .type = ValueType::String}}});
+  for (const std::string& text : {std::string("[material]\nname = \"Gr\\\xc3\xa8s\"\n"),
+                                  std::string("[material]\nname = \"\"\"Gr\\\xc3\xa8s\"\"\"\n")}) {
+    try {
+      Config::parse(text, "run.toml", schema);
+      FAIL() << "accepted: " << text;
+    } catch (const ConfigError& e) {
+      EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("run.toml:2:"));
+      EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("invalid escape sequence"));
+    }
+  }
+  // and an accented name is read back unchanged
+  const Config ok =
+      Config::parse("[material]\nname = \"Gr\xc3\xa8s des Vosges\"\n", "run.toml", schema);
+  EXPECT_EQ(ok.get_string("material.name"), "Gr\xc3\xa8s des Vosges");
 }
 
 }  // namespace

@@ -114,7 +114,6 @@ struct Screened {
   int column = 0;
   std::string message;
   std::string ascii;  ///< the text in pure ASCII with the same meaning (see screen_toml)
-  std::optional<std::string> exact;  ///< the text with only continuations rewritten, if changed
   std::vector<std::vector<int>> columns;  ///< columns[line-1][ascii column-1] = text column
 };
 
@@ -125,19 +124,13 @@ struct Screened {
 ///    comments are refused here, as the syntax errors they are.
 ///  - `ascii` is the same document in pure ASCII: non-ASCII characters in strings become
 ///    \uXXXX escapes (literal strings are turned into the equivalent basic strings), those
-///    in comments become '?'. toml++ parses this first, so it never sees a non-ASCII
-///    character unless the document is known to be valid.
-///  - `exact` is the text for the second, position-exact parse of a valid document: the
-///    only place toml++ then looks at a string's characters is after a line-ending
-///    backslash in a multi-line basic string, so that one character is escaped.
+///    in comments become '?'; a backslash before a non-ASCII character is refused (it is
+///    no escape). toml++ parses only this form, so it never sees a non-ASCII character.
 Screened screen_toml(std::string_view text) {
   enum class State { Normal, Comment, Basic, Literal, MultiBasic, MultiLiteral };
   Screened out;
   std::string& ascii = out.ascii;
   ascii.reserve(text.size() + 16);
-  std::string exact;
-  std::size_t copied = 0;  ///< text[0, copied) is already in `exact`
-  bool exact_changed = false;
   State st = State::Normal;
   char last = '\n';  ///< last non-blank character outside strings and comments
   int line = 1;
@@ -183,16 +176,19 @@ Screened screen_toml(std::string_view text) {
     // TOML allows no raw control character but tab (and CR before LF), in strings and
     // comments too, and the text must be UTF-8.
     if ((u < 0x20 && c != '\t' && !(c == '\r' && starts(i, "\r\n"))) || u == 0x7F)
-      return fail(fmt::format("control character U+{:04X} is not allowed (inside a string "
-                              "write it as an escape)",
-                              static_cast<unsigned>(u)));
+      return fail(
+          fmt::format("control character U+{:04X} is not allowed (inside a string "
+                      "write it as an escape)",
+                      static_cast<unsigned>(u)));
     if (u >= 0x80) {
       const Utf8Char ch = decode_utf8(text, i);
-      if (!ch.valid) return fail(fmt::format("invalid UTF-8 byte 0x{:02X}", static_cast<unsigned>(u)));
+      if (!ch.valid)
+        return fail(fmt::format("invalid UTF-8 byte 0x{:02X}", static_cast<unsigned>(u)));
       if (st == State::Normal)
-        return fail(fmt::format("character '{}' (U+{:04X}) is not allowed outside a string or "
-                                "comment",
-                                text.substr(i, ch.length), static_cast<std::uint32_t>(ch.code)));
+        return fail(
+            fmt::format("character '{}' (U+{:04X}) is not allowed outside a string or "
+                        "comment",
+                        text.substr(i, ch.length), static_cast<std::uint32_t>(ch.code)));
       emit(st == State::Comment ? std::string("?") : escape(ch.code));
       i += ch.length;
       ++column;
@@ -222,7 +218,14 @@ Screened screen_toml(std::string_view text) {
         emit(std::string_view(&text[i], 1));
         break;
       case State::Basic:
-        if (c == '\\' && printable_ascii_at(i + 1)) {
+        if (c == '\\' && !printable_ascii_at(i + 1)) {
+          // a backslash before a non-ASCII or control character is no TOML escape (the
+          // ASCII form would otherwise turn it into a valid "\\" + \uXXXX)
+          return fail(
+              "invalid escape sequence: a backslash in a string must be followed by "
+              "one of b t n f r e \" \\ u U");
+        }
+        if (c == '\\') {
           emit(text.substr(i, 2));  // an escape: the escaped character cannot end the string
           used = 2;
         } else {
@@ -253,8 +256,8 @@ Screened screen_toml(std::string_view text) {
           std::size_t j = i + 1;
           while (j < text.size() && (text[j] == ' ' || text[j] == '\t')) ++j;
           if (j < text.size() && (text[j] == '\n' || starts(j, "\r\n"))) {
-            // A line-ending backslash trims whitespace and newlines up to the next character,
-            // which toml++ inspects: in `exact` a non-ASCII one is written as its escape.
+            // A line-ending backslash trims whitespace and newlines up to the next character
+            // (a non-ASCII one is escaped like any other by the next iteration).
             emit("\\");
             ++i;
             ++column;
@@ -270,16 +273,14 @@ Screened screen_toml(std::string_view text) {
               }
               ++i;
             }
-            const Utf8Char ch = decode_utf8(text, i);
-            if (i < text.size() && static_cast<unsigned char>(text[i]) >= 0x80 && ch.valid) {
-              exact.append(text.substr(copied, i - copied));
-              exact += escape(ch.code);
-              copied = i + ch.length;
-              exact_changed = true;
-            }
             continue;
           }
-          used = printable_ascii_at(i + 1) ? 2 : 1;  // an ordinary escape
+          if (!printable_ascii_at(i + 1)) {
+            return fail(
+                "invalid escape sequence: a backslash in a string must be followed by "
+                "one of b t n f r e \" \\ u U, or end the line");
+          }
+          used = 2;  // an ordinary escape
           emit(text.substr(i, used));
         } else {
           emit(std::string_view(&text[i], 1));
@@ -301,10 +302,6 @@ Screened screen_toml(std::string_view text) {
     i += used;
     column += static_cast<int>(used);
   }
-  if (exact_changed) {
-    exact.append(text.substr(copied));
-    out.exact = std::move(exact);
-  }
   return out;
 }
 
@@ -314,32 +311,39 @@ struct TomlSyntaxError {
   std::string message;
 };
 
+/// A parsed document and, per line, the text column of each column of its ASCII form.
+struct ParsedToml {
+  toml::table table;
+  std::vector<std::vector<int>> columns;
+};
+
+/// The column in the text of (line, column) of the ASCII form.
+int text_column(const std::vector<std::vector<int>>& columns, int line, int column) {
+  if (line >= 1 && static_cast<std::size_t>(line) <= columns.size()) {
+    const auto& map = columns[static_cast<std::size_t>(line - 1)];
+    if (column >= 1 && static_cast<std::size_t>(column) <= map.size())
+      return map[static_cast<std::size_t>(column - 1)];
+  }
+  return column;
+}
+
 /// Parses a TOML text with toml++ without ever exposing it to the undefined behaviour
-/// described at screen_toml: first the ASCII form, then, when that is valid and differs,
-/// the text itself for exact source positions.
-std::variant<toml::table, TomlSyntaxError> parse_toml(std::string_view text,
-                                                      const std::string& name) {
-  const Screened s = screen_toml(text);
+/// described at screen_toml: only the ASCII form is parsed, and positions (of nodes and of
+/// syntax errors) are mapped back to the columns of the text.
+std::variant<ParsedToml, TomlSyntaxError> parse_toml(std::string_view text,
+                                                     const std::string& name) {
+  Screened s = screen_toml(text);
   if (!s.ok) return TomlSyntaxError{s.line, s.column, s.message};
+  // toml++ 3.3 never sees the text itself when it holds non-ASCII characters (a second,
+  // position-exact parse of it reached the undefined behaviour: fuzz finding, regression
+  // seed regress-nonascii-string-in-array.toml); positions are mapped back instead.
   try {
-    toml::table t = toml::parse(std::string_view(s.ascii), std::string_view(name));
-    if (s.ascii == text) return t;
+    return ParsedToml{toml::parse(std::string_view(s.ascii), std::string_view(name)),
+                      std::move(s.columns)};
   } catch (const toml::parse_error& e) {
     const int line = static_cast<int>(e.source().begin.line);
-    int column = static_cast<int>(e.source().begin.column);
-    if (line >= 1 && static_cast<std::size_t>(line) <= s.columns.size()) {
-      const auto& map = s.columns[static_cast<std::size_t>(line - 1)];
-      if (column >= 1 && static_cast<std::size_t>(column) <= map.size())
-        column = map[static_cast<std::size_t>(column - 1)];
-    }
+    const int column = text_column(s.columns, line, static_cast<int>(e.source().begin.column));
     return TomlSyntaxError{line, column, std::string(e.description())};
-  }
-  try {
-    return toml::parse(s.exact ? std::string_view(*s.exact) : text, std::string_view(name));
-  } catch (const toml::parse_error& e) {  // not expected: the ASCII form was valid
-    return TomlSyntaxError{static_cast<int>(e.source().begin.line),
-                           static_cast<int>(e.source().begin.column),
-                           std::string(e.description())};
   }
 }
 
@@ -452,7 +456,8 @@ bool is_bare_key(std::string_view k) {
 /// single-line basic strings with escapes are allowed here.
 std::string toml_string_literal(const std::string& s) {
   std::ostringstream os;
-  os << toml::toml_formatter{toml::value<std::string>(s), toml::format_flags::allow_unicode_strings};
+  os << toml::toml_formatter{toml::value<std::string>(s),
+                             toml::format_flags::allow_unicode_strings};
   return os.str();
 }
 
@@ -834,17 +839,23 @@ class Validator {
   }
 
  private:
+  /// Source position of a parsed node, in the columns of the original text.
+  Where where(const toml::source_region& src, std::string key_path) const {
+    std::string file = src.path ? *src.path : source_name_;
+    const int line = static_cast<int>(src.begin.line);
+    int column = static_cast<int>(src.begin.column);
+    if (auto it = columns_.find(file); it != columns_.end())
+      column = text_column(it->second, line, column);
+    return Where{std::move(file), line, column, std::move(key_path)};
+  }
+
   Where at(const toml::node& n, std::string key_path) const {
-    const auto& src = n.source();
-    return Where{src.path ? *src.path : source_name_, static_cast<int>(src.begin.line),
-                 static_cast<int>(src.begin.column), std::move(key_path)};
+    return where(n.source(), std::move(key_path));
   }
 
   Where at_key(const toml::key& k, std::string key_path) const {
-    const auto& src = k.source();
-    if (src.begin.line == 0) return Where{source_name_, 0, 0, std::move(key_path)};
-    return Where{src.path ? *src.path : source_name_, static_cast<int>(src.begin.line),
-                 static_cast<int>(src.begin.column), std::move(key_path)};
+    if (k.source().begin.line == 0) return Where{source_name_, 0, 0, std::move(key_path)};
+    return where(k.source(), std::move(key_path));
   }
 
   static std::string origin_text(const Where& w) {
@@ -876,7 +887,9 @@ class Validator {
                 fmt::format("TOML syntax error: {}", err->message));
       return nullptr;
     }
-    docs_.push_back(std::make_unique<toml::table>(std::move(std::get<toml::table>(parsed))));
+    auto& doc = std::get<ParsedToml>(parsed);
+    columns_[name] = std::move(doc.columns);
+    docs_.push_back(std::make_unique<toml::table>(std::move(doc.table)));
     return docs_.back().get();
   }
 
@@ -1264,8 +1277,8 @@ class Validator {
     // It is screened like a file (toml++ must not see what it mishandles).
     auto doc = std::make_unique<toml::table>();
     auto parsed = parse_toml("v = " + value, "--set");
-    if (auto* t = std::get_if<toml::table>(&parsed); t && t->size() == 1 && t->get("v"))
-      *doc = std::move(*t);
+    if (auto* t = std::get_if<ParsedToml>(&parsed); t && t->table.size() == 1 && t->table.get("v"))
+      *doc = std::move(t->table);
     else
       doc->insert("v", value);
     const toml::node* node = doc->get("v");
@@ -1283,6 +1296,8 @@ class Validator {
   std::string source_name_;
   fs::path base_dir_;
   std::deque<std::unique_ptr<toml::table>> docs_;  ///< parsed documents, kept alive
+  /// per document name: text column of each ASCII-form column, line by line
+  std::map<std::string, std::vector<std::vector<int>>, std::less<>> columns_;
   std::map<std::string, const toml::table*> included_;
   std::map<std::string, fs::path> base_dirs_;  ///< source name -> directory for includes
   std::vector<std::string> include_stack_;
