@@ -8,6 +8,8 @@
 //   parse_key():   "[=]", "[[[1]]]" (marzer/tomlplusplus issue #294, fixed by PR #301)
 //                  -> "expected bare key starting character or string delimiter"
 //   parse_value(): "a = [1, }" -> "could not determine value type"
+//   parse_value()'s scan lambda (operator()): "a = 2000-01-01 0 =" (a date, a space and a
+//                  one-digit time) -> "could not determine value type"
 #pragma once
 
 #include <cstdio>
@@ -25,7 +27,8 @@ constexpr void toml_assert(bool ok, const char* expr, const char* function, cons
   };
   for (const Benign& b :
        {Benign{"parse_key", "is_bare_key_character(*cp) || is_string_delimiter(*cp)"},
-        Benign{"parse_value", "!is_value_terminator(*cp)"}})
+        Benign{"parse_value", "!is_value_terminator(*cp)"},
+        Benign{"operator()", "!is_value_terminator(*cp)"}})
     if (std::strcmp(function, b.function) == 0 && std::strcmp(expr, b.expr) == 0) return;
   std::fprintf(stderr, "%s:%d: toml++ assertion failed in %s: %s\n", file, line, function, expr);
   std::abort();

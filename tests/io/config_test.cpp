@@ -552,8 +552,8 @@ TEST_F(ConfigTest, MalformedTableHeadersAreSyntaxErrors) {
   // Found by fuzz_toml_config: headers whose first character cannot start a key trip a
   // precondition inside toml++ 3.3 (marzer/tomlplusplus#294); they must come out as plain
   // syntax errors at the header.
-  for (const std::string text :
-       {"[=]\n", "[[=\n", "[[[1]]]\n", "[&\n", "[ @]\n", "[{]\n", "a = [1, }\n", "a = [}\n"}) {
+  for (const std::string text : {"[=]\n", "[[=\n", "[[[1]]]\n", "[&\n", "[ @]\n", "[{]\n",
+                                 "a = [1, }\n", "a = [}\n", "a = 2000-01-01 0 =l\n"}) {
     EXPECT_THAT(one_error(text), HasSubstr("run.toml:1:")) << text;
     EXPECT_THAT(one_error(text), HasSubstr("TOML syntax error")) << text;
   }
