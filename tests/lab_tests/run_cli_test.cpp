@@ -40,7 +40,7 @@ grains = 300
 diameter_mm = 12.0
 height_mm = 24.0
 [test]
-kind = "ucs"
+type = "ucs"
 [output]
 vtk_every_axial_strain = 0.004
 progress = "off"

@@ -45,7 +45,7 @@ int run_run(const RunCommandOptions& o) {
   ro.threads = o.threads;
   const auto summary = lab_tests::run_lab_test(inputs, ro);
   const auto& r = summary["results"];
-  fmt::print("arenite run: {} ({} grains) — {}\n", summary["test"]["kind"].get<std::string>(),
+  fmt::print("arenite run: {} ({} grains) — {}\n", summary["test"]["type"].get<std::string>(),
              summary["specimen"]["grains"].get<std::size_t>(), r["stop_reason"].get<std::string>());
   fmt::print("  peak axial stress {} MPa, deviator {} MPa at axial strain {}, E {} GPa, nu {}, failure plane {} deg\n",
              num(r, "peak_axial_stress_mpa", "{:.2f}"), num(r, "peak_deviator_stress_mpa", "{:.2f}"),

@@ -78,7 +78,7 @@ io::SectionSpec test_schema() {
   s.required = true;
   s.description = "the virtual lab test (UCS or triaxial compression)";
   s.keys = {
-      skey("kind", "ucs", {"ucs", "triaxial"}, "ucs: platens only; triaxial: consolidation to sigma3, then axial loading"),
+      skey("type", "ucs", {"ucs", "triaxial"}, "ucs: platens only; triaxial: consolidation to sigma3, then axial loading"),
       fkey("confining_pressure_mpa", 0.0, 0.0, false, 1000.0, "sigma3, MPa (0 for UCS, > 0 for triaxial)"),
       skey("confinement", "membrane", {"membrane", "servo_cylinder"}, "how sigma3 is applied in a triaxial test"),
       fkey("axial_strain_rate_per_s", 0.0, 0.0, false, 1e4, "numerical axial strain rate, 1/s (0 = automatic)"),
@@ -155,16 +155,16 @@ RunInputs parse_run_config(const fs::path& file, const std::vector<std::string>&
   if (cfg.has_section("engine")) in.engine = engine::engine_options_from_config(cfg.section("engine"));
   const auto& t = cfg.section("test");
   auto& o = in.test;
-  o.kind = t.get_string("kind") == "ucs" ? TestKind::Ucs : TestKind::Triaxial;
+  o.kind = t.get_string("type") == "ucs" ? TestKind::Ucs : TestKind::Triaxial;
   o.confining_pressure_pa = t.get_float("confining_pressure_mpa") * 1e6;
   if (o.kind == TestKind::Ucs && o.confining_pressure_pa != 0) {
-    throw InputError(fmt::format("{}: test.confining_pressure_mpa = {} with test.kind = \"ucs\": a UCS test has "
-                                 "no confinement (set kind = \"triaxial\" or the pressure to 0)",
+    throw InputError(fmt::format("{}: test.confining_pressure_mpa = {} with test.type = \"ucs\": a UCS test has "
+                                 "no confinement (set type = \"triaxial\" or the pressure to 0)",
                                  t.origin("confining_pressure_mpa"), o.confining_pressure_pa * 1e-6));
   }
   if (o.kind == TestKind::Triaxial && !(o.confining_pressure_pa > 0)) {
-    throw InputError(fmt::format("{}: test.kind = \"triaxial\" needs test.confining_pressure_mpa > 0",
-                                 t.origin("kind")));
+    throw InputError(fmt::format("{}: test.type = \"triaxial\" needs test.confining_pressure_mpa > 0",
+                                 t.origin("type")));
   }
   o.confinement = t.get_string("confinement") == "membrane" ? Confinement::Membrane : Confinement::ServoCylinder;
   o.axial_strain_rate_per_s = t.get_float("axial_strain_rate_per_s");
@@ -653,7 +653,7 @@ nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& ro) {
   const std::uint64_t steps = sim.steps();
   nlohmann::json summary;
   summary["arenite_version"] = ARENITE_VERSION;
-  summary["test"] = {{"kind", to_string(in.test.kind)},
+  summary["test"] = {{"type", to_string(in.test.kind)},
                      {"confinement", in.test.kind == TestKind::Ucs ? "none" : to_string(in.test.confinement)},
                      {"confining_pressure_mpa", in.test.confining_pressure_pa * 1e-6},
                      {"stop_stress_fraction", in.test.stop_stress_fraction}};
