@@ -1,5 +1,6 @@
 // cli/main.cpp — the `arenite` command: parses the subcommand, runs it, and maps errors
-// to exit codes (io/errors.hpp): 2 bad input, 3 numerical instability, 1 anything else.
+// to exit codes (io/errors.hpp): 2 bad input, 3 numerical instability, 128 + signal when
+// interrupted (after a checkpoint), 1 anything else.
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -46,6 +47,9 @@ int main(int argc, char** argv) {
   } catch (const arenite::InstabilityError& e) {
     std::cerr << "arenite: simulation unstable: " << e.what() << '\n';
     return arenite::kExitUnstable;
+  } catch (const arenite::InterruptedError& e) {
+    std::cerr << "\narenite: " << e.what() << '\n';
+    return e.exit_code();
   } catch (const std::exception& e) {
     std::cerr << "arenite: failed: " << e.what() << '\n';
     return arenite::kExitFailure;

@@ -2,7 +2,8 @@
 // [--set section.key=value ...] [--specimen DIR] [--lab-curve CSV]`: one virtual lab test
 // (UCS or triaxial) end to end (lab_tests/run_lab_test.hpp). The whole configuration is
 // validated first: a bad config or override exits 2 and no output directory is created.
-// Prints the headline results and where the outputs are.
+// Prints the headline results and where the outputs are. `arenite resume DIR [--threads N]`
+// continues a run from its newest valid checkpoint (lab_tests::resume_lab_test).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -32,6 +33,8 @@ std::string num(const nlohmann::json& j, const char* key, const char* fmtspec) {
   return fmt::format(fmt::runtime(fmtspec), j[key].get<double>());
 }
 
+void print_headline(const nlohmann::json& summary, const std::string& out);
+
 int run_run(const RunCommandOptions& o) {
   auto overrides = o.overrides;
   if (!o.specimen.empty()) overrides.push_back("test.specimen_dir=\"" + std::filesystem::absolute(o.specimen).string() + "\"");
@@ -43,7 +46,16 @@ int run_run(const RunCommandOptions& o) {
   lab_tests::RunOptions ro;
   ro.out_dir = o.out;
   ro.threads = o.threads;
-  const auto summary = lab_tests::run_lab_test(inputs, ro);
+  print_headline(lab_tests::run_lab_test(inputs, ro), o.out);
+  return 0;
+}
+
+int run_resume(const std::string& dir, int threads) {
+  print_headline(lab_tests::resume_lab_test(dir, threads), dir);
+  return 0;
+}
+
+void print_headline(const nlohmann::json& summary, const std::string& out) {
   const auto& r = summary["results"];
   fmt::print("arenite run: {} ({} grains) — {}\n", summary["test"]["type"].get<std::string>(),
              summary["specimen"]["grains"].get<std::size_t>(), r["stop_reason"].get<std::string>());
@@ -56,8 +68,7 @@ int run_run(const RunCommandOptions& o) {
              summary["numerics"]["axial_strain_rate_per_s"].get<double>(),
              summary["numerics"]["inertial_number"].get<double>(), summary["performance"]["wall_s"].get<double>());
   for (const auto& n : summary["notes"]) fmt::print("  note: {}\n", n.get<std::string>());
-  fmt::print("  outputs in {}\n", o.out);
-  return 0;
+  fmt::print("  outputs in {}\n", out);
 }
 
 }  // namespace
@@ -74,6 +85,17 @@ void register_run_command(CLI::App& app, CommandRunner& runner) {
   sub->callback([opts, &runner] { runner = [opts] { return run_run(*opts); }; });
 }
 
+void register_resume_command(CLI::App& app, CommandRunner& runner) {
+  auto dir = std::make_shared<std::string>();
+  auto threads = std::make_shared<int>(0);
+  auto* sub = app.add_subcommand("resume", "Continue a run from the newest valid checkpoint in DIR/checkpoints");
+  sub->add_option("dir", *dir, "the run's output directory (as given to arenite run --out)")->required();
+  sub->add_option("--threads", *threads, "OpenMP threads (default: as the run had; results do not depend on it)")
+      ->check(CLI::Range(1, 1024));
+  sub->callback([dir, threads, &runner] { runner = [dir, threads] { return run_resume(*dir, *threads); }; });
+}
+
 ARENITE_COMMAND(register_run_command);
+ARENITE_COMMAND(register_resume_command);
 
 }  // namespace arenite::cli

@@ -11,105 +11,17 @@
 #include <fmt/format.h>
 
 #include "arenite/engine/simulation.hpp"
+#include "arenite/io/binary_archive.hpp"
 #include "arenite/io/errors.hpp"
 
 namespace arenite::engine {
 namespace {
 
-class Writer {
- public:
-  std::vector<unsigned char> bytes;
-  template <class T>
-  void raw(const T* p, std::size_t n) {
-    const auto* b = reinterpret_cast<const unsigned char*>(p);
-    bytes.insert(bytes.end(), b, b + n * sizeof(T));
-  }
-  template <class T>
-  void operator()(T& v) {
-    if constexpr (std::is_arithmetic_v<T>) {
-      raw(&v, 1);
-    } else if constexpr (std::is_same_v<T, std::string>) {
-      std::uint64_t n = v.size();
-      raw(&n, 1);
-      raw(v.data(), v.size());
-    } else if constexpr (std::is_same_v<T, Vec3>) {
-      raw(v.data(), 3);
-    } else if constexpr (std::is_same_v<T, Quat>) {
-      raw(v.coeffs().data(), 4);
-    } else {
-      static_assert(sizeof(T) == 0, "unsupported scalar type");
-    }
-  }
-  template <class T>
-  void operator()(std::vector<T>& v) {
-    std::uint64_t n = v.size();
-    raw(&n, 1);
-    if constexpr (std::is_arithmetic_v<T>) {
-      raw(v.data(), v.size());
-    } else {
-      for (auto& x : v) (*this)(x);
-    }
-  }
-  static constexpr bool reading = false;
-};
+using Writer = io::ArchiveWriter;
 
-class Reader {
+class Reader : public io::ArchiveReader {
  public:
-  Reader(const unsigned char* d, std::size_t n) : data_(d), size_(n) {}
-  template <class T>
-  void raw(T* p, std::size_t n) {
-    const std::size_t bytes = n * sizeof(T);
-    if (bytes > size_ - at_ || n > size_) {
-      throw InputError(fmt::format("engine state truncated: needs {} more bytes at offset {} of {}",
-                                   bytes, at_, size_));
-    }
-    std::memcpy(p, data_ + at_, bytes);
-    at_ += bytes;
-  }
-  template <class T>
-  void operator()(T& v) {
-    if constexpr (std::is_arithmetic_v<T>) {
-      raw(&v, 1);
-    } else if constexpr (std::is_same_v<T, std::string>) {
-      std::uint64_t n = 0;
-      raw(&n, 1);
-      check_count(n, 1);
-      v.resize(n);
-      raw(v.data(), n);
-    } else if constexpr (std::is_same_v<T, Vec3>) {
-      raw(v.data(), 3);
-    } else if constexpr (std::is_same_v<T, Quat>) {
-      raw(v.coeffs().data(), 4);
-    } else {
-      static_assert(sizeof(T) == 0, "unsupported scalar type");
-    }
-  }
-  template <class T>
-  void operator()(std::vector<T>& v) {
-    std::uint64_t n = 0;
-    raw(&n, 1);
-    check_count(n, 1);
-    v.resize(n);
-    if constexpr (std::is_arithmetic_v<T>) {
-      raw(v.data(), v.size());
-    } else {
-      for (auto& x : v) (*this)(x);
-    }
-  }
-  bool done() const { return at_ == size_; }
-  std::size_t offset() const { return at_; }
-  static constexpr bool reading = true;
-
- private:
-  void check_count(std::uint64_t n, std::size_t min_bytes_each) const {
-    if (n > (size_ - at_) / min_bytes_each) {
-      throw InputError(fmt::format("engine state corrupt: a count of {} at offset {} exceeds the "
-                                   "remaining {} bytes", n, at_, size_ - at_));
-    }
-  }
-  const unsigned char* data_;
-  std::size_t size_;
-  std::size_t at_ = 0;
+  Reader(const unsigned char* d, std::size_t n) : io::ArchiveReader(d, n, "engine state") {}
 };
 
 // Structs with padding are written field by field.

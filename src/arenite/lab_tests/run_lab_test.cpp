@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <omp.h>
 #include <sstream>
@@ -14,8 +15,10 @@
 
 #include "arenite/engine/engine_config.hpp"
 #include "arenite/io/atomic_file.hpp"
+#include "arenite/io/checkpoint.hpp"
 #include "arenite/io/csv.hpp"
 #include "arenite/io/errors.hpp"
+#include "arenite/io/stop_signals.hpp"
 #include "arenite/lab/isrm.hpp"
 #include "arenite/lab_tests/lattice_cylinder.hpp"
 #include "arenite/measure/failure_plane.hpp"
@@ -114,6 +117,12 @@ io::SectionSpec output_schema() {
       fkey("section_half_thickness_diameters", d.section_half_thickness_diameters, 0.0, true, 10.0,
            "mid-section slab half thickness, mean grain diameters"),
       skey("progress", d.progress, {"auto", "on", "off"}, "progress line on stderr (auto: when stderr is a terminal, else every 30 s)"),
+      bkey("checkpoints", d.checkpoints, "write checkpoints to DIR/checkpoints (arenite resume DIR continues a run)"),
+      ikey("checkpoint_every_steps", static_cast<std::int64_t>(d.checkpoint_every_steps), 0, 1e15,
+           "a checkpoint every this many engine steps (0 = about five during the expected loading)"),
+      fkey("checkpoint_every_minutes", d.checkpoint_every_minutes, 0.0, false, 1e6,
+           "also a checkpoint every this many minutes of wall time (0 = off)"),
+      ikey("checkpoints_kept", static_cast<std::int64_t>(d.checkpoints_kept), 1, 1e6, "keep the newest N checkpoints"),
   };
   return s;
 }
@@ -141,11 +150,28 @@ io::Schema run_schema() {
   return schema;
 }
 
+namespace {
+RunInputs inputs_from_config(const io::Config& cfg, const fs::path& file, const fs::path& base);
+}  // namespace
+
 RunInputs parse_run_config(const fs::path& file, const std::vector<std::string>& overrides) {
   const io::Config cfg = io::Config::load(file, run_schema(), overrides);
+  return inputs_from_config(cfg, file, file.has_parent_path() ? file.parent_path() : fs::path("."));
+}
+
+RunInputs parse_run_config_text(const std::string& toml_text, const std::string& source_name,
+                                const fs::path& config_file, const fs::path& base_dir) {
+  const io::Config cfg = io::Config::parse(toml_text, source_name, run_schema(), {}, base_dir);
+  return inputs_from_config(cfg, config_file, base_dir);
+}
+
+namespace {
+RunInputs inputs_from_config(const io::Config& cfg, const fs::path& file, const fs::path& base) {
   RunInputs in;
   in.config_file = file;
+  in.config_base_dir = base;
   in.config_json = cfg.to_json(false);
+  in.config_toml = cfg.to_toml();
   if (cfg.has_section("material")) in.material = model::material_from_config(cfg.section("material"));
   try {
     in.material.validate();
@@ -155,7 +181,7 @@ RunInputs parse_run_config(const fs::path& file, const std::vector<std::string>&
   if (cfg.has_section("engine")) in.engine = engine::engine_options_from_config(cfg.section("engine"));
   const auto& t = cfg.section("test");
   auto& o = in.test;
-  o.kind = t.get_string("type") == "ucs" ? TestKind::Ucs : TestKind::Triaxial;
+  o.kind = t.get_string("type") == "triaxial" ? TestKind::Triaxial : TestKind::Ucs;
   o.confining_pressure_pa = t.get_float("confining_pressure_mpa") * 1e6;
   if (o.kind == TestKind::Ucs && o.confining_pressure_pa != 0) {
     throw InputError(fmt::format("{}: test.confining_pressure_mpa = {} with test.type = \"ucs\": a UCS test has "
@@ -184,7 +210,6 @@ RunInputs parse_run_config(const fs::path& file, const std::vector<std::string>&
   o.gauge_half_height_fraction = t.get_float("gauge_half_height_fraction");
   in.specimen_dir = t.get_string("specimen_dir");
   in.lab_curve = t.get_string("lab_curve");
-  const auto base = file.has_parent_path() ? file.parent_path() : fs::path(".");
   if (!in.lab_curve.empty() && fs::path(in.lab_curve).is_relative()) in.lab_curve = (base / in.lab_curve).string();
   if (!in.specimen_dir.empty() && fs::path(in.specimen_dir).is_relative()) in.specimen_dir = (base / in.specimen_dir).string();
   if (!in.lab_curve.empty()) {  // read now: a bad file is bad input, before any output
@@ -198,6 +223,10 @@ RunInputs parse_run_config(const fs::path& file, const std::vector<std::string>&
   in.output.plots = out.get_bool("plots");
   in.output.section_half_thickness_diameters = out.get_float("section_half_thickness_diameters");
   in.output.progress = out.get_string("progress");
+  in.output.checkpoints = out.get_bool("checkpoints");
+  in.output.checkpoint_every_steps = static_cast<std::uint64_t>(out.get_int("checkpoint_every_steps"));
+  in.output.checkpoint_every_minutes = out.get_float("checkpoint_every_minutes");
+  in.output.checkpoints_kept = static_cast<std::size_t>(out.get_int("checkpoints_kept"));
   }
   in.sample_grains = 2000;
   if (cfg.has_section("sample")) {
@@ -209,6 +238,7 @@ RunInputs parse_run_config(const fs::path& file, const std::vector<std::string>&
   }
   return in;
 }
+}  // namespace
 
 sample::Specimen make_specimen(const RunInputs& in) {
   if (!in.specimen_dir.empty()) return sample::load_specimen(in.specimen_dir);
@@ -228,14 +258,13 @@ std::array<double, 3> a3(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 struct VtkSeries {
   fs::path dir;
-  std::vector<report::PvdEntry> grains, bonds, cracks, walls;
-  int frame = 0;
+  VtkSeriesState& s;  ///< the series so far (checkpointed with the run)
 };
 
 void write_vtk_frame(VtkSeries& vs, const engine::Simulation& sim, const CompressionTestState& st,
                      const std::vector<Vec3>& ref_by_id) {
   const double t = sim.time();
-  const std::string tag = fmt::format("{:04d}", vs.frame++);
+  const std::string tag = fmt::format("{:04d}", vs.s.frame++);
   // grains (one point per sphere)
   {
     report::VtkMesh m;
@@ -260,7 +289,7 @@ void write_vtk_frame(VtkSeries& vs, const engine::Simulation& sim, const Compres
     }
     m.point_data = {radius, gid, vel, disp, sig, svm};
     report::write_vtu(vs.dir / ("grains_" + tag + ".vtu"), m);
-    vs.grains.push_back({t, 0, "grains_" + tag + ".vtu"});
+    vs.s.grains.push_back({t, 0, "grains_" + tag + ".vtu"});
   }
   // bonds
   {
@@ -277,7 +306,7 @@ void write_vtk_frame(VtkSeries& vs, const engine::Simulation& sim, const Compres
     }
     m.cell_data = {intact, ts, ss};
     report::write_vtu(vs.dir / ("bonds_" + tag + ".vtu"), m);
-    vs.bonds.push_back({t, 0, "bonds_" + tag + ".vtu"});
+    vs.s.bonds.push_back({t, 0, "bonds_" + tag + ".vtu"});
   }
   // cracks so far
   {
@@ -293,7 +322,7 @@ void write_vtk_frame(VtkSeries& vs, const engine::Simulation& sim, const Compres
     }
     m.point_data = {mode, time, nrm, rad};
     report::write_vtu(vs.dir / ("cracks_" + tag + ".vtu"), m);
-    vs.cracks.push_back({t, 0, "cracks_" + tag + ".vtu"});
+    vs.s.cracks.push_back({t, 0, "cracks_" + tag + ".vtu"});
   }
   // walls: the platens as squares, the cylinder (if any) as a ring of quads
   {
@@ -325,12 +354,12 @@ void write_vtk_frame(VtkSeries& vs, const engine::Simulation& sim, const Compres
     }
     m.cell_data = {force};
     report::write_vtu(vs.dir / ("walls_" + tag + ".vtu"), m);
-    vs.walls.push_back({t, 0, "walls_" + tag + ".vtu"});
+    vs.s.walls.push_back({t, 0, "walls_" + tag + ".vtu"});
   }
-  report::write_pvd(vs.dir / "grains.pvd", vs.grains);
-  report::write_pvd(vs.dir / "bonds.pvd", vs.bonds);
-  report::write_pvd(vs.dir / "cracks.pvd", vs.cracks);
-  report::write_pvd(vs.dir / "walls.pvd", vs.walls);
+  report::write_pvd(vs.dir / "grains.pvd", vs.s.grains);
+  report::write_pvd(vs.dir / "bonds.pvd", vs.s.bonds);
+  report::write_pvd(vs.dir / "cracks.pvd", vs.s.cracks);
+  report::write_pvd(vs.dir / "walls.pvd", vs.s.walls);
 }
 
 std::string format_duration(double s) {
@@ -365,39 +394,31 @@ std::vector<double> scaled(const std::vector<double>& v, double f) {
 
 }  // namespace
 
-nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& ro) {
-  const auto wall0 = Clock::now();
-  const int threads = std::max(1, ro.threads);
-  omp_set_num_threads(threads);
-  engine::EngineOptions eo = in.engine;
-  eo.threads = threads;
-  std::shared_ptr<const sample::Specimen> spec = ro.specimen;
-  if (!spec) spec = std::make_shared<const sample::Specimen>(make_specimen(in));
-  auto sim = instantiate_specimen(*spec, in.material, eo);
+namespace {
 
+/// The process-local side of a run: where it writes, how it reports progress, and the
+/// checkpoints. Everything the results depend on lives in the Simulation and RunLoopState.
+nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engine::Simulation& sim, RunLoopState& rs,
+                                std::optional<std::uint64_t> resumed_from_step, Clock::time_point wall0) {
+  const int threads = std::max(1, ro.threads);
+  const bool resuming = resumed_from_step.has_value();
   fs::create_directories(ro.out_dir);
   const fs::path vtk_dir = ro.out_dir / "vtk", plot_dir = ro.out_dir / "plots";
   if (in.output.vtk) fs::create_directories(vtk_dir);
   if (in.output.plots) fs::create_directories(plot_dir);
-  io::AppendingCsv curve_csv(ro.out_dir / "curve.csv", measure::curve_columns());
+  io::AppendingCsv curve_csv(ro.out_dir / "curve.csv", measure::curve_columns(), resuming, rs.test.curve.size());
 
   const bool tty = isatty(fileno(stderr)) != 0;
   const bool progress = in.output.progress == "on" || (in.output.progress == "auto");
   const double progress_every_s = tty ? 1.0 : 30.0;
   const std::string label = ro.label.empty() ? std::string(to_string(in.test.kind)) : ro.label;
 
-  VtkSeries vtk{vtk_dir, {}, {}, {}, {}, 0};
-  std::vector<Vec3> ref_by_id;
-  double next_vtk_strain = 0.0;
-  std::vector<measure::SectionSnapshot> snapshots;  // at new maxima of the stress, thinned
-  std::vector<std::size_t> snapshot_curve_index;
-  std::size_t snapshot_stride = 1, snapshot_counter = 0;
+  VtkSeries vtk{vtk_dir, rs.vtk};
   const double strain_ref = in.material.bond_normal_strength_mean_pa / in.material.youngs_modulus_pa;
   auto last_print = Clock::now();
-  std::uint64_t last_steps = 0;
+  std::uint64_t last_steps = sim.steps();
   auto last_steps_time = Clock::now();
   double steps_per_s = 0.0;
-  const auto run_start = Clock::now();
 
   auto print_progress = [&](const engine::Simulation& s, const CompressionTestState& st, bool force) {
     if (!progress) return;
@@ -435,48 +456,122 @@ nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& ro) {
   auto on_record = [&](const engine::Simulation& s, const CompressionTestState& st, const measure::CurvePoint& p) {
     curve_csv.append(measure::curve_row(p));
     if (st.curve.size() - 1 == st.peak_index) {  // new maximum: a candidate stage snapshot
-      if (snapshot_counter++ % snapshot_stride == 0) {
-        snapshots.push_back(measure::capture_section(
-            s, ref_by_id, st.frame.axis_y_m, in.output.section_half_thickness_diameters * st.frame.mean_grain_diameter_m));
-        snapshots.back().axial_strain = p.axial_strain;
-        snapshots.back().axial_stress_pa = p.axial_stress_pa;
-        snapshot_curve_index.push_back(st.curve.size() - 1);
-        if (snapshots.size() > 64) {  // thin: keep every other (always the first)
+      if (rs.snapshot_counter++ % rs.snapshot_stride == 0) {
+        rs.snapshots.push_back(measure::capture_section(s, rs.reference_positions_by_id, st.frame.axis_y_m,
+                                                        in.output.section_half_thickness_diameters *
+                                                            st.frame.mean_grain_diameter_m));
+        rs.snapshots.back().axial_strain = p.axial_strain;
+        rs.snapshots.back().axial_stress_pa = p.axial_stress_pa;
+        rs.snapshot_curve_index.push_back(st.curve.size() - 1);
+        if (rs.snapshots.size() > 64) {  // thin: keep every other (always the first)
           std::vector<measure::SectionSnapshot> keep;
-          std::vector<std::size_t> keep_i;
-          for (std::size_t i = 0; i < snapshots.size(); i += 2) {
-            keep.push_back(std::move(snapshots[i]));
-            keep_i.push_back(snapshot_curve_index[i]);
+          std::vector<std::uint64_t> keep_i;
+          for (std::size_t i = 0; i < rs.snapshots.size(); i += 2) {
+            keep.push_back(std::move(rs.snapshots[i]));
+            keep_i.push_back(rs.snapshot_curve_index[i]);
           }
-          snapshots = std::move(keep);
-          snapshot_curve_index = std::move(keep_i);
-          snapshot_stride *= 2;
+          rs.snapshots = std::move(keep);
+          rs.snapshot_curve_index = std::move(keep_i);
+          rs.snapshot_stride *= 2;
         }
       }
     }
-    if (in.output.vtk && p.axial_strain >= next_vtk_strain) {
-      write_vtk_frame(vtk, s, st, ref_by_id);
-      next_vtk_strain = p.axial_strain + in.output.vtk_every_axial_strain;
+    if (in.output.vtk && p.axial_strain >= rs.next_vtk_axial_strain) {
+      write_vtk_frame(vtk, s, st, rs.reference_positions_by_id);
+      rs.next_vtk_axial_strain = p.axial_strain + in.output.vtk_every_axial_strain;
     }
     print_progress(s, st, false);
   };
   CompressionTestObserver obs;
   obs.on_consolidation_chunk = [&](const engine::Simulation& s, const CompressionTestState& st) { print_progress(s, st, false); };
-  obs.on_loading_start = [&](const engine::Simulation& s, const CompressionTestState&) { ref_by_id = measure::positions_by_id(s); };
+  obs.on_loading_start = [&](const engine::Simulation& s, const CompressionTestState&) {
+    rs.reference_positions_by_id = measure::positions_by_id(s);
+  };
   obs.on_record = on_record;
 
-  auto st = start_compression_test(sim, in.test, spec->stats.porosity);
-  if (st.phase == TestPhase::Loading) {  // UCS: loading began inside start
-    ref_by_id = measure::positions_by_id(sim);
-    on_record(sim, st, st.curve.front());
+  if (!resuming) {
+    rs.test = start_compression_test(sim, in.test, rs.specimen_porosity);
+    if (rs.test.phase == TestPhase::Loading) {  // UCS: loading began inside start
+      rs.reference_positions_by_id = measure::positions_by_id(sim);
+      on_record(sim, rs.test, rs.test.curve.front());
+    }
+    rs.steps_at_test_start = sim.steps();
+    rs.checkpoint_interval_steps = in.output.checkpoint_every_steps;
+    if (rs.checkpoint_interval_steps == 0) {  // auto: about five during the expected loading
+      const double expected_steps = 1.6 * strain_ref / (rs.test.strain_rate_per_s * sim.timestep());
+      rs.checkpoint_interval_steps = static_cast<std::uint64_t>(std::clamp(expected_steps / 5.0, 1000.0, 1e9));
+    }
+    rs.next_checkpoint_step = sim.steps() + rs.checkpoint_interval_steps;
   }
+  auto& st = rs.test;
+
+  // checkpoints: every checkpoint_interval_steps engine steps (a fixed schedule, part of the
+  // state), every checkpoint_every_minutes of wall time, on SIGINT/SIGTERM and at the end
+  fs::path last_checkpoint;
+  auto last_checkpoint_time = Clock::now();
+  auto save_checkpoint = [&]() {
+    if (!in.output.checkpoints) return;
+    io::Checkpoint c;
+    c.config_toml = in.config_toml;
+    c.run_metadata_json = nlohmann::json{{"command", "run"},
+                                         {"arenite_version", ARENITE_VERSION},
+                                         {"config_file", in.config_file.string()},
+                                         {"config_base_dir", in.config_base_dir.string()},
+                                         {"label", ro.label},
+                                         {"threads", threads},
+                                         {"step", sim.steps()},
+                                         {"time_s", sim.time()},
+                                         {"phase", static_cast<int>(st.phase)},
+                                         {"curve_points", st.curve.size()}}
+                              .dump();
+    c.controller_state = encode_run_state(rs);
+    c.engine_state = sim.serialize();
+    const fs::path file = io::checkpoint_path(ro.out_dir, sim.steps());
+    io::write_checkpoint(file, c);
+    io::prune_checkpoints(ro.out_dir, in.output.checkpoints_kept);
+    last_checkpoint = file;
+    last_checkpoint_time = Clock::now();
+  };
   const auto loop_start = Clock::now();
-  const std::uint64_t steps_before = sim.steps();
-  run_compression_test(sim, st, in.test, obs);
+  const std::uint64_t steps_at_entry = sim.steps();
+  {
+    io::StopSignalGuard stop_guard;
+    try {
+      while (advance_compression_test(sim, st, in.test, obs)) {
+        if (const int sig = io::pending_stop_signal(); sig != 0) {
+          io::clear_stop_signal();
+          save_checkpoint();
+          throw InterruptedError(
+              sig, in.output.checkpoints
+                       ? fmt::format("interrupted by {} at step {}; state saved in {}.\n  Continue with: arenite resume {}",
+                                     sig == SIGINT ? "SIGINT" : "SIGTERM", sim.steps(), last_checkpoint.string(),
+                                     ro.out_dir.string())
+                       : fmt::format("interrupted by {} at step {} (checkpoints are off: output.checkpoints = false)",
+                                     sig == SIGINT ? "SIGINT" : "SIGTERM", sim.steps()));
+        }
+        bool due = false;
+        if (sim.steps() >= rs.next_checkpoint_step) {
+          due = true;
+          while (rs.next_checkpoint_step <= sim.steps()) rs.next_checkpoint_step += rs.checkpoint_interval_steps;
+        }
+        if (in.output.checkpoint_every_minutes > 0 &&
+            std::chrono::duration<double>(Clock::now() - last_checkpoint_time).count() >=
+                60.0 * in.output.checkpoint_every_minutes)
+          due = true;
+        if (due) save_checkpoint();
+      }
+    } catch (const InstabilityError& e) {
+      throw InstabilityError(fmt::format(
+          "{}\n  last good checkpoint: {}; outputs so far in {}", e.what(),
+          last_checkpoint.empty() ? std::string("none written yet") : last_checkpoint.string(), ro.out_dir.string()));
+    }
+  }
   const double loop_s = std::chrono::duration<double>(Clock::now() - loop_start).count();
   print_progress(sim, st, true);
   if (progress && tty) std::fprintf(stderr, "\n");
-  if (in.output.vtk) write_vtk_frame(vtk, sim, st, ref_by_id);
+  save_checkpoint();  // the final state: `arenite resume` on a finished run rewrites its outputs
+  if (in.output.vtk) write_vtk_frame(vtk, sim, st, rs.reference_positions_by_id);
+  const auto& snapshots = rs.snapshots;
 
   // cracks.csv
   {
@@ -651,6 +746,7 @@ nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& ro) {
 
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   const std::uint64_t steps = sim.steps();
+  const auto& eo = sim.options();
   nlohmann::json summary;
   summary["arenite_version"] = ARENITE_VERSION;
   summary["test"] = {{"type", to_string(in.test.kind)},
@@ -662,14 +758,14 @@ nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& ro) {
                          {"spheres", sim.sphere_count()},
                          {"bonds", sim.bond_count()},
                          {"bonds_intact_at_end", sim.intact_bond_count()},
-                         {"porosity", spec->stats.porosity},
-                         {"coordination_number", spec->stats.coordination_number},
-                         {"radius_ratio", spec->stats.radius_ratio},
+                         {"porosity", rs.specimen_porosity},
+                         {"coordination_number", rs.specimen_coordination_number},
+                         {"radius_ratio", rs.specimen_radius_ratio},
                          {"mean_grain_diameter_m", st.frame.mean_grain_diameter_m},
                          {"diameter_m", 2 * st.frame.radius_m},
                          {"height_m", st.frame.top_z_m - st.frame.bottom_z_m},
-                         {"source", in.specimen_dir.empty() ? (ro.specimen ? "provided" : "built") : in.specimen_dir},
-                         {"notes", spec->stats.notes}};
+                         {"source", rs.specimen_source},
+                         {"notes", rs.specimen_notes}};
   summary["numerics"] = {{"timestep_s", sim.timestep()},
                          {"steps", steps},
                          {"consolidation_steps", st.consolidation_steps},
@@ -686,9 +782,10 @@ nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& ro) {
   summary["performance"] = {{"wall_s", wall_s},
                             {"stepping_wall_s", loop_s},
                             {"particle_steps_per_s", loop_s > 0 ? static_cast<double>(sim.grain_count()) *
-                                                                      static_cast<double>(steps - steps_before) / loop_s
+                                                                      static_cast<double>(steps - steps_at_entry) / loop_s
                                                                 : 0.0},
                             {"threads", threads},
+                            {"resumed_from_step", resumed_from_step ? nlohmann::json(*resumed_from_step) : nlohmann::json()},
                             {"memory_bytes", sim.memory_bytes()}};
   summary["outputs"] = {{"curve", "curve.csv"}, {"cracks", "cracks.csv"}, {"plots", plots},
                         {"vtk", in.output.vtk ? nlohmann::json({"vtk/grains.pvd", "vtk/bonds.pvd", "vtk/cracks.pvd", "vtk/walls.pvd"})
@@ -696,8 +793,82 @@ nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& ro) {
   summary["notes"] = notes;
   summary["config"] = in.config_json;
   io::write_file_atomic(ro.out_dir / "summary.json", summary.dump(2) + "\n");
-  (void)run_start;
   return summary;
+}
+
+}  // namespace
+
+nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& ro) {
+  const auto wall0 = Clock::now();
+  const int threads = std::max(1, ro.threads);
+  omp_set_num_threads(threads);
+  engine::EngineOptions eo = in.engine;
+  eo.threads = threads;
+  std::shared_ptr<const sample::Specimen> spec = ro.specimen;
+  if (!spec) spec = std::make_shared<const sample::Specimen>(make_specimen(in));
+  auto sim = instantiate_specimen(*spec, in.material, eo);
+  RunLoopState rs;
+  rs.specimen_porosity = spec->stats.porosity;
+  rs.specimen_coordination_number = spec->stats.coordination_number;
+  rs.specimen_radius_ratio = spec->stats.radius_ratio;
+  rs.specimen_notes = spec->stats.notes;
+  rs.specimen_source = in.specimen_dir.empty() ? (ro.specimen ? "provided" : "built") : in.specimen_dir;
+  return drive_and_report(in, ro, sim, rs, std::nullopt, wall0);
+}
+
+ResumePoint find_resume_point(const fs::path& run_dir) {
+  if (!fs::is_directory(run_dir)) throw InputError(fmt::format("'{}' is not a run directory (it does not exist)", run_dir.string()));
+  std::string why;
+  const fs::path file = io::latest_valid_checkpoint(run_dir, &why);
+  if (file.empty()) {
+    const auto all = io::list_checkpoints(run_dir);
+    throw InputError(all.empty() ? fmt::format("no checkpoint in '{}' (a run writes them to DIR/checkpoints/; "
+                                               "was it started with output.checkpoints = false?)",
+                                               (run_dir / "checkpoints").string())
+                                 : fmt::format("no valid checkpoint in '{}':\n{}", (run_dir / "checkpoints").string(), why));
+  }
+  ResumePoint p;
+  p.file = file;
+  p.checkpoint = io::read_checkpoint(file);
+  p.skipped = why;
+  nlohmann::json meta;
+  try {
+    meta = nlohmann::json::parse(p.checkpoint.run_metadata_json);
+    p.base_dir = meta.at("config_base_dir").get<std::string>();
+    p.config_file = meta.at("config_file").get<std::string>();
+    p.threads = meta.at("threads").get<int>();
+    p.label = meta.value("label", std::string());
+    p.step = meta.at("step").get<std::uint64_t>();
+    if (meta.at("command").get<std::string>() != "run") throw std::invalid_argument("not written by arenite run");
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("{}: run metadata unusable: {}", file.string(), e.what()));
+  }
+  return p;
+}
+
+nlohmann::json resume_lab_test(const fs::path& run_dir, int threads) {
+  const auto wall0 = Clock::now();
+  const ResumePoint p = find_resume_point(run_dir);
+  const std::string source = p.file.string();
+  RunInputs in = parse_run_config_text(p.checkpoint.config_toml, source + " [config]", p.config_file, p.base_dir);
+  RunLoopState rs = decode_run_state(p.checkpoint.controller_state, source);
+  RunOptions ro;
+  ro.out_dir = run_dir;
+  ro.threads = threads > 0 ? threads : p.threads;
+  ro.label = p.label;
+  omp_set_num_threads(ro.threads);
+  engine::EngineOptions eo = in.engine;
+  eo.threads = ro.threads;
+  engine::Simulation sim(in.material, eo);
+  sim.deserialize(p.checkpoint.engine_state.data(), p.checkpoint.engine_state.size());
+  if (rs.test.top_platen >= sim.plane_walls().size() || rs.test.bottom_platen >= sim.plane_walls().size() ||
+      (rs.test.has_cylinder && rs.test.cylinder >= sim.cylinder_walls().size())) {
+    throw InputError(fmt::format("{}: the lab-test state names walls the engine state does not have", source));
+  }
+  if (!p.skipped.empty()) std::fprintf(stderr, "arenite resume: skipped newer invalid checkpoints:\n%s", p.skipped.c_str());
+  std::fprintf(stderr, "arenite resume: continuing %s from step %llu (%s)\n", run_dir.string().c_str(),
+               static_cast<unsigned long long>(sim.steps()), source.c_str());
+  return drive_and_report(in, ro, sim, rs, sim.steps(), wall0);
 }
 
 }  // namespace arenite::lab_tests

@@ -30,8 +30,10 @@
 #include <nlohmann/json.hpp>
 
 #include "arenite/engine/simulation.hpp"
+#include "arenite/io/checkpoint.hpp"
 #include "arenite/io/config.hpp"
 #include "arenite/lab_tests/compression_test.hpp"
+#include "arenite/lab_tests/run_state.hpp"
 #include "arenite/sample/specimen.hpp"
 
 namespace arenite::lab_tests {
@@ -50,11 +52,17 @@ struct OutputOptions {
   bool plots = true;
   double section_half_thickness_diameters = 0.5;
   std::string progress = "auto";  ///< auto | on | off
+  bool checkpoints = true;
+  std::uint64_t checkpoint_every_steps = 0;  ///< 0 = about five during the expected loading
+  double checkpoint_every_minutes = 15.0;    ///< 0 = off
+  std::size_t checkpoints_kept = 3;
 };
 
 struct RunInputs {
   std::filesystem::path config_file;
+  std::filesystem::path config_base_dir;  ///< relative paths in the config are relative to this
   nlohmann::json config_json;  ///< effective configuration, for the summary
+  std::string config_toml;     ///< the same as TOML (exact round trip), stored in checkpoints
   model::Material material;
   engine::EngineOptions engine;
   CompressionTestOptions test;
@@ -67,6 +75,10 @@ struct RunInputs {
 };
 
 RunInputs parse_run_config(const std::filesystem::path& file, const std::vector<std::string>& overrides);
+/// The same from the effective TOML a checkpoint stores; `source_name` stands in for the
+/// file in messages, relative paths resolve against `base_dir`.
+RunInputs parse_run_config_text(const std::string& toml_text, const std::string& source_name,
+                                const std::filesystem::path& config_file, const std::filesystem::path& base_dir);
 
 struct RunOptions {
   std::filesystem::path out_dir;
@@ -79,7 +91,28 @@ struct RunOptions {
 /// Builds or loads the specimen the inputs ask for.
 sample::Specimen make_specimen(const RunInputs& in);
 
-/// Runs the test, writes the outputs, returns summary.json's content.
+/// Runs the test, writes the outputs, returns summary.json's content. Checkpoints go to
+/// DIR/checkpoints/ (every output.checkpoint_every_steps steps, every
+/// output.checkpoint_every_minutes, on SIGINT/SIGTERM — then InterruptedError — and at the
+/// end). On InstabilityError the message names the last good checkpoint.
 nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& options);
+
+/// The newest valid checkpoint of a run directory and what it says about the run.
+struct ResumePoint {
+  std::filesystem::path file;
+  io::Checkpoint checkpoint;
+  std::string skipped;  ///< newer checkpoints that did not verify, one line each
+  std::filesystem::path config_file, base_dir;
+  int threads = 1;
+  std::string label;
+  std::uint64_t step = 0;
+};
+/// InputError when the directory has no valid checkpoint (naming each rejected file).
+ResumePoint find_resume_point(const std::filesystem::path& run_dir);
+
+/// Continues the run in `run_dir` from its newest valid checkpoint (threads 0 = as before)
+/// to the end, writing the same outputs as the uninterrupted run; returns the summary.
+/// Everything but summary.performance is bitwise identical to the uninterrupted run's.
+nlohmann::json resume_lab_test(const std::filesystem::path& run_dir, int threads);
 
 }  // namespace arenite::lab_tests

@@ -56,6 +56,15 @@ class LateralGauge {
 
   // plain state (checkpointable)
   double axis_x = 0.0, axis_y = 0.0;
+  /// Reads or writes the whole gauge through an io/binary_archive.hpp archive.
+  template <class Archive>
+  void archive(Archive& ar) {
+    ar(axis_x);
+    ar(axis_y);
+    ar(ids_);
+    ar(r0_);
+    ar(radius_);
+  }
 
  private:
   std::vector<double> radii_now(const engine::Simulation& sim) const;
