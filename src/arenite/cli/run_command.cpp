@@ -26,6 +26,7 @@ struct RunCommandOptions {
   std::vector<std::string> overrides;
   std::string specimen;
   std::string lab_curve;
+  bool force = false;
 };
 
 std::string num(const nlohmann::json& j, const char* key, const char* fmtspec) {
@@ -46,6 +47,7 @@ int run_run(const RunCommandOptions& o) {
   lab_tests::RunOptions ro;
   ro.out_dir = o.out;
   ro.threads = o.threads;
+  ro.force = o.force;
   print_headline(lab_tests::run_lab_test(inputs, ro), o.out);
   return 0;
 }
@@ -82,6 +84,7 @@ void register_run_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--set", opts->overrides, "override a config key: section.key=value (repeatable)");
   sub->add_option("--specimen", opts->specimen, "use this saved specimen directory instead of building one");
   sub->add_option("--lab-curve", opts->lab_curve, "lab CSV (axial_stress_mpa, axial_strain, lateral_strain) to overlay");
+  sub->add_flag("--force", opts->force, "run even if the estimated memory or disk exceeds this machine");
   sub->callback([opts, &runner] { runner = [opts] { return run_run(*opts); }; });
 }
 

@@ -21,6 +21,7 @@
 #include "arenite/io/stop_signals.hpp"
 #include "arenite/lab/isrm.hpp"
 #include "arenite/lab_tests/lattice_cylinder.hpp"
+#include "arenite/lab_tests/resource_guard.hpp"
 #include "arenite/measure/failure_plane.hpp"
 #include "arenite/measure/fields.hpp"
 #include "arenite/report/gnuplot.hpp"
@@ -805,6 +806,15 @@ nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& ro) {
   engine::EngineOptions eo = in.engine;
   eo.threads = threads;
   std::shared_ptr<const sample::Specimen> spec = ro.specimen;
+  if (!spec && in.specimen_dir.empty()) {  // about to build one: will the run fit the machine?
+    RunResourceInputs ri;
+    ri.grains = in.sample_grains;
+    ri.threads = threads;
+    ri.checkpoints_kept = in.output.checkpoints ? in.output.checkpoints_kept : 0;
+    ri.vtk = in.output.vtk;
+    guard_resources(estimate_run_resources(ri), probe_machine(ro.out_dir), ro.force,
+                    fmt::format("arenite run: {} grains ({})", in.sample_grains, in.config_file.string()));
+  }
   if (!spec) spec = std::make_shared<const sample::Specimen>(make_specimen(in));
   auto sim = instantiate_specimen(*spec, in.material, eo);
   RunLoopState rs;

@@ -86,6 +86,8 @@ struct RunOptions {
   std::string label;  ///< shown in the progress line
   /// A specimen already built (reproduce builds once and reuses it); else RunInputs decide.
   std::shared_ptr<const sample::Specimen> specimen;
+  /// Run even when the resource guard (resource_guard.hpp) says the machine is too small.
+  bool force = false;
 };
 
 /// Builds or loads the specimen the inputs ask for.

@@ -1,0 +1,130 @@
+#!/usr/bin/env bash
+# tests/cli/bad_inputs.sh — the bad-input suite: every case is refused with exit code 2, a
+# message that names what is wrong (the file or option, and the allowed values where there
+# are any), and no output left behind (the --out directory is never created; a resumed run
+# directory gains no summary). Cases span run/sample/lab/material configurations, --set
+# overrides, CSV files (lab data, a user's lab curve), saved specimens and checkpoints.
+# Usage: bad_inputs.sh ARENITE SOURCE_DIR
+set -uo pipefail
+bin=$1
+src=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+export OMP_NUM_THREADS=1
+cases=0
+failures=0
+
+# expect_bad NAME 'substring' [more substrings...] -- command args... (use $OUT as --out)
+expect_bad() {
+  local name=$1
+  shift
+  local wants=()
+  while [ "$1" != "--" ]; do wants+=("$1"); shift; done
+  shift
+  cases=$((cases + 1))
+  local out=$work/out-$cases
+  local args=()
+  for a in "$@"; do args+=("${a//\$OUT/$out}"); done
+  "$bin" "${args[@]}" >"$work/stdout" 2>"$work/stderr"
+  local rc=$?
+  local ok=1
+  if [ $rc -ne 2 ]; then echo "FAIL [$name]: exit code $rc, expected 2"; ok=0; fi
+  for w in "${wants[@]}"; do
+    if ! grep -qF -- "$w" "$work/stderr"; then echo "FAIL [$name]: message lacks '$w'"; ok=0; fi
+  done
+  if [ -e "$out" ]; then echo "FAIL [$name]: output directory $out was created"; ok=0; fi
+  if [ $ok -eq 1 ]; then
+    echo "ok [$name]: $(head -c 160 "$work/stderr" | tr '\n' ' ')"
+  else
+    sed 's/^/    | /' "$work/stderr"
+    failures=$((failures + 1))
+  fi
+}
+
+ucs=$src/examples/ucs.toml
+cp -r "$src/examples" "$work/ex"
+ex=$work/ex
+
+# --- run configuration: keys, types, ranges (each names file:line:col or the --set) ---
+expect_bad "unknown key, did you mean" "stiffnes_ratio" "did you mean 'stiffness_ratio'" -- run "$ucs" --set material.stiffnes_ratio=2 --out '$OUT'
+expect_bad "unknown section" "tset" -- run "$ucs" --set tset.type=ucs --out '$OUT'
+expect_bad "wrong type" "sample.grains" "integer" -- run "$ucs" --set sample.grains='"many"' --out '$OUT'
+expect_bad "negative modulus" "contact_modulus_gpa" "allowed" -- run "$ucs" --set material.contact_modulus_gpa=-18.6 --out '$OUT'
+expect_bad "porosity >= 1" "porosity" "allowed" -- run "$ucs" --set material.porosity=1.2 --out '$OUT'
+expect_bad "friction < 0" "friction_coefficient" "allowed" -- run "$ucs" --set material.friction_coefficient=-0.1 --out '$OUT'
+expect_bad "strength SD < 0" "bond_normal_strength_sd_mpa" "allowed" -- run "$ucs" --set material.bond_normal_strength_sd_mpa=-1 --out '$OUT'
+expect_bad "zero grains" "sample.grains" "allowed" -- run "$ucs" --set sample.grains=0 --out '$OUT'
+expect_bad "confining pressure < 0" "confining_pressure_mpa" "allowed" -- run "$ucs" --set test.confining_pressure_mpa=-5 --out '$OUT'
+expect_bad "UCS with confinement" "a UCS test has no confinement" -- run "$ucs" --set test.confining_pressure_mpa=5 --out '$OUT'
+expect_bad "triaxial without confinement" "needs test.confining_pressure_mpa > 0" -- run "$ucs" --set test.type=triaxial --out '$OUT'
+expect_bad "unknown test type, did you mean" "ucss" "did you mean \"ucs\"" -- run "$ucs" --set test.type=ucss --out '$OUT'
+expect_bad "checkpoints_kept = 0" "checkpoints_kept" "allowed" -- run "$ucs" --set output.checkpoints_kept=0 --out '$OUT'
+expect_bad "engine value out of range" "engine.timestep_safety" "allowed" -- run "$ucs" --set engine.timestep_safety=50 --out '$OUT'
+expect_bad "key in the wrong section" "unknown key 'local_damping' in [engine]" -- run "$ucs" --set engine.local_damping=0.7 --out '$OUT'
+expect_bad "override without =" "material.porosity" -- run "$ucs" --set material.porosity --out '$OUT'
+printf '[material]\nfile = "materials/niger-delta-sandstone.toml"\n[test]\ntype = "ucs\n' >"$work/syntax.toml"
+cp -r "$src/examples/materials" "$work/materials"
+expect_bad "TOML syntax error" "syntax.toml:4" -- run "$work/syntax.toml" --out '$OUT'
+printf '[test]\ntype = "ucs"\ntype = "triaxial"\n' >"$work/dupkey.toml"
+expect_bad "duplicate key" "dupkey.toml:3" -- run "$work/dupkey.toml" --out '$OUT'
+printf '[material]\nfile = "no-such-material.toml"\n[test]\ntype = "ucs"\n' >"$work/noinclude.toml"
+expect_bad "missing included material file" "no-such-material.toml" -- run "$work/noinclude.toml" --out '$OUT'
+expect_bad "missing config file" "no-such.toml" -- run "$work/no-such.toml" --out '$OUT'
+printf '[sample]\ngrains = 300\n[test]\ntype = "ucs"\nstop_stress_fraction = 0\n' >"$work/range.toml"
+expect_bad "several problems at once" "range.toml:5" "stop_stress_fraction" -- run "$work/range.toml" --set sample.grains=-1 --out '$OUT'
+expect_bad "resource guard" "exceeds this machine" "--force" -- run "$ucs" --set sample.grains=100000000 --out '$OUT'
+expect_bad "missing specimen directory" "no-such-specimen" -- run "$ucs" --specimen "$work/no-such-specimen" --out '$OUT'
+mkdir -p "$work/badspec" && printf 'not a specimen' >"$work/badspec/specimen.bin"
+expect_bad "corrupt specimen file" "specimen.bin" -- run "$ucs" --specimen "$work/badspec" --out '$OUT'
+
+# --- a user's lab curve (CSV) ---
+expect_bad "lab curve missing" "no-such-curve.csv" -- run "$ucs" --lab-curve "$work/no-such-curve.csv" --out '$OUT'
+printf 'axial_stress_mpa,axial_strain\n1,0.001\n2,0.002\n3,0.003\n' >"$work/curve-nocol.csv"
+expect_bad "lab curve missing column" "curve-nocol.csv" "lateral_strain" -- run "$ucs" --lab-curve "$work/curve-nocol.csv" --out '$OUT'
+printf 'axial_stress_mpa,axial_strain,lateral_strain\n1,0.001,-0.0002\n2,abc,-0.0004\n3,0.003,-0.0006\n' >"$work/curve-text.csv"
+expect_bad "lab curve non-numeric cell" "curve-text.csv" "abc" -- run "$ucs" --lab-curve "$work/curve-text.csv" --out '$OUT'
+
+# --- arenite sample ---
+expect_bad "sample: unreachable porosity" "target_porosity" -- sample "$src/examples/sample.toml" --set sample.target_porosity=0.05 --out '$OUT'
+expect_bad "sample: unreachable coordination" "coordination" -- sample "$src/examples/sample.toml" --set sample.target_coordination_number=14 --out '$OUT'
+
+# --- arenite lab: CSV data ---
+sed -i 's/^step,load_fraction,retardation_perp_nm,/step,load_fraction,retardation_perpendicular_nm,/' "$ex/lab/psa_load_steps.csv"
+expect_bad "lab: PSA CSV column misnamed" "psa_load_steps.csv" "retardation_perp_nm" -- lab "$ex/lab/lab.toml" --out '$OUT'
+cp "$src/examples/lab/psa_load_steps.csv" "$ex/lab/psa_load_steps.csv"
+sed -i '0,/^3,0.15,14.80,7.70/s//3,0.15,14.80/' "$ex/lab/psa_load_steps.csv"
+expect_bad "lab: ragged CSV row" "psa_load_steps.csv" -- lab "$ex/lab/lab.toml" --out '$OUT'
+cp "$src/examples/lab/psa_load_steps.csv" "$ex/lab/psa_load_steps.csv"
+expect_bad "lab: --set on a repeated section" "repeated section" -- lab "$ex/lab/lab.toml" --set ultrasound.sample.p_transit_time_us=-28 --out '$OUT'
+sed 's/^p_transit_time_us = 27.50/p_transit_time_us = -27.50/' "$src/examples/lab/lab.toml" >"$ex/lab/negative.toml"
+expect_bad "lab: negative transit time" "negative.toml:" "p_transit_time_us" -- lab "$ex/lab/negative.toml" --out '$OUT'
+expect_bad "lab: unknown key" "stiffness_ratio_sorce" -- lab "$ex/lab/lab.toml" --set lab.stiffness_ratio_sorce=auto --out '$OUT'
+
+# --- arenite check: the same refusals, nothing run ---
+expect_bad "check: range" "porosity" -- check "$ucs" --set material.porosity=1.5
+expect_bad "check: material file" "stiffness_ratio" -- check "$src/examples/materials/niger-delta-sandstone.toml" --set material.stiffness_ratio=-2
+
+# --- checkpoints (arenite resume) ---
+mkdir -p "$work/norun"
+expect_bad "resume: no checkpoints" "no checkpoint in" -- resume "$work/norun"
+expect_bad "resume: not a directory" "not a run directory" -- resume "$work/does-not-exist"
+mkdir -p "$work/run1/checkpoints"
+printf 'ARENITE-CKPT' >"$work/run1/checkpoints/ckpt-100.arck"
+expect_bad "resume: truncated checkpoint" "no valid checkpoint" "ckpt-100.arck" "truncated" -- resume "$work/run1"
+mkdir -p "$work/run2/checkpoints"
+head -c 4096 /dev/urandom >"$work/run2/checkpoints/ckpt-200.arck"
+expect_bad "resume: not a checkpoint" "ckpt-200.arck" "not an Arenite checkpoint" -- resume "$work/run2"
+# a real checkpoint with one flipped bit
+"$bin" run "$ucs" --set sample.grains=60 --set output.vtk=false --set output.plots=false --out "$work/real" >/dev/null 2>&1 ||
+  { echo "FAIL: could not make a real run for the checkpoint cases"; exit 1; }
+ck=$(ls "$work/real/checkpoints" | head -1)
+mkdir -p "$work/run3/checkpoints"
+/usr/bin/python3 -c "
+import sys; b=bytearray(open(sys.argv[1],'rb').read()); b[len(b)//2]^=0x10; open(sys.argv[2],'wb').write(b)" \
+  "$work/real/checkpoints/$ck" "$work/run3/checkpoints/$ck"
+expect_bad "resume: flipped bit" "$ck" "checksum" -- resume "$work/run3"
+[ ! -e "$work/run3/summary.json" ] || { echo "FAIL: a refused resume wrote a summary"; failures=$((failures + 1)); }
+
+echo "$cases bad-input cases, $failures failed"
+[ $cases -ge 30 ] || { echo "FAIL: fewer than 30 cases"; exit 1; }
+[ $failures -eq 0 ]
