@@ -1,11 +1,12 @@
 // tests/lab_tests/resource_guard_test.cpp — the resource guard refuses what the machine
 // cannot hold, says by how much, and lets --force through with a warning.
-#include <cmath>
+#include "arenite/lab_tests/resource_guard.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "arenite/io/errors.hpp"
-#include "arenite/lab_tests/resource_guard.hpp"
 
 namespace arenite::lab_tests {
 namespace {
@@ -15,7 +16,9 @@ TEST(ResourceGuard, EstimatesGrowLinearlyInMemoryAndDisk) {
   a.grains = 10000;
   b.grains = 20000;
   const auto ea = estimate_run_resources(a), eb = estimate_run_resources(b);
-  EXPECT_NEAR(static_cast<double>(eb.memory_bytes - 64000000) / static_cast<double>(ea.memory_bytes - 64000000), 2.0, 1e-6);
+  EXPECT_NEAR(static_cast<double>(eb.memory_bytes - 64000000) /
+                  static_cast<double>(ea.memory_bytes - 64000000),
+              2.0, 1e-6);
   EXPECT_NEAR(static_cast<double>(eb.disk_bytes) / static_cast<double>(ea.disk_bytes), 2.0, 1e-6);
   // steps grow as N^(1/3): time as N^(4/3)
   EXPECT_NEAR(eb.wall_s / ea.wall_s, std::pow(2.0, 4.0 / 3.0), 1e-6);

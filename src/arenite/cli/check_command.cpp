@@ -1,10 +1,13 @@
-// cli/check_command.cpp — `arenite check CONFIG.toml [--kind run|sample|lab|material] [--set k=v ...]
+// cli/check_command.cpp — `arenite check CONFIG.toml [--kind run|sample|lab|material] [--set k=v
+// ...]
 // [--print]`: validates a configuration exactly as the command that reads it would, without
 // running anything or writing any file. The kind is told by the file's sections ([test] →
 // `arenite run`, [lab]/[photo_stress]/[ultrasound]/… → `arenite lab`, [sample] without
-// [test] → `arenite sample`, only [material] → a material file) or given with --kind. Exit 0 and a one-line description when
-// valid (--print adds the effective configuration as TOML); exit 2 with every problem
-// (file:line:col, allowed values) otherwise.
+// [test] → `arenite sample`, only [material] → a material file) or given with --kind. Exit 0 and a
+// one-line description when valid (--print adds the effective configuration as TOML); exit 2 with
+// every problem (file:line:col, allowed values) otherwise.
+#include <fmt/format.h>
+
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -12,8 +15,6 @@
 #include <set>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "arenite/cli/commands.hpp"
 #include "arenite/engine/engine_config.hpp"
@@ -58,15 +59,19 @@ std::string detect_kind(const fs::path& file) {
     return false;
   };
   if (has("test")) return "run";
-  for (const char* lab : {"lab", "photo_stress", "ultrasound", "petrophysics", "compression_test", "triaxial_peak", "grain"})
+  for (const char* lab : {"lab", "photo_stress", "ultrasound", "petrophysics", "compression_test",
+                          "triaxial_peak", "grain"})
     if (has(lab)) return "lab";
   if (has("sample")) return "sample";
   if (has("material")) return "material";
-  throw InputError(fmt::format(
-      "{}: cannot tell which command this configuration is for: it has none of [test] (arenite run), "
-      "[sample] (arenite sample), [lab]/[photo_stress]/[ultrasound]/[petrophysics]/[compression_test] (arenite lab), [material]; "
-      "name it with --kind run|sample|lab|material",
-      file.string()));
+  throw InputError(
+      fmt::format("{}: cannot tell which command this configuration is for: it has none of [test] "
+                  "(arenite run), "
+                  "[sample] (arenite sample), "
+                  "[lab]/[photo_stress]/[ultrasound]/[petrophysics]/[compression_test] (arenite "
+                  "lab), [material]; "
+                  "name it with --kind run|sample|lab|material",
+                  file.string()));
 }
 
 int run_check(const CheckOptions& o) {
@@ -76,10 +81,13 @@ int run_check(const CheckOptions& o) {
   std::string description, effective;
   if (kind == "run") {
     const auto in = lab_tests::parse_run_config(file, o.overrides);
-    description = fmt::format("an `arenite run` configuration: {} test{}, {} grains, material \"{}\"",
-                              lab_tests::to_string(in.test.kind),
-                              in.test.confining_pressure_pa > 0 ? fmt::format(" at {:g} MPa", in.test.confining_pressure_pa * 1e-6) : "",
-                              in.sample_grains, in.material.name);
+    description =
+        fmt::format("an `arenite run` configuration: {} test{}, {} grains, material \"{}\"",
+                    lab_tests::to_string(in.test.kind),
+                    in.test.confining_pressure_pa > 0
+                        ? fmt::format(" at {:g} MPa", in.test.confining_pressure_pa * 1e-6)
+                        : "",
+                    in.sample_grains, in.material.name);
     effective = in.config_toml;
   } else if (kind == "sample") {
     io::Schema schema;
@@ -87,16 +95,19 @@ int run_check(const CheckOptions& o) {
     schema.add(sample::sample_config_schema());
     schema.sections.push_back(engine::engine_schema());
     const io::Config cfg = io::Config::load(file, schema, o.overrides);
-    const model::Material material = cfg.has_section("material") ? model::material_from_config(cfg.section("material"))
-                                                                 : model::Material::niger_delta_sandstone();
+    const model::Material material = cfg.has_section("material")
+                                         ? model::material_from_config(cfg.section("material"))
+                                         : model::Material::niger_delta_sandstone();
     try {
       material.validate();
     } catch (const std::invalid_argument& e) {
       throw InputError(fmt::format("{}: [material]: {}", file.string(), e.what()));
     }
     const auto so = sample::sample_options_from_config(cfg, material);
-    description = fmt::format("an `arenite sample` configuration: {} grains in a {}, porosity {:.3f}, coordination {:.2f}",
-                              so.grains, so.geometry->describe(), so.target_porosity, so.target_coordination_number);
+    description = fmt::format(
+        "an `arenite sample` configuration: {} grains in a {}, porosity {:.3f}, coordination "
+        "{:.2f}",
+        so.grains, so.geometry->describe(), so.target_porosity, so.target_coordination_number);
     effective = cfg.to_toml();
   } else if (kind == "lab") {
     const auto in = lab::read_lab_input(file, o.overrides);
@@ -113,14 +124,16 @@ int run_check(const CheckOptions& o) {
     } catch (const std::invalid_argument& e) {
       throw InputError(fmt::format("{}: [material]: {}", file.string(), e.what()));
     }
-    description = fmt::format("a material file: \"{}\", K = {:g}, porosity {:g}", material.name, material.stiffness_ratio,
-                              material.porosity);
+    description = fmt::format("a material file: \"{}\", K = {:g}, porosity {:g}", material.name,
+                              material.stiffness_ratio, material.porosity);
     effective = cfg.to_toml();
   } else {
-    throw InputError(fmt::format("--kind {}: unknown kind, allowed: auto, run, sample, lab, material", kind));
+    throw InputError(
+        fmt::format("--kind {}: unknown kind, allowed: auto, run, sample, lab, material", kind));
   }
   fmt::print("{}: valid — {}\n", file.string(), description);
-  if (o.print) fmt::print("# effective configuration (defaults filled in, overrides applied)\n{}", effective);
+  if (o.print)
+    fmt::print("# effective configuration (defaults filled in, overrides applied)\n{}", effective);
   return kExitOk;
 }
 
@@ -128,11 +141,14 @@ int run_check(const CheckOptions& o) {
 
 void register_check_command(CLI::App& app, CommandRunner& runner) {
   auto opts = std::make_shared<CheckOptions>();
-  auto* sub = app.add_subcommand("check", "Validate a configuration (run, sample or lab) without running anything");
+  auto* sub = app.add_subcommand(
+      "check", "Validate a configuration (run, sample or lab) without running anything");
   sub->add_option("config", opts->config, "configuration TOML")->required();
-  sub->add_option("--kind", opts->kind, "which command's configuration (default: told by its sections)")
+  sub->add_option("--kind", opts->kind,
+                  "which command's configuration (default: told by its sections)")
       ->check(CLI::IsMember({"auto", "run", "sample", "lab", "material"}));
-  sub->add_option("--set", opts->overrides, "override section.key=value (repeatable), validated the same way");
+  sub->add_option("--set", opts->overrides,
+                  "override section.key=value (repeatable), validated the same way");
   sub->add_flag("--print", opts->print, "also print the effective configuration");
   sub->callback([opts, &runner] { runner = [opts] { return run_check(*opts); }; });
 }

@@ -13,13 +13,13 @@
 // (magic, version, CRC) is io/checkpoint's job.
 #pragma once
 
+#include <fmt/format.h>
+
 #include <cstdint>
 #include <cstring>
 #include <string>
 #include <type_traits>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "arenite/io/errors.hpp"
 
@@ -31,9 +31,13 @@ concept EigenFixed = requires(T v) {
   { T::RowsAtCompileTime } -> std::convertible_to<int>;
   { T::ColsAtCompileTime } -> std::convertible_to<int>;
   v.data();
-} && (T::RowsAtCompileTime > 0) && (T::ColsAtCompileTime > 0);
+}
+&&(T::RowsAtCompileTime > 0) && (T::ColsAtCompileTime > 0);
 template <class T>
-concept EigenQuaternion = requires(T v) { v.coeffs().data(); v.w(); };
+concept EigenQuaternion = requires(T v) {
+  v.coeffs().data();
+  v.w();
+};
 }  // namespace archive_detail
 
 class ArchiveWriter {
@@ -89,7 +93,8 @@ class ArchiveReader {
   void raw(T* p, std::size_t n) {
     const std::size_t want = n * sizeof(T);
     if (n > size_ || want > size_ - at_) {
-      throw InputError(fmt::format("{} truncated: needs {} more bytes at offset {} of {}", what_, want, at_, size_));
+      throw InputError(fmt::format("{} truncated: needs {} more bytes at offset {} of {}", what_,
+                                   want, at_, size_));
     }
     if (want != 0) std::memcpy(p, data_ + at_, want);
     at_ += want;
@@ -132,7 +137,8 @@ class ArchiveReader {
   void check_count(std::uint64_t n, std::size_t min_bytes_each) const {
     if (n > (size_ - at_) / min_bytes_each) {
       throw InputError(
-          fmt::format("{} corrupt: a count of {} at offset {} exceeds the remaining {} bytes", what_, n, at_, size_ - at_));
+          fmt::format("{} corrupt: a count of {} at offset {} exceeds the remaining {} bytes",
+                      what_, n, at_, size_ - at_));
     }
   }
   bool done() const { return at_ == size_; }

@@ -1,7 +1,6 @@
 // io/stop_signals.cpp — see stop_signals.hpp.
 #include "arenite/io/stop_signals.hpp"
 
-
 namespace arenite::io {
 namespace {
 
@@ -32,7 +31,11 @@ StopSignalGuard::~StopSignalGuard() {
   sigaction(SIGTERM, &previous_term_, nullptr);
 }
 
-int pending_stop_signal() { return static_cast<int>(g_pending); }
-void clear_stop_signal() { g_pending = 0; }
+int pending_stop_signal() {
+  return static_cast<int>(g_pending);
+}
+void clear_stop_signal() {
+  g_pending = 0;
+}
 
 }  // namespace arenite::io

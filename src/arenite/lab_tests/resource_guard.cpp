@@ -6,14 +6,14 @@
 // takes ≈ 85 000 steps at 156 grains, growing as N^(1/3) (steps ∝ height / grain size).
 #include "arenite/lab_tests/resource_guard.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <system_error>
 #include <thread>
-
-#include <fmt/format.h>
 
 #include "arenite/io/errors.hpp"
 
@@ -33,8 +33,9 @@ ResourceEstimate estimate_run_resources(const RunResourceInputs& in) {
   ResourceEstimate e;
   const double n = static_cast<double>(in.grains);
   e.memory_bytes = static_cast<std::uint64_t>(kBuilderPeakFactor * kEngineBytesPerGrain * n + 64e6);
-  e.disk_bytes = static_cast<std::uint64_t>(n * (kCheckpointBytesPerGrain * static_cast<double>(in.checkpoints_kept + 1) +
-                                                 (in.vtk ? kVtkFrameBytesPerGrain * in.vtk_frames : 0.0)));
+  e.disk_bytes = static_cast<std::uint64_t>(
+      n * (kCheckpointBytesPerGrain * static_cast<double>(in.checkpoints_kept + 1) +
+           (in.vtk ? kVtkFrameBytesPerGrain * in.vtk_frames : 0.0)));
   const double steps = kReferenceSteps * std::cbrt(std::max(n, 1.0) / kReferenceGrains);
   const int t = std::max(1, in.threads);
   const double throughput = kParticleStepsPerSecondPerThread * (1.0 + 0.9 * (t - 1));
@@ -70,28 +71,36 @@ std::string format_bytes(std::uint64_t bytes) {
   return fmt::format("{:.0f} KiB", b / 1024.0);
 }
 
-void guard_resources(const ResourceEstimate& e, const MachineResources& m, bool force, const std::string& what,
-                     double warn_wall_s) {
+void guard_resources(const ResourceEstimate& e, const MachineResources& m, bool force,
+                     const std::string& what, double warn_wall_s) {
   std::string problems;
-  if (m.available_memory_bytes > 0 && static_cast<double>(e.memory_bytes) > 0.9 * static_cast<double>(m.available_memory_bytes)) {
-    problems += fmt::format("\n  memory: needs about {} (engine {} B/grain, builder peak ×{}), the machine has {} available",
-                            format_bytes(e.memory_bytes), kEngineBytesPerGrain, kBuilderPeakFactor,
-                            format_bytes(m.available_memory_bytes));
+  if (m.available_memory_bytes > 0 &&
+      static_cast<double>(e.memory_bytes) > 0.9 * static_cast<double>(m.available_memory_bytes)) {
+    problems += fmt::format(
+        "\n  memory: needs about {} (engine {} B/grain, builder peak ×{}), the machine has {} "
+        "available",
+        format_bytes(e.memory_bytes), kEngineBytesPerGrain, kBuilderPeakFactor,
+        format_bytes(m.available_memory_bytes));
   }
   if (m.free_disk_bytes > 0 && e.disk_bytes > m.free_disk_bytes) {
-    problems += fmt::format("\n  disk: the outputs (checkpoints, VTK frames) need about {}, {} is free",
-                            format_bytes(e.disk_bytes), format_bytes(m.free_disk_bytes));
+    problems +=
+        fmt::format("\n  disk: the outputs (checkpoints, VTK frames) need about {}, {} is free",
+                    format_bytes(e.disk_bytes), format_bytes(m.free_disk_bytes));
   }
   if (!problems.empty()) {
     if (!force) {
-      throw InputError(fmt::format("{} exceeds this machine:{}\n  reduce sample.grains (or output.vtk = false, "
-                                   "output.checkpoints_kept), or pass --force to run anyway",
-                                   what, problems));
+      throw InputError(
+          fmt::format("{} exceeds this machine:{}\n  reduce sample.grains (or output.vtk = false, "
+                      "output.checkpoints_kept), or pass --force to run anyway",
+                      what, problems));
     }
-    std::fprintf(stderr, "arenite: warning (--force): %s exceeds this machine:%s\n", what.c_str(), problems.c_str());
+    std::fprintf(stderr, "arenite: warning (--force): %s exceeds this machine:%s\n", what.c_str(),
+                 problems.c_str());
   }
   if (e.wall_s > warn_wall_s) {
-    std::fprintf(stderr, "arenite: note: %s will take roughly %.1f h of wall time (estimate; checkpoints let you stop and resume)\n",
+    std::fprintf(stderr,
+                 "arenite: note: %s will take roughly %.1f h of wall time (estimate; checkpoints "
+                 "let you stop and resume)\n",
                  what.c_str(), e.wall_s / 3600.0);
   }
 }

@@ -49,6 +49,7 @@ struct RunLoopState {
 
 std::vector<unsigned char> encode_run_state(const RunLoopState& state);
 /// `source_name` names the checkpoint in messages.
-RunLoopState decode_run_state(const std::vector<unsigned char>& bytes, const std::string& source_name);
+RunLoopState decode_run_state(const std::vector<unsigned char>& bytes,
+                              const std::string& source_name);
 
 }  // namespace arenite::lab_tests
