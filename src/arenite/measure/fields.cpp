@@ -21,7 +21,7 @@ std::vector<Mat3> grain_stresses(const engine::Simulation& sim, double porosity)
   const double rho = sim.material().grain_density_kg_m3;
   for (std::size_t g = 0; g < n; ++g) {
     const double v = sim.grain_masses()[g] / rho / (1.0 - porosity);
-    s[g] = -0.5 * (s[g] + s[g].transpose()) / v;
+    s[g] = (-0.5 / v) * (s[g] + s[g].transpose()).eval();  // eval(): no aliasing of s[g] with its transpose
   }
   return s;
 }
