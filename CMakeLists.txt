@@ -18,6 +18,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(NLopt 2.7 REQUIRED CONFIG NAMES nlopt_cxx CONFIGS NLoptConfig.cmake)  # libnlopt-cxx-dev: NLopt::nlopt_cxx
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(ARENITE_SANITIZE)
@@ -52,8 +53,9 @@ arenite_stage(lab arenite_model arenite_report)
 arenite_stage(sample arenite_engine)
 arenite_stage(measure arenite_engine arenite_lab)
 arenite_stage(lab_tests arenite_measure arenite_sample)
+arenite_stage(calibrate arenite_lab_tests arenite_report NLopt::nlopt_cxx Eigen3::Eigen)
 add_library(arenite_core INTERFACE)
-target_link_libraries(arenite_core INTERFACE arenite_lab_tests arenite_lab arenite_report)
+target_link_libraries(arenite_core INTERFACE arenite_calibrate arenite_lab_tests arenite_lab arenite_report)
 
 file(GLOB ARENITE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/arenite/cli/*.cpp)
 add_executable(arenite ${ARENITE_CLI_SOURCES})

@@ -8,6 +8,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libeigen3-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   gnuplot-nox python3 python3-vtk9 git
+  libnlopt-cxx-dev
 )
 
 missing=()
