@@ -22,6 +22,7 @@
 #include "arenite/lab/isrm.hpp"
 #include "arenite/lab_tests/lattice_cylinder.hpp"
 #include "arenite/lab_tests/resource_guard.hpp"
+#include "arenite/lab_tests/vnotch_test.hpp"
 #include "arenite/measure/failure_plane.hpp"
 #include "arenite/measure/fields.hpp"
 #include "arenite/report/gnuplot.hpp"
@@ -82,7 +83,8 @@ io::SectionSpec test_schema() {
   s.required = true;
   s.description = "the virtual lab test (UCS or triaxial compression)";
   s.keys = {
-      skey("type", "ucs", {"ucs", "triaxial"}, "ucs: platens only; triaxial: consolidation to sigma3, then axial loading"),
+      skey("type", "ucs", {"ucs", "triaxial", "vnotch"},
+           "ucs: platens only; triaxial: consolidation to sigma3, then axial loading; vnotch: V-notch line loading with photo-stress analysis"),
       fkey("confining_pressure_mpa", 0.0, 0.0, false, 1000.0, "sigma3, MPa (0 for UCS, > 0 for triaxial)"),
       skey("confinement", "membrane", {"membrane", "servo_cylinder"}, "how sigma3 is applied in a triaxial test"),
       fkey("axial_strain_rate_per_s", 0.0, 0.0, false, 1e4, "numerical axial strain rate, 1/s (0 = automatic)"),
@@ -103,6 +105,7 @@ io::SectionSpec test_schema() {
       skey("specimen_dir", "", {}, "load this saved specimen (DIR/specimen.bin) instead of building one"),
       skey("lab_curve", "", {}, "CSV (axial_stress_mpa, axial_strain, lateral_strain) to overlay and reduce"),
   };
+  for (auto& k : vnotch_test_keys()) s.keys.push_back(std::move(k));  // test.type = "vnotch" (vnotch_test.hpp)
   return s;
 }
 
@@ -138,6 +141,7 @@ io::SectionSpec lattice_sample_schema() {
       fkey("height_mm", 90.0, 0.0, true, 1e4, "cylinder height, mm (paper: 90)"),
       ikey("seed", 42, 0, 9e18, "random seed"),
   };
+  for (auto& k : vnotch_sample_keys()) s.keys.push_back(std::move(k));  // the V-notch block (vnotch_test.hpp)
   return s;
 }
 
@@ -183,6 +187,7 @@ RunInputs inputs_from_config(const io::Config& cfg, const fs::path& file, const 
   const auto& t = cfg.section("test");
   auto& o = in.test;
   o.kind = t.get_string("type") == "triaxial" ? TestKind::Triaxial : TestKind::Ucs;
+  if (t.get_string("type") == "vnotch") in.vnotch = std::make_shared<const VNotchInputs>(parse_vnotch_inputs(cfg, file));
   o.confining_pressure_pa = t.get_float("confining_pressure_mpa") * 1e6;
   if (o.kind == TestKind::Ucs && o.confining_pressure_pa != 0) {
     throw InputError(fmt::format("{}: test.confining_pressure_mpa = {} with test.type = \"ucs\": a UCS test has "
@@ -800,6 +805,7 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
 }  // namespace
 
 nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& ro) {
+  if (in.vnotch) return run_vnotch_test(in, *in.vnotch, ro);  // test.type = "vnotch"
   const auto wall0 = Clock::now();
   const int threads = std::max(1, ro.threads);
   omp_set_num_threads(threads);

@@ -58,6 +58,8 @@ struct OutputOptions {
   std::size_t checkpoints_kept = 3;
 };
 
+struct VNotchInputs;  // lab_tests/vnotch_test.hpp
+
 struct RunInputs {
   std::filesystem::path config_file;
   std::filesystem::path config_base_dir;  ///< relative paths in the config are relative to this
@@ -72,6 +74,7 @@ struct RunInputs {
   std::uint64_t sample_seed = 42;
   std::string specimen_dir;  ///< load this saved specimen instead of building one
   std::string lab_curve;     ///< user's lab curve CSV ("" = none)
+  std::shared_ptr<const VNotchInputs> vnotch;  ///< set when test.type = "vnotch"
 };
 
 RunInputs parse_run_config(const std::filesystem::path& file, const std::vector<std::string>& overrides);

@@ -1,0 +1,942 @@
+// lab_tests/vnotch_test.cpp — see vnotch_test.hpp.
+#include "arenite/lab_tests/vnotch_test.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "arenite/io/atomic_file.hpp"
+#include "arenite/io/csv.hpp"
+#include "arenite/io/errors.hpp"
+#include "arenite/lab/photo_stress.hpp"
+#include "arenite/lab_tests/lattice_block.hpp"
+#include "arenite/lab_tests/lattice_cylinder.hpp"
+#include "arenite/measure/fields.hpp"
+#include "arenite/measure/photo_stress_field.hpp"
+#include "arenite/measure/strain_gauges.hpp"
+#include "arenite/report/gnuplot.hpp"
+#include "arenite/report/lab_test_plots.hpp"
+#include "arenite/report/psa_maps.hpp"
+
+namespace arenite::lab_tests {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+io::KeySpec fkey(const char* name, double def, double lo, bool lo_ex, std::optional<double> hi,
+                 bool hi_ex, const char* desc) {
+  io::KeySpec k;
+  k.name = name;
+  k.type = io::ValueType::Float;
+  k.default_value = def;
+  k.min = lo;
+  k.min_exclusive = lo_ex;
+  k.max = hi;
+  k.max_exclusive = hi_ex;
+  k.description = desc;
+  return k;
+}
+io::KeySpec ikey(const char* name, std::int64_t def, double lo, double hi, const char* desc) {
+  io::KeySpec k;
+  k.name = name;
+  k.type = io::ValueType::Integer;
+  k.default_value = def;
+  k.min = lo;
+  k.max = hi;
+  k.description = desc;
+  return k;
+}
+
+/// One captured stage of the front face (at a new load maximum).
+struct FaceStage {
+  double load_n = 0.0, displacement_m = 0.0, time_s = 0.0;
+  std::uint64_t step = 0;
+  std::size_t cracks = 0;
+  std::vector<measure::FaceSample> samples;  ///< face grains, in face-id order
+  std::vector<double> ux_m, uz_m;            ///< their displacement since loading began
+};
+
+struct Fields {
+  measure::PlaneStressField stress;
+  measure::CoatingField coating;
+};
+
+std::string pct_tag(double f) {
+  return fmt::format("P{:03d}", static_cast<int>(std::lround(100 * f)));
+}
+
+std::vector<double> scaled(const std::vector<double>& v, double f) {
+  std::vector<double> o(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) o[i] = v[i] * f;
+  return o;
+}
+
+}  // namespace
+
+std::vector<io::KeySpec> vnotch_test_keys() {
+  const VNotchTestOptions d;
+  io::KeySpec maps;
+  maps.name = "map_load_fractions";
+  maps.type = io::ValueType::FloatArray;
+  maps.default_value = d.map_load_fractions;
+  maps.min = 0.0;
+  maps.min_exclusive = true;
+  maps.max = 1.0;
+  maps.description = "vnotch: load fractions P/Pu at which the coating maps are drawn";
+  return {
+      fkey("indenter_speed_mm_s", 0.0, 0.0, false, 1e6, false,
+           "vnotch: indenter speed, mm/s (0 = automatic)"),
+      fkey("indenter_width_diameters", d.indenter_width_diameters, 0.0, true, 50.0, false,
+           "vnotch: indenter width (bottom grains within +/- width/2 of x = 0), mean grain "
+           "diameters"),
+      fkey("stop_load_fraction", d.stop_load_fraction, 0.0, true, 1.0, true,
+           "vnotch: stop when the load has fallen to this fraction of its peak"),
+      fkey("load_guard_fraction", d.peak_guard_fraction, 0.0, false, 1.0, false,
+           "vnotch: the stop rule arms once the peak load exceeds this fraction of sigma_c*t*d"),
+      fkey("max_indenter_displacement_mm", 0.0, 0.0, false, 1e4, false,
+           "vnotch: stop at this indenter displacement, mm (0 = 5 % of the block height)"),
+      ikey("records_to_peak", d.records_to_peak, 20, 1e6,
+           "vnotch: curve rows over the displacement sigma_c/E*H"),
+      maps,
+      ikey("psa_steps", d.psa_steps, 3, 1000,
+           "vnotch: load steps written to psa/psa_load_steps.csv"),
+      fkey("psa_max_load_fraction", d.psa_max_load_fraction, 0.0, true, 1.0, false,
+           "vnotch: the PSA load steps are equally spaced in P/Pu up to this"),
+      fkey("poi_reference_load_fraction", d.poi_reference_load_fraction, 0.0, true, 1.0, false,
+           "vnotch: P/Pu of the map on which the points of interest are located"),
+      fkey("poi_search_radius_mm", 1e3 * d.poi_search_radius_m, 0.0, true, 1e4, false,
+           "vnotch: points of interest are searched within this distance of the notch tip, mm"),
+      fkey("coating_thickness_um", 1e6 * d.coating_thickness_m, 0.0, true, 1e5, false,
+           "vnotch: birefringent coating thickness t, um (paper: 300)"),
+      fkey("coating_thickness_sd_um", 1e6 * d.coating_thickness_sd_m, 0.0, false, 1e5, false,
+           "vnotch: coating thickness SD, um (paper: 20), for lab.toml"),
+      fkey("strain_optic_coefficient", d.strain_optic_coefficient, 0.0, true, 10.0, false,
+           "vnotch: strain-optic coefficient f of the coating (paper: 0.06)"),
+      fkey("grid_spacing_mm", 0.0, 0.0, false, 100.0, false,
+           "vnotch: map grid spacing, mm (0 = a quarter grain diameter)"),
+      fkey("smoothing_width_diameters", d.smoothing_width_diameters, 0.0, true, 20.0, false,
+           "vnotch: Gaussian kernel SD, mean grain diameters"),
+      fkey("surface_layer_diameters", d.surface_layer_diameters, 0.0, true, 100.0, false,
+           "vnotch: grains with centres this deep below the front face form the surface layer, "
+           "mean grain diameters"),
+  };
+}
+
+std::vector<io::KeySpec> vnotch_sample_keys() {
+  const sample::VNotchBlockDimensions d;
+  return {
+      fkey("block_width_mm", 1e3 * d.width_m, 0.0, true, 1e4, false, "vnotch block width (x), mm"),
+      fkey("block_height_mm", 1e3 * d.height_m, 0.0, true, 1e4, false,
+           "vnotch block height (z), mm"),
+      fkey("block_thickness_mm", 1e3 * d.thickness_m, 0.0, true, 1e4, false,
+           "vnotch block thickness (y, along the line load), mm"),
+      fkey("notch_angle_deg", d.notch_angle_deg, 0.0, true, 180.0, true,
+           "vnotch notch angle, degrees (paper: 50)"),
+      fkey("notch_depth_mm", 1e3 * d.notch_depth_m, 0.0, true, 1e4, false,
+           "vnotch notch depth, mm"),
+  };
+}
+
+VNotchInputs parse_vnotch_inputs(const io::Config& cfg, const fs::path& file) {
+  VNotchInputs v;
+  const auto& t = cfg.section("test");
+  auto& o = v.test;
+  o.indenter_speed_m_s = t.get_float("indenter_speed_mm_s") * 1e-3;
+  o.wave_transits_to_peak = t.get_float("wave_transits_to_peak");
+  o.indenter_width_diameters = t.get_float("indenter_width_diameters");
+  o.stop_load_fraction = t.get_float("stop_load_fraction");
+  o.peak_guard_fraction = t.get_float("load_guard_fraction");
+  o.max_displacement_m = t.get_float("max_indenter_displacement_mm") * 1e-3;
+  o.max_steps = static_cast<std::uint64_t>(t.get_int("max_steps"));
+  o.records_to_peak = static_cast<int>(t.get_int("records_to_peak"));
+  o.platen_friction_coefficient = t.get_float("platen_friction_coefficient");
+  o.map_load_fractions = t.get_float_array("map_load_fractions");
+  o.psa_steps = static_cast<int>(t.get_int("psa_steps"));
+  o.psa_max_load_fraction = t.get_float("psa_max_load_fraction");
+  o.poi_reference_load_fraction = t.get_float("poi_reference_load_fraction");
+  o.poi_search_radius_m = t.get_float("poi_search_radius_mm") * 1e-3;
+  o.coating_thickness_m = t.get_float("coating_thickness_um") * 1e-6;
+  o.coating_thickness_sd_m = t.get_float("coating_thickness_sd_um") * 1e-6;
+  o.strain_optic_coefficient = t.get_float("strain_optic_coefficient");
+  o.grid_spacing_m = t.get_float("grid_spacing_mm") * 1e-3;
+  o.smoothing_width_diameters = t.get_float("smoothing_width_diameters");
+  o.surface_layer_diameters = t.get_float("surface_layer_diameters");
+  if (o.map_load_fractions.empty()) {
+    throw InputError(
+        fmt::format("{}: test.map_load_fractions must list at least one load fraction in (0, 1]",
+                    t.origin("map_load_fractions")));
+  }
+  if (cfg.has_section("sample")) {
+    const auto& s = cfg.section("sample");
+    v.block.width_m = s.get_float("block_width_mm") * 1e-3;
+    v.block.height_m = s.get_float("block_height_mm") * 1e-3;
+    v.block.thickness_m = s.get_float("block_thickness_mm") * 1e-3;
+    v.block.notch_angle_deg = s.get_float("notch_angle_deg");
+    v.block.notch_depth_m = s.get_float("notch_depth_mm") * 1e-3;
+    try {
+      const sample::VNotchBlock check(v.block);
+      (void)check;
+    } catch (const std::invalid_argument& e) {
+      throw InputError(fmt::format(
+          "{}: [sample] (block_width_mm, block_height_mm, notch_angle_deg, notch_depth_mm): {}",
+          s.origin("notch_depth_mm") == "default" ? file.string() : s.origin("notch_depth_mm"),
+          e.what()));
+    }
+  }
+  return v;
+}
+
+sample::Specimen make_vnotch_specimen(const RunInputs& in, const VNotchInputs& v) {
+  if (!in.specimen_dir.empty()) {
+    auto s = sample::load_specimen(in.specimen_dir);
+    if (!s.geometry || s.geometry->kind() != "v_notch_block") {
+      throw InputError(fmt::format(
+          "specimen '{}' is a {}, but test.type = \"vnotch\" needs a v_notch_block specimen",
+          in.specimen_dir,
+          s.geometry ? s.geometry->kind() : std::string("specimen without geometry")));
+    }
+    return s;
+  }
+  LatticeSpecimenOptions lo;
+  lo.grains = in.sample_grains;
+  lo.radius_ratio = in.material.radius_ratio;
+  lo.coordination_number = std::min(12.0, in.material.coordination_number);
+  lo.seed = in.sample_seed;
+  return make_lattice_specimen(std::make_shared<sample::VNotchBlock>(v.block), lo, in.material);
+}
+
+nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const RunOptions& ro) {
+  const auto wall0 = Clock::now();
+  const int threads = std::max(1, ro.threads);
+  omp_set_num_threads(threads);
+  engine::EngineOptions eo = in.engine;
+  eo.threads = threads;
+  std::shared_ptr<const sample::Specimen> spec = ro.specimen;
+  if (!spec) spec = std::make_shared<const sample::Specimen>(make_vnotch_specimen(in, v));
+  const auto* block = dynamic_cast<const sample::VNotchBlock*>(spec->geometry.get());
+  if (!block) throw InputError("test.type = \"vnotch\" needs a v_notch_block specimen");
+  const auto dims = block->dimensions();
+  const auto& o = v.test;
+  const auto& m = in.material;
+  auto sim = instantiate_specimen(*spec, m, eo);
+  const double porosity = spec->stats.porosity;
+
+  // ---- frame: grain size, extents, face ------------------------------------------------
+  const std::size_t ng = sim.grain_count();
+  double dsum = 0.0, zmin = 1e300, zmax = -1e300, yface = 1e300, dmin = 1e300, dmax = 0.0;
+  for (std::size_t g = 0; g < ng; ++g) {
+    const double dg =
+        2.0 * std::cbrt(3.0 * sim.grain_masses()[g] / (4.0 * kPi * m.grain_density_kg_m3));
+    dsum += dg;
+    dmin = std::min(dmin, dg);
+    dmax = std::max(dmax, dg);
+  }
+  const double d = dsum / static_cast<double>(ng);
+  for (std::size_t s = 0; s < sim.sphere_count(); ++s) {
+    const auto& p = sim.sphere_positions()[s];
+    const double r = sim.sphere_radii()[s];
+    zmin = std::min(zmin, p.z() - r);
+    zmax = std::max(zmax, p.z() + r);
+    yface = std::min(yface, p.y() - r);
+  }
+  const double height = zmax - zmin;
+  // indenter: bottom grains within ±width/2 of x = 0 (stable ids)
+  std::vector<std::uint32_t> indenter_ids;
+  for (std::size_t g = 0; g < ng; ++g) {
+    double bottom = 1e300;
+    for (std::uint32_t s = sim.grain_first_sphere(g);
+         s < sim.grain_first_sphere(g) + sim.grain_sphere_count(g); ++s)
+      bottom = std::min(bottom, sim.sphere_positions()[s].z() - sim.sphere_radii()[s]);
+    if (bottom <= zmin + 0.5 * d &&
+        std::fabs(sim.grain_positions()[g].x()) <= 0.5 * o.indenter_width_diameters * d)
+      indenter_ids.push_back(sim.grain_ids()[g]);
+  }
+  std::sort(indenter_ids.begin(), indenter_ids.end());
+  if (indenter_ids.empty()) {
+    throw InputError(fmt::format(
+        "vnotch: no bottom grain lies within the indenter width {} grain diameters of x = 0; "
+        "increase test.indenter_width_diameters",
+        o.indenter_width_diameters));
+  }
+  const auto face_idx = measure::face_layer_grains(sim, yface, +1, o.surface_layer_diameters * d);
+  if (face_idx.size() < 10)
+    throw InputError(
+        "vnotch: fewer than 10 grains in the front-face layer; increase "
+        "test.surface_layer_diameters");
+  std::vector<std::uint32_t> face_ids;
+  for (const auto g : face_idx) face_ids.push_back(sim.grain_ids()[g]);
+
+  model::PlaneWall top;
+  top.name = "shoulder_platen";
+  top.point = Vec3(0, 0, zmax);
+  top.normal = -Vec3::UnitZ();
+  top.friction_coefficient = o.platen_friction_coefficient;
+  const std::size_t top_wall = sim.add_plane_wall(top);
+  for (std::size_t g = 0; g < ng; ++g) {
+    if (std::binary_search(indenter_ids.begin(), indenter_ids.end(), sim.grain_ids()[g]))
+      sim.set_grain_fixed(g, true);
+  }
+  sim.step();  // fixes the time step (at rest)
+  const double wave_speed = std::sqrt(m.youngs_modulus_pa / m.bulk_density_kg_m3);
+  const double strain_ref = m.bond_normal_strength_mean_pa / m.youngs_modulus_pa;
+  const double speed = o.indenter_speed_m_s > 0 ? o.indenter_speed_m_s
+                                                : strain_ref * wave_speed / o.wave_transits_to_peak;
+  const std::uint64_t steps_per_record = std::max<std::uint64_t>(
+      1, static_cast<std::uint64_t>(
+             std::ceil(strain_ref * height / o.records_to_peak / (speed * sim.timestep()))));
+  const double max_disp = o.max_displacement_m > 0 ? o.max_displacement_m : 0.05 * height;
+  const double guard_n =
+      o.peak_guard_fraction * m.bond_normal_strength_mean_pa * dims.thickness_m * d;
+  // the indenter speed ramps up linearly over ramp_s (ten elastic-wave transits of the
+  // height), so that seating the block against the platen does not send a load spike
+  const double ramp_s = 10.0 * height / wave_speed;
+  auto set_indenter_speed = [&](double v_m_s) {
+    for (std::size_t g = 0; g < ng; ++g) {
+      if (std::binary_search(indenter_ids.begin(), indenter_ids.end(), sim.grain_ids()[g]))
+        sim.set_grain_velocity(g, Vec3(0, 0, v_m_s));
+    }
+  };
+  const double t0 = sim.time();
+
+  const std::uint64_t step0 = sim.steps();
+  const auto ref_by_id = measure::positions_by_id(sim);
+
+  fs::create_directories(ro.out_dir / "psa" / "maps");
+  fs::create_directories(ro.out_dir / "psa" / "grids");
+  if (in.output.plots) fs::create_directories(ro.out_dir / "plots");
+  io::AppendingCsv curve_csv(
+      ro.out_dir / "curve.csv",
+      {"time_s", "step", "indenter_displacement_m", "load_n", "indenter_load_n",
+       "platen_reaction_n", "cracks_tensile", "cracks_shear", "kinetic_energy_j"});
+  const bool tty = isatty(fileno(stderr)) != 0;
+  const bool progress = in.output.progress != "off";
+  const double progress_every_s = tty ? 1.0 : 30.0;
+  const std::string label = ro.label.empty() ? std::string("vnotch") : ro.label;
+  auto last_print = Clock::now();
+
+  std::vector<double> c_disp, c_load, c_react, c_ct, c_cs;
+  std::vector<FaceStage> stages;
+  std::vector<std::size_t> order(ng);
+  double peak = 0.0;
+  std::size_t peak_row = 0;
+  bool armed = false;
+  std::string stop_reason;
+  auto capture = [&](double load, double disp) {
+    FaceStage st;
+    st.load_n = load;
+    st.displacement_m = disp;
+    st.time_s = sim.time();
+    st.step = sim.steps();
+    st.cracks = sim.cracks().size();
+    const auto stress = measure::grain_stresses(sim, porosity);
+    std::vector<std::size_t> idx;
+    for (const auto id : face_ids) idx.push_back(order[id]);
+    st.samples = measure::face_samples(sim, stress, idx, porosity);
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      const Vec3 u = sim.grain_positions()[idx[k]] - ref_by_id[face_ids[k]];
+      st.ux_m.push_back(u.x());
+      st.uz_m.push_back(u.z());
+    }
+    stages.push_back(std::move(st));
+  };
+  auto record = [&]() {
+    for (std::size_t g = 0; g < ng; ++g) order[sim.grain_ids()[g]] = g;
+    double load_indenter = 0.0;
+    for (const auto id : indenter_ids) load_indenter -= sim.grain_forces()[order[id]].z();
+    const double disp =
+        sim.grain_positions()[order[indenter_ids[0]]].z() - ref_by_id[indenter_ids[0]].z();
+    const double react = sim.plane_walls()[top_wall].normal_force();
+    // P: mean of the indenter load and the platen reaction (equal in equilibrium; the mean
+    // cancels the block's momentum change to first order)
+    const double load = 0.5 * (load_indenter + react);
+    const auto ct = sim.cracks_of_mode(engine::CrackMode::Tensile),
+               cs = sim.cracks_of_mode(engine::CrackMode::Shear);
+    curve_csv.append({sim.time() - t0, static_cast<double>(sim.steps()), disp, load, load_indenter,
+                      react, static_cast<double>(ct), static_cast<double>(cs),
+                      sim.kinetic_energy()});
+    c_disp.push_back(disp);
+    c_load.push_back(load);
+    c_react.push_back(react);
+    c_ct.push_back(static_cast<double>(ct));
+    c_cs.push_back(static_cast<double>(cs));
+    if (load > peak) {
+      peak = load;
+      peak_row = c_load.size() - 1;
+      capture(load, disp);
+    }
+    if (peak > guard_n && ct + cs > 0 && sim.time() - t0 > ramp_s)
+      armed = true;  // a failure breaks bonds
+    if (armed && load < o.stop_load_fraction * peak) {
+      stop_reason = fmt::format("load fell to {:.0f} % of its peak", 100 * o.stop_load_fraction);
+    } else if (disp >= max_disp) {
+      stop_reason = fmt::format("indenter displacement reached {:.4g} mm", max_disp * 1e3);
+    } else if (o.max_steps > 0 && sim.steps() - step0 >= o.max_steps) {
+      stop_reason = fmt::format("max_steps = {} loading steps reached", o.max_steps);
+    }
+    const auto now = Clock::now();
+    if (progress && (!stop_reason.empty() ||
+                     std::chrono::duration<double>(now - last_print).count() >= progress_every_s)) {
+      last_print = now;
+      const std::string line = fmt::format(
+          "[{}] displacement {:.4f} mm  load {:.3f} kN (peak {:.3f})  cracks {}T/{}S  {} steps",
+          label, disp * 1e3, load * 1e-3, peak * 1e-3, ct, cs, sim.steps() - step0);
+      std::fprintf(stderr, tty ? "\r%-110s" : "%s\n", line.c_str());
+      std::fflush(stderr);
+    }
+  };
+  const auto loop_start = Clock::now();
+  record();
+  while (stop_reason.empty()) {
+    if (sim.time() - t0 < ramp_s) {
+      for (std::uint64_t done = 0; done < steps_per_record;) {
+        const std::uint64_t n = std::min<std::uint64_t>(10, steps_per_record - done);
+        set_indenter_speed(speed *
+                           std::min(1.0, (sim.time() - t0 + 0.5 * n * sim.timestep()) / ramp_s));
+        sim.run(n);
+        done += n;
+      }
+    } else {
+      set_indenter_speed(speed);
+      sim.run(steps_per_record);
+    }
+    record();
+  }
+  const double loop_s = std::chrono::duration<double>(Clock::now() - loop_start).count();
+  if (progress && tty) std::fprintf(stderr, "\n");
+
+  nlohmann::json notes = nlohmann::json::array();
+  notes.push_back(
+      "the indenter is the specimen's own bottom-layer grains moved kinematically (bonded to the "
+      "block): a "
+      "rigid, glued line load, not a frictional roller");
+  // cracks.csv
+  std::vector<double> crack_x, crack_z;
+  {
+    std::vector<std::vector<double>> cols(12);
+    for (const auto& c : sim.cracks()) {
+      const double row[12] = {c.time_s - t0,
+                              static_cast<double>(c.step),
+                              c.position.x(),
+                              c.position.y(),
+                              c.position.z(),
+                              c.normal.x(),
+                              c.normal.y(),
+                              c.normal.z(),
+                              c.mode == engine::CrackMode::Shear ? 1.0 : 0.0,
+                              c.tensile_stress_pa * 1e-6,
+                              c.shear_stress_pa * 1e-6,
+                              c.radius_m};
+      for (int k = 0; k < 12; ++k) cols[static_cast<std::size_t>(k)].push_back(row[k]);
+      crack_x.push_back(c.position.x());
+      crack_z.push_back(c.position.z());
+    }
+    io::write_file_atomic(
+        ro.out_dir / "cracks.csv",
+        io::format_csv({"time_s", "step", "x_m", "y_m", "z_m", "normal_x", "normal_y", "normal_z",
+                        "mode_shear", "tensile_stress_mpa", "shear_stress_mpa", "radius_m"},
+                       cols));
+  }
+
+  // ---- photo-stress analysis -----------------------------------------------------------
+  const double pu = peak;
+  const double spacing = o.grid_spacing_m > 0 ? o.grid_spacing_m : 0.25 * d;
+  const auto grid = measure::make_face_grid(
+      -0.5 * dims.width_m, 0.5 * dims.width_m, 0.0, dims.height_m, spacing,
+      [&](double x, double z) { return block->contains(Eigen::Vector3d(x, 0.0, z)); });
+  measure::CoatingParameters cp;
+  cp.thickness_m = o.coating_thickness_m;
+  cp.strain_optic_coefficient = o.strain_optic_coefficient;
+  cp.youngs_modulus_pa = m.youngs_modulus_pa;
+  cp.poisson_ratio = m.poisson_ratio;
+  const double kernel = o.smoothing_width_diameters * d;
+  auto fields_of = [&](const FaceStage& st) {
+    Fields f;
+    f.stress = measure::smooth_face_stress(st.samples, grid, kernel);
+    f.coating = measure::simulate_coating(f.stress, cp);
+    return f;
+  };
+  auto nearest_stage = [&](double fraction) {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < stages.size(); ++i)
+      if (std::fabs(stages[i].load_n - fraction * pu) <
+          std::fabs(stages[best].load_n - fraction * pu))
+        best = i;
+    return best;
+  };
+  const double tip_z = dims.height_m - dims.notch_depth_m;
+  nlohmann::json psa = nlohmann::json::object();
+  nlohmann::json results;
+  std::vector<std::string> outputs;
+  const bool have_stages = !stages.empty() && pu > 0;
+  measure::PointsOfInterest poi;
+  Vec3 e_perp = Vec3::UnitZ(), e_par = Vec3::UnitX();
+  std::vector<double> xs_mm, zs_mm;
+  for (std::size_t i = 0; i < grid.nx; ++i) xs_mm.push_back(grid.x(i) * 1e3);
+  for (std::size_t j = 0; j < grid.nz; ++j) zs_mm.push_back(grid.z(j) * 1e3);
+  // notch outline (the face profile, closed)
+  const double b = block->notch_mouth_half_width_m(), w2 = 0.5 * dims.width_m, hh = dims.height_m;
+  report::MapOverlay outline{
+      "specimen outline and notch",
+      {-w2 * 1e3, w2 * 1e3, w2 * 1e3, b * 1e3, 0.0, -b * 1e3, -w2 * 1e3, -w2 * 1e3},
+      {0.0, 0.0, hh * 1e3, hh * 1e3, tip_z * 1e3, hh * 1e3, hh * 1e3, 0.0},
+      "lines lw 2 lc rgb 'black'"};
+  const double iw = 0.5 * o.indenter_width_diameters * d * 1e3;
+  report::MapOverlay indenter{"indenter", {-iw, iw}, {0.0, 0.0}, "lines lw 6 lc rgb '#404040'"};
+  // crack path (all cracks of the test) and the ridge
+  const double path_zlo = zmin + 2.0 * d, path_zhi = tip_z;
+  const auto path = measure::crack_path(crack_x, crack_z, path_zlo, path_zhi, d, 1);
+  report::MapOverlay path_ov{
+      "crack path (end of test)", {}, {}, "linespoints lw 2 dt 2 pt 6 ps 0.6 lc rgb '#00a0ff'"};
+  for (const auto& p : path) {
+    path_ov.x_mm.push_back(p[0] * 1e3);
+    path_ov.z_mm.push_back(p[1] * 1e3);
+  }
+  nlohmann::json plots = nlohmann::json::array();
+  bool gnuplot_ok = in.output.plots && report::gnuplot_available();
+  if (in.output.plots && !gnuplot_ok)
+    notes.push_back("plots skipped: gnuplot with the pngcairo terminal was not found");
+  auto draw = [&](const std::string& rel, report::FaceMap map, std::vector<report::MapOverlay> ov) {
+    if (!gnuplot_ok) return;
+    map.x_mm = xs_mm;
+    map.z_mm = zs_mm;
+    try {
+      report::plot_face_map(ro.out_dir / rel, map, ov);
+      plots.push_back(rel);
+    } catch (const std::exception& e) {
+      notes.push_back(fmt::format("map {} skipped: {}", rel, e.what()));
+    }
+  };
+  auto write_grid = [&](const std::string& rel, const Fields& f) {
+    std::vector<std::vector<double>> cols(15);
+    const auto& c = f.coating;
+    for (std::size_t j = 0; j < grid.nz; ++j)
+      for (std::size_t i = 0; i < grid.nx; ++i) {
+        const auto k = grid.index(i, j);
+        if (!grid.inside[k]) continue;
+        const double row[15] = {grid.x(i) * 1e3,
+                                grid.z(j) * 1e3,
+                                f.stress.sxx_pa[k] * 1e-6,
+                                f.stress.szz_pa[k] * 1e-6,
+                                f.stress.sxz_pa[k] * 1e-6,
+                                c.exx[k],
+                                c.ezz[k],
+                                c.gxz[k],
+                                c.e1[k],
+                                c.e2[k],
+                                c.theta1_deg[k],
+                                c.retardation_m[k] * 1e9,
+                                c.max_shear_strain[k],
+                                c.gamma0[k],
+                                c.gamma45[k]};
+        for (int q = 0; q < 15; ++q) cols[static_cast<std::size_t>(q)].push_back(row[q]);
+      }
+    io::write_file_atomic(
+        ro.out_dir / rel,
+        io::format_csv({"x_mm", "z_mm", "sigma_xx_mpa", "sigma_zz_mpa", "sigma_xz_mpa", "strain_xx",
+                        "strain_zz", "shear_strain_xz", "strain_1", "strain_2", "theta1_deg",
+                        "retardation_nm", "max_shear_strain", "gamma0", "gamma45"},
+                       cols));
+    outputs.push_back(rel);
+  };
+  auto to_scaled = [](const std::vector<double>& v, double f) { return scaled(v, f); };
+  auto poi_overlays = [&]() {
+    std::vector<report::MapOverlay> ov;
+    if (poi.valid) {
+      ov.push_back({"perpendicular point",
+                    {poi.perp_x_m * 1e3},
+                    {poi.perp_z_m * 1e3},
+                    "points pt 9 ps 2.2 lc rgb '#00ff00'"});
+      ov.push_back({"parallel point",
+                    {poi.par_x_m * 1e3},
+                    {poi.par_z_m * 1e3},
+                    "points pt 5 ps 2 lc rgb '#00ffff'"});
+    }
+    return ov;
+  };
+  auto cracks_until = [&](double time_s) {
+    report::MapOverlay ov{"cracks so far", {}, {}, "points pt 7 ps 0.35 lc rgb '#303030'"};
+    for (const auto& c : sim.cracks()) {
+      if (c.time_s > time_s) break;
+      ov.x_mm.push_back(c.position.x() * 1e3);
+      ov.z_mm.push_back(c.position.z() * 1e3);
+    }
+    return ov;
+  };
+  auto maps_for = [&](const FaceStage& st, const Fields& f, const std::string& tag,
+                      const std::string& stage_title) {
+    std::vector<report::MapOverlay> ov{outline, indenter, cracks_until(st.time_s), path_ov};
+    for (auto& p : poi_overlays()) ov.push_back(p);
+    report::FaceMap ret{"Simulated retardation delta = 2 t f (e1 - e2), " + stage_title,
+                        "retardation (nm)",
+                        {},
+                        {},
+                        to_scaled(f.coating.retardation_m, 1e9),
+                        report::MapPalette::Isochromatic,
+                        std::nullopt,
+                        std::nullopt};
+    draw("psa/maps/retardation_" + tag + ".png", ret, ov);
+    report::FaceMap gm{"Maximum shear strain e1 - e2, " + stage_title,
+                       "max shear strain (microstrain)",
+                       {},
+                       {},
+                       to_scaled(f.coating.max_shear_strain, 1e6),
+                       report::MapPalette::Sequential,
+                       0.0,
+                       std::nullopt};
+    draw("psa/maps/max_shear_" + tag + ".png", gm, ov);
+    report::FaceMap g0{
+        "gamma0 = e_zz - e_xx (red: vertical dominates, perp; blue: horizontal, par), " +
+            stage_title,
+        "gamma0 (microstrain)",
+        {},
+        {},
+        to_scaled(f.coating.gamma0, 1e6),
+        report::MapPalette::Diverging,
+        std::nullopt,
+        std::nullopt};
+    draw("psa/maps/gamma0_" + tag + ".png", g0, ov);
+  };
+
+  std::vector<double> st_frac, st_load, st_dret_perp, st_dret_par, st_u_perp, st_u_par, st_c_perp,
+      st_c_par, st_th_perp, st_th_par, st_ux_perp, st_uz_perp, st_ux_par, st_uz_par;
+  if (have_stages) {
+    // points of interest on the reference map
+    const auto& ref_stage = stages[nearest_stage(o.poi_reference_load_fraction)];
+    const auto ref_fields = fields_of(ref_stage);
+    // nodes closer than half a grain diameter to an edge of the face are not eligible (the
+    // smoothed field there rests on a cut kernel)
+    measure::CoatingField eligible = ref_fields.coating;
+    for (std::size_t j = 0; j < grid.nz; ++j)
+      for (std::size_t i = 0; i < grid.nx; ++i)
+        if (block->signed_distance(Eigen::Vector3d(grid.x(i), 0.0, grid.z(j))) > -0.5 * d)
+          eligible.gamma0[grid.index(i, j)] = kNaN;
+    poi = measure::find_points_of_interest(grid, eligible, 0.0, tip_z, o.poi_search_radius_m);
+    if (poi.valid) {
+      const double th_perp = ref_fields.coating.theta1_deg[poi.perp_node] * kPi / 180.0;
+      const double th_par = ref_fields.coating.theta1_deg[poi.par_node] * kPi / 180.0;
+      e_perp = Vec3(std::cos(th_perp), 0.0, std::sin(th_perp));
+      e_par = Vec3(std::cos(th_par), 0.0, std::sin(th_par));
+      if (!(poi.par_gamma0 < 0)) {
+        notes.push_back(
+            fmt::format("no negative gamma0 (horizontal-dominant) region within {:.1f} mm of the "
+                        "notch tip: the "
+                        "parallel point is the least vertical-dominant node (gamma0 = {:.3g})",
+                        o.poi_search_radius_m * 1e3, poi.par_gamma0));
+      }
+    } else {
+      notes.push_back(
+          "no grid node within poi_search_radius_mm of the notch tip: no points of interest");
+    }
+    // load steps
+    std::vector<std::size_t> used;
+    for (int k = 1; k <= o.psa_steps && poi.valid; ++k) {
+      const double target = o.psa_max_load_fraction * k / o.psa_steps;
+      const std::size_t si = nearest_stage(target);
+      if (std::find(used.begin(), used.end(), si) != used.end()) continue;
+      used.push_back(si);
+      const auto& st = stages[si];
+      const auto f = fields_of(st);
+      auto at = [&](const std::vector<double>& fld, bool perp) {
+        return measure::sample_grid(grid, fld, perp ? poi.perp_x_m : poi.par_x_m,
+                                    perp ? poi.perp_z_m : poi.par_z_m);
+      };
+      auto disp_at = [&](double px, double pz, double& ux, double& uz) {
+        double sw = 0.0, sx = 0.0, sz = 0.0;
+        for (std::size_t q = 0; q < face_ids.size(); ++q) {
+          const Vec3& r0 = ref_by_id[face_ids[q]];
+          const double r2 = (r0.x() - px) * (r0.x() - px) + (r0.z() - pz) * (r0.z() - pz);
+          if (r2 > 9 * kernel * kernel) continue;
+          const double w = std::exp(-0.5 * r2 / (kernel * kernel));
+          sw += w;
+          sx += w * st.ux_m[q];
+          sz += w * st.uz_m[q];
+        }
+        ux = sw > 0 ? sx / sw : kNaN;
+        uz = sw > 0 ? sz / sw : kNaN;
+      };
+      double uxp, uzp, uxq, uzq;
+      disp_at(poi.perp_x_m, poi.perp_z_m, uxp, uzp);
+      disp_at(poi.par_x_m, poi.par_z_m, uxq, uzq);
+      st_frac.push_back(st.load_n / pu);
+      st_load.push_back(st.load_n);
+      st_dret_perp.push_back(at(f.coating.retardation_m, true));
+      st_dret_par.push_back(at(f.coating.retardation_m, false));
+      st_c_perp.push_back(2 * cp.thickness_m * cp.strain_optic_coefficient *
+                          std::fabs(at(f.coating.gamma0, true)));
+      st_c_par.push_back(2 * cp.thickness_m * cp.strain_optic_coefficient *
+                         std::fabs(at(f.coating.gamma0, false)));
+      st_th_perp.push_back(at(f.coating.theta1_deg, true));
+      st_th_par.push_back(at(f.coating.theta1_deg, false));
+      st_ux_perp.push_back(uxp);
+      st_uz_perp.push_back(uzp);
+      st_ux_par.push_back(uxq);
+      st_uz_par.push_back(uzq);
+      st_u_perp.push_back(uxp * e_perp.x() + uzp * e_perp.z());
+      st_u_par.push_back(uxq * e_par.x() + uzq * e_par.z());
+    }
+    // orient each displacement so that it grows with the load
+    for (auto* u : {&st_u_perp, &st_u_par}) {
+      if (!u->empty() && u->back() < 0)
+        for (auto& x : *u) x = -x;
+    }
+    // maps
+    for (const double f : o.map_load_fractions) {
+      const auto& st = stages[nearest_stage(f)];
+      const auto fl = fields_of(st);
+      const std::string tag = pct_tag(f);
+      write_grid("psa/grids/field_" + tag + ".csv", fl);
+      maps_for(st, fl, tag, fmt::format("P/Pu = {:.2f}", st.load_n / pu));
+    }
+    // verge of failure: the peak stage, ridge of maximum shear against the crack path
+    const auto& fail = stages.back();
+    const auto ff = fields_of(fail);
+    write_grid("psa/grids/field_failure.csv", ff);
+    maps_for(fail, ff, "failure", "verge of failure (P = Pu)");
+    const auto ridge =
+        measure::ridge_by_rows(grid, ff.coating.max_shear_strain, path_zlo, path_zhi);
+    const double dist = measure::mean_distance_to_path(path, ridge);
+    const double dist_back = measure::mean_distance_to_path(ridge, path);
+    double abs_x = 0.0;
+    for (const auto& p : path) abs_x += std::fabs(p[0]);
+    psa["crack_path_vs_max_shear"] = {
+        {"crack_path_points", path.size()},
+        {"ridge_points", ridge.size()},
+        {"z_range_mm", {path_zlo * 1e3, path_zhi * 1e3}},
+        {"mean_distance_crack_to_ridge_diameters",
+         std::isfinite(dist) ? nlohmann::json(dist / d) : nlohmann::json()},
+        {"mean_distance_ridge_to_crack_diameters",
+         std::isfinite(dist_back) ? nlohmann::json(dist_back / d) : nlohmann::json()},
+        {"crack_path_mean_abs_x_diameters",
+         path.empty() ? nlohmann::json() : nlohmann::json(abs_x / path.size() / d)},
+        {"definition",
+         "crack path: median x of all crack positions (front view, all y) per z bin of one grain "
+         "diameter between 2 "
+         "diameters above the base and the notch tip; ridge: x of the largest max-shear strain in "
+         "each grid row of the "
+         "verge-of-failure map over the same z range; distance: mean over crack-path points of the "
+         "distance to the ridge "
+         "polyline"}};
+    {
+      std::vector<std::vector<double>> cols(4);
+      for (const auto& p : ridge) {
+        cols[0].push_back(p[0] * 1e3);
+        cols[1].push_back(p[1] * 1e3);
+      }
+      std::vector<std::vector<double>> pc(2);
+      for (const auto& p : path) {
+        pc[0].push_back(p[0] * 1e3);
+        pc[1].push_back(p[1] * 1e3);
+      }
+      io::write_file_atomic(ro.out_dir / "psa" / "max_shear_ridge.csv",
+                            io::format_csv({"x_mm", "z_mm"}, {cols[0], cols[1]}));
+      io::write_file_atomic(ro.out_dir / "psa" / "crack_path.csv",
+                            io::format_csv({"x_mm", "z_mm"}, pc));
+      report::MapOverlay ridge_ov{"max-shear ridge (per row)", scaled(cols[0], 1.0),
+                                  scaled(cols[1], 1.0), "lines lw 2 lc rgb '#ff00ff'"};
+      std::vector<report::MapOverlay> ov{outline, indenter, cracks_until(1e300), path_ov, ridge_ov};
+      report::FaceMap gm{
+          "Fig. 8: maximum shear strain at the verge of failure, crack path and max-shear ridge",
+          "max shear strain (microstrain)",
+          {},
+          {},
+          scaled(ff.coating.max_shear_strain, 1e6),
+          report::MapPalette::Isochromatic,
+          0.0,
+          std::nullopt};
+      draw("psa/maps/crack_path_vs_max_shear.png", gm, ov);
+    }
+  } else {
+    notes.push_back("the load never rose above zero: no photo-stress analysis");
+  }
+
+  // PSA CSV + lab.toml + in-run reduction
+  nlohmann::json k0_json;
+  if (!st_frac.empty()) {
+    std::vector<double> stepno;
+    for (std::size_t i = 0; i < st_frac.size(); ++i) stepno.push_back(static_cast<double>(i + 1));
+    const std::string csv =
+        "# Arenite V-notch simulation: simulated reflective photo-stress analysis "
+        "(docs/vnotch.md).\n"
+        "# retardation_*_nm: delta = 2 t f (e1 - e2) at the perpendicular / parallel point; "
+        "displacement_*_um: grain\n"
+        "# displacement at the point along its major principal direction (from the unloaded "
+        "state).\n" +
+        io::format_csv(
+            {"step", "load_fraction", "load_n", "retardation_perp_nm", "retardation_par_nm",
+             "displacement_perp_um", "displacement_par_um", "retardation_component_perp_nm",
+             "retardation_component_par_nm", "theta1_perp_deg", "theta1_par_deg",
+             "displacement_perp_x_um", "displacement_perp_z_um", "displacement_par_x_um",
+             "displacement_par_z_um"},
+            {stepno, st_frac, st_load, scaled(st_dret_perp, 1e9), scaled(st_dret_par, 1e9),
+             scaled(st_u_perp, 1e6), scaled(st_u_par, 1e6), scaled(st_c_perp, 1e9),
+             scaled(st_c_par, 1e9), st_th_perp, st_th_par, scaled(st_ux_perp, 1e6),
+             scaled(st_uz_perp, 1e6), scaled(st_ux_par, 1e6), scaled(st_uz_par, 1e6)});
+    io::write_file_atomic(ro.out_dir / "psa" / "psa_load_steps.csv", csv);
+    const double cn = std::min(14.0, spec->stats.coordination_number);
+    const std::string toml = fmt::format(
+        "# Lab-data file written by `arenite run` (test.type = \"vnotch\") for the closed loop:\n"
+        "#   arenite lab {}/psa/lab.toml --out DIR\n"
+        "# The specimen's own E, nu (material), porosity, coordination number and grain size.\n"
+        "[lab]\nname = \"Arenite V-notch simulation, K = {:.6g}\"\nstiffness_ratio_source = "
+        "\"psa\"\n"
+        "friction_from_mohr_coulomb = false\nmoduli_from_compression_test = false\n\n"
+        "[grain]\ncoordination_number = {:.6g}\ngrain_diameter_min_um = "
+        "{:.6g}\ngrain_diameter_max_um = {:.6g}\n\n"
+        "[photo_stress]\ncsv = \"psa_load_steps.csv\"\ncoating_thickness_um = "
+        "{:.6g}\ncoating_thickness_sd_um = {:.6g}\n"
+        "strain_optic_coefficient = {:.6g}\nyoungs_modulus_gpa = {:.6g}\npoisson_ratio = "
+        "{:.6g}\nporosity = {:.6g}\n"
+        "coordination_number = {:.6g}\ngrain_diameter_um = {:.6g}\ngrain_area = "
+        "\"sphere_surface\"\nfit_intercept = true\n"
+        "fit_load_fraction_max = 1.0\n",
+        ro.out_dir.string(), m.stiffness_ratio, cn, dmin * 1e6, dmax * 1e6,
+        o.coating_thickness_m * 1e6, o.coating_thickness_sd_m * 1e6, o.strain_optic_coefficient,
+        m.youngs_modulus_pa * 1e-9, m.poisson_ratio, porosity, cn, d * 1e6);
+    io::write_file_atomic(ro.out_dir / "psa" / "lab.toml", toml);
+    outputs.push_back("psa/psa_load_steps.csv");
+    outputs.push_back("psa/lab.toml");
+    lab::PhotoStressParameters pp;
+    pp.coating_thickness_m = o.coating_thickness_m;
+    pp.coating_thickness_sd_m = o.coating_thickness_sd_m;
+    pp.strain_optic_coefficient = o.strain_optic_coefficient;
+    pp.youngs_modulus_pa = m.youngs_modulus_pa;
+    pp.poisson_ratio = m.poisson_ratio;
+    pp.porosity = porosity;
+    pp.coordination_number = cn;
+    pp.grain_diameter_m = d;
+    auto reduce = [&](const std::vector<double>& rp,
+                      const std::vector<double>& rq) -> nlohmann::json {
+      lab::PhotoStressSteps steps{st_frac, rp, rq, st_u_perp, st_u_par};
+      try {
+        const auto r = lab::reduce_photo_stress(steps, pp);
+        return {{"k1_mn_per_m", r.k1_fit.slope * 1e-6},
+                {"k1_r_squared", r.k1_fit.r_squared},
+                {"k2_mn_per_m", r.k2_fit.slope * 1e-6},
+                {"k2_r_squared", r.k2_fit.r_squared},
+                {"k0", r.k0.value},
+                {"k0_standard_uncertainty", r.k0.standard_uncertainty},
+                {"k0_ci95", {r.k0.ci95_low, r.k0.ci95_high}}};
+      } catch (const std::invalid_argument& e) {
+        return {{"k0", nullptr}, {"refused", e.what()}};
+      }
+    };
+    k0_json = reduce(st_dret_perp, st_dret_par);
+    psa["k0_from_retardation_components"] = reduce(st_c_perp, st_c_par);
+  }
+  psa["k0"] = k0_json.is_null() ? nlohmann::json({{"k0", nullptr}}) : k0_json;
+  psa["stiffness_ratio_input"] = m.stiffness_ratio;
+  psa["points_of_interest"] = {
+      {"valid", poi.valid},
+      {"reference_load_fraction", o.poi_reference_load_fraction},
+      {"search_radius_mm", o.poi_search_radius_m * 1e3},
+      {"perp_mm", {poi.perp_x_m * 1e3, poi.perp_z_m * 1e3}},
+      {"par_mm", {poi.par_x_m * 1e3, poi.par_z_m * 1e3}},
+      {"perp_gamma0", poi.valid ? nlohmann::json(poi.perp_gamma0) : nlohmann::json()},
+      {"par_gamma0", poi.valid ? nlohmann::json(poi.par_gamma0) : nlohmann::json()},
+      {"perp_direction", {e_perp.x(), e_perp.z()}},
+      {"par_direction", {e_par.x(), e_par.z()}}};
+  psa["load_steps"] = st_frac.size();
+  psa["grid"] = {{"nx", grid.nx}, {"nz", grid.nz}, {"spacing_mm", spacing * 1e3}};
+  psa["kernel_sd_mm"] = kernel * 1e3;
+  psa["kernel_sd_diameters"] = o.smoothing_width_diameters;
+  psa["surface_layer_grains"] = face_ids.size();
+  psa["surface_layer_mm"] = o.surface_layer_diameters * d * 1e3;
+  psa["coating"] = {{"thickness_um", o.coating_thickness_m * 1e6},
+                    {"strain_optic_coefficient", o.strain_optic_coefficient},
+                    {"youngs_modulus_gpa", m.youngs_modulus_pa * 1e-9},
+                    {"poisson_ratio", m.poisson_ratio}};
+
+  // load–displacement plots
+  if (gnuplot_ok) {
+    try {
+      report::plot_curves(
+          ro.out_dir / "plots" / "load_displacement.png",
+          "V-notch line loading: load - displacement", "indenter displacement (mm)", "load (kN)",
+          {{"indenter load", scaled(c_disp, 1e3), scaled(c_load, 1e-3), "lines lw 2"},
+           {"platen reaction", scaled(c_disp, 1e3), scaled(c_react, 1e-3), "lines lw 1 dt 2"}});
+      report::plot_curves(ro.out_dir / "plots" / "cracks.png", "V-notch: micro-cracks",
+                          "indenter displacement (mm)", "cracks",
+                          {{"tensile", scaled(c_disp, 1e3), c_ct, "lines lw 2"},
+                           {"shear", scaled(c_disp, 1e3), c_cs, "lines lw 2"}});
+      plots.push_back("plots/load_displacement.png");
+      plots.push_back("plots/cracks.png");
+    } catch (const std::exception& e) {
+      notes.push_back(std::string("plots skipped: ") + e.what());
+    }
+  }
+
+  const std::uint64_t ct = sim.cracks_of_mode(engine::CrackMode::Tensile),
+                      cs = sim.cracks_of_mode(engine::CrackMode::Shear);
+  results["peak_load_n"] = pu;
+  results["peak_load_kn_per_m"] = pu / dims.thickness_m * 1e-3;
+  results["displacement_at_peak_mm"] = c_disp.empty() ? 0.0 : c_disp[peak_row] * 1e3;
+  results["final_displacement_mm"] = c_disp.empty() ? 0.0 : c_disp.back() * 1e3;
+  results["stop_reason"] = stop_reason;
+  results["cracks_tensile"] = ct;
+  results["cracks_shear"] = cs;
+  results["cracks_total"] = ct + cs;
+  results["psa"] = psa;
+  const double rate = speed / height;
+  const double inertial = measure::inertial_number(rate, d, m.grain_density_kg_m3,
+                                                   m.bond_normal_strength_mean_pa / 3.0);
+  const double wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+  nlohmann::json summary;
+  summary["arenite_version"] = ARENITE_VERSION;
+  summary["test"] = {{"type", "vnotch"},
+                     {"stop_load_fraction", o.stop_load_fraction},
+                     {"loading", block->loading().description},
+                     {"indenter_grains", indenter_ids.size()},
+                     {"indenter_width_mm", o.indenter_width_diameters * d * 1e3}};
+  summary["results"] = results;
+  summary["specimen"] = {
+      {"grains", ng},
+      {"spheres", sim.sphere_count()},
+      {"bonds", sim.bond_count()},
+      {"bonds_intact_at_end", sim.intact_bond_count()},
+      {"porosity", porosity},
+      {"coordination_number", spec->stats.coordination_number},
+      {"radius_ratio", spec->stats.radius_ratio},
+      {"mean_grain_diameter_m", d},
+      {"geometry", block->describe()},
+      {"stiffness_ratio", m.stiffness_ratio},
+      {"source", in.specimen_dir.empty() ? (ro.specimen ? "provided" : "built") : in.specimen_dir},
+      {"notes", spec->stats.notes}};
+  summary["numerics"] = {
+      {"timestep_s", sim.timestep()},
+      {"steps", sim.steps()},
+      {"loading_steps", sim.steps() - step0},
+      {"indenter_speed_m_s", speed},
+      {"axial_strain_rate_per_s", rate},
+      {"inertial_number", inertial},
+      {"steps_per_record", steps_per_record},
+      {"energy_closure_error",
+       eo.track_energy ? nlohmann::json(sim.energy().closure_error()) : nlohmann::json()}};
+  summary["performance"] = {
+      {"wall_s", wall_s},
+      {"stepping_wall_s", loop_s},
+      {"particle_steps_per_s",
+       loop_s > 0 ? static_cast<double>(ng) * static_cast<double>(sim.steps() - step0) / loop_s
+                  : 0.0},
+      {"threads", threads}};
+  summary["outputs"] = {{"curve", "curve.csv"},
+                        {"cracks", "cracks.csv"},
+                        {"plots", plots},
+                        {"files", outputs},
+                        {"vtk", nlohmann::json::array()}};
+  summary["notes"] = notes;
+  summary["config"] = in.config_json;
+  io::write_file_atomic(ro.out_dir / "summary.json", summary.dump(2) + "\n");
+  return summary;
+}
+
+}  // namespace arenite::lab_tests
