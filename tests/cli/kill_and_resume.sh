@@ -107,6 +107,24 @@ grep -q "$newest" "$work/corrupt.err" || fail "the corrupt checkpoint's name was
 same_run "$work/ucs-straight" "$d"
 echo "ok: a truncated newest checkpoint is reported and skipped"
 
+# a numerical fault: exit 3, the diagnostic names the grains, the cause and the last good
+# checkpoint, which exists and verifies; no summary is written
+d=$work/unstable
+set +e
+"$bin" run "$src/examples/ucs.toml" --set sample.grains=200 --set engine.max_overlap_fraction=0.001 \
+  --set output.checkpoint_every_steps=2000 --out "$d" >/dev/null 2>"$work/unstable.err"
+rc=$?
+set -e
+[ $rc -eq 3 ] || { cat "$work/unstable.err"; fail "instability: exit $rc, expected 3"; }
+grep -q "excessive overlap" "$work/unstable.err" || fail "instability: no cause in the message"
+grep -q "grain id" "$work/unstable.err" || fail "instability: the grains are not named"
+good=$(sed -n 's/.*last good checkpoint: \([^;]*\);.*/\1/p' "$work/unstable.err")
+[ -n "$good" ] && [ -f "$good" ] || fail "instability: last good checkpoint '$good' not named or missing"
+[ ! -e "$d/summary.json" ] || fail "instability: a summary was written"
+"$bin" resume "$d" >/dev/null 2>"$work/unstable-resume.err" && fail "resuming the unstable run should meet the instability again"
+grep -q "excessive overlap" "$work/unstable-resume.err" || fail "the resumed unstable run did not meet the same fault"
+echo "ok: an instability exits 3 and names the last good checkpoint ($(basename "$good"))"
+
 # nothing to resume: exit 2 with a clear message
 mkdir -p "$work/empty"
 set +e
