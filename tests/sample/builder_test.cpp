@@ -1,13 +1,20 @@
-// tests/sample/builder_test.cpp — the specimen builder on small cylinders: targets it can
-// reach are reached (porosity and coordination re-measured independently here), the same
-// seed gives the same specimen and another seed another one, unreachable targets are
-// refused with the reachable range, and the [sample] schema reads its keys.
+// tests/sample/builder_test.cpp — the specimen builder on small cylinders: the targets are
+// reached (porosity and coordination re-measured independently here, overlaps checked
+// by brute force), the same seed gives the same specimen and another seed another one,
+// unreachable targets are refused with the reachable range (also through the binary:
+// exit code 2, nothing written), and the [sample] schema reads its keys.
 #include "arenite/sample/builder.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <set>
+#include <sstream>
 #include <string>
 
 #include "arenite/io/errors.hpp"
@@ -23,11 +30,14 @@ SampleOptions small(std::size_t grains, std::uint64_t seed) {
   o.grains = grains;
   o.seed = seed;
   o.threads = 1;
-  o.target_porosity = 0.45;  // reachable by the dense packing of this small cylinder
-  o.porosity_tolerance = 0.02;
-  o.target_coordination_number = 4.0;
+  // a small cylinder (≈ 8 grains across) has loose wall layers: its jammed packing is at
+  // porosity ≈ 0.35, and 8 spheres per grain bring it to ≈ 0.26
+  o.target_porosity = 0.28;
+  o.porosity_tolerance = 0.01;
+  o.target_coordination_number = 8.0;
   o.coordination_tolerance = 0.1;
   o.max_gap_fraction = 0.2;
+  o.max_spheres_per_grain = 8;
   return o;
 }
 
@@ -46,15 +56,15 @@ void sphere_arrays(const Specimen& sp, std::vector<Eigen::Vector3d>& c, std::vec
 
 TEST(Builder, ReachesReachableTargetsAndMeasurementsAgree) {
   const model::Material mat;
-  const SampleOptions o = small(600, 3);
+  const SampleOptions o = small(800, 3);
   const Specimen sp = build_specimen(o, mat);
   EXPECT_EQ(sp.stats.grains, sp.grains.size());
   EXPECT_EQ(sp.stats.bonds, sp.bonds.size());
   EXPECT_NEAR(sp.stats.porosity, o.target_porosity, o.porosity_tolerance);
   EXPECT_NEAR(sp.stats.coordination_number, o.target_coordination_number, o.coordination_tolerance);
   // coordination = 2 bonds / grains, by hand
-  EXPECT_DOUBLE_EQ(sp.stats.coordination_number,
-                   2.0 * static_cast<double>(sp.bonds.size()) / static_cast<double>(sp.grains.size()));
+  EXPECT_DOUBLE_EQ(sp.stats.coordination_number, 2.0 * static_cast<double>(sp.bonds.size()) /
+                                                     static_cast<double>(sp.grains.size()));
   // independent re-measurement of the porosity with a finer line grid
   std::vector<Eigen::Vector3d> c;
   std::vector<double> r;
@@ -64,7 +74,8 @@ TEST(Builder, ReachesReachableTargetsAndMeasurementsAgree) {
   PorosityOptions po;
   po.lines_per_mean_radius = 12;
   const auto m = measure_porosity(*sp.geometry, c, r, po);
-  EXPECT_NEAR(m.porosity, sp.stats.porosity, 5 * (m.standard_error + sp.stats.porosity_uncertainty) + 1e-3);
+  EXPECT_NEAR(m.porosity, sp.stats.porosity,
+              5 * (m.standard_error + sp.stats.porosity_uncertainty) + 1e-3);
   // every bond joins two grains, once per grain pair, within the reported gap tolerance
   std::set<std::pair<std::size_t, std::size_t>> seen;
   double rmax = 0, rmin = 1e9;
@@ -78,12 +89,23 @@ TEST(Builder, ReachesReachableTargetsAndMeasurementsAgree) {
     EXPECT_LE(gap, o.max_gap_fraction * rmax);
   }
   EXPECT_NEAR(sp.stats.radius_ratio, rmax / rmin, 1e-12);
-  EXPECT_LE(sp.stats.radius_ratio, o.radius_ratio + 1e-9);
+  // packed spheres span radius_ratio; overgrowth members go down to half the smallest
+  EXPECT_LE(sp.stats.radius_ratio, o.radius_ratio / o.min_member_radius_fraction + 1e-9);
   EXPECT_GT(sp.stats.radius_ratio, 1.5);
+  // no overlap between grains beyond the packing's zero-energy threshold (brute force)
+  double worst = 0.0;
+  for (std::size_t i = 0; i < c.size(); ++i)
+    for (std::size_t j = i + 1; j < c.size(); ++j) {
+      if (gof[i] == gof[j]) continue;
+      worst = std::max(worst, (r[i] + r[j] - (c[i] - c[j]).norm()) / std::min(r[i], r[j]));
+    }
+  EXPECT_LT(worst, 2e-4);
   // every sphere inside the cylinder walls
   const auto* cyl = dynamic_cast<const CylinderSpecimen*>(sp.geometry.get());
   for (std::size_t i = 0; i < c.size(); ++i) {
-    EXPECT_LE(std::hypot(c[i].x(), c[i].y()) + r[i], cyl->radius_m() * (1 + 1e-3));
+    EXPECT_LE(std::hypot(c[i].x(), c[i].y()) + r[i], cyl->radius_m() + 2e-4 * r[i]);
+    EXPECT_GE(c[i].z() - r[i], -2e-4 * r[i]);
+    EXPECT_LE(c[i].z() + r[i], cyl->dimensions().height_m + 2e-4 * r[i]);
   }
   // deviates are standard normal-ish
   double mean = 0;
@@ -95,9 +117,13 @@ TEST(Builder, ReachesReachableTargetsAndMeasurementsAgree) {
 
 TEST(Builder, SameSeedSameSpecimenOtherSeedOther) {
   const model::Material mat;
-  const Specimen a = build_specimen(small(400, 11), mat);
-  const Specimen b = build_specimen(small(400, 11), mat);
-  const Specimen c = build_specimen(small(400, 12), mat);
+  SampleOptions o = small(300, 11);
+  o.target_porosity = 0.30;
+  o.porosity_tolerance = 0.02;
+  const Specimen a = build_specimen(o, mat);
+  const Specimen b = build_specimen(o, mat);
+  o.seed = 12;
+  const Specimen c = build_specimen(o, mat);
   ASSERT_EQ(a.grains.size(), b.grains.size());
   for (std::size_t i = 0; i < a.grains.size(); ++i) {
     ASSERT_EQ(a.grains[i].position, b.grains[i].position) << i;
@@ -126,21 +152,66 @@ void expect_refusal(const SampleOptions& o, const std::string& fragment) {
 }
 
 TEST(Builder, UnreachableTargetsAreRefusedWithTheReachableRange) {
-  SampleOptions o = small(400, 5);
+  SampleOptions o = small(300, 5);
   o.auto_clump_mix = false;
   o.clump_mix = {{"sphere", 1.0}};
   o.target_porosity = 0.05;  // single spheres: refused before packing
   expect_refusal(o, "0.300 to 0.500");
-  o = small(400, 5);
-  o.target_coordination_number = 14.0;
+  o = small(300, 5);
+  o.target_coordination_number = 14.0;  // refused before packing
   expect_refusal(o, "coordination");
-  o = small(400, 5);
-  o.target_porosity = 0.35;  // below what this small packing and growth reach
-  expect_refusal(o, "porosity");
-  o = small(400, 5);
+  o = small(300, 5);
+  o.target_porosity = 0.22;  // members as large as the packed spheres: growth stops near 0.3
+  o.min_member_radius_fraction = 1.0;
+  o.max_spheres_per_grain = 4;
+  expect_refusal(o, "min_member_radius_fraction");
+  o = small(300, 5);
+  o.target_porosity = 0.30;
+  o.porosity_tolerance = 0.02;
   o.target_coordination_number = 12.0;  // more than the gap tolerance allows
   o.max_gap_fraction = 0.01;
   expect_refusal(o, "max_gap_fraction");
+}
+
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// `arenite sample` on the example with overrides: exit code 2, the message on stderr
+/// naming the key and the reachable range, and no output directory.
+void expect_cli_refusal(const std::string& overrides, const std::vector<std::string>& needles) {
+  ASSERT_TRUE(fs::is_regular_file(ARENITE_BINARY))
+      << "build the `arenite` target first: " << ARENITE_BINARY;
+  const fs::path dir =
+      fs::temp_directory_path() / ("arenite-sample-refusal-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path out = dir / "out", err = dir / "stderr.txt";
+  const std::string cmd = std::string("'") + ARENITE_BINARY + "' sample '" + ARENITE_TEST_DATA_DIR +
+                          "/../examples/sample.toml' --out '" + out.string() + "' --threads 1 " +
+                          overrides + " >/dev/null 2>'" + err.string() + "'";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  const std::string msg = slurp(err);
+  for (const auto& n : needles)
+    EXPECT_NE(msg.find(n), std::string::npos) << n << " not in: " << msg;
+  EXPECT_FALSE(fs::exists(out)) << "the refused command wrote " << out;
+  fs::remove_all(dir);
+}
+
+TEST(SampleCli, UnreachableTargetsExitTwoAndWriteNothing) {
+  expect_cli_refusal(
+      "--set sample.clump_mix=table --set sample.clump_mix.sphere=1 --set "
+      "sample.target_porosity=0.05",
+      {"sample.target_porosity = 0.050", "reachable", "0.300 to 0.500"});
+  expect_cli_refusal("--set sample.target_coordination_number=14",
+                     {"sample.target_coordination_number = 14.00", "reachable: 3 to 13"});
 }
 
 TEST(SampleConfig, KeysScriptsRelyOnAndMaterialDefaults) {
@@ -159,7 +230,8 @@ TEST(SampleConfig, KeysScriptsRelyOnAndMaterialDefaults) {
   EXPECT_DOUBLE_EQ(o.radius_ratio, 1.66);
   EXPECT_EQ(o.geometry->kind(), "cylinder");
   EXPECT_NEAR(o.geometry->volume_m3(), M_PI * 0.019 * 0.019 * 0.09, 1e-12);
-  EXPECT_THROW(io::Config::parse("[sample]\ntarget_porosity = 1.5\n", "t.toml", schema), InputError);
+  EXPECT_THROW(io::Config::parse("[sample]\ntarget_porosity = 1.5\n", "t.toml", schema),
+               InputError);
   const auto v = io::Config::parse("[sample]\ngeometry = \"vnotch\"\n", "t.toml", schema);
   EXPECT_EQ(sample_options_from_config(v, m).geometry->kind(), "v_notch_block");
 }

@@ -4,13 +4,14 @@
 // coordination number are within the tolerances of the targets, or throws InputError
 // (before packing when a target is outside the documented bounds, during packing when the
 // measured packing cannot reach it) saying which range the chosen clump mix reaches.
-// Procedure (docs/specimen.md, "Specimen builder"): pack_grains() (dynamic, frictionless
-// radius expansion to a small stress); with the auto clump mix, grains grow in place into
-// clumps of overlapping equal spheres (each new member sphere offset into the free pore
-// space, never overlapping another grain — cement overgrowth) until the porosity is
-// reached; bonds between grain pairs whose closest spheres lie within the gap tolerance,
-// the tolerance chosen as the gap of the (Z·N/2)-th closest pair; bond strength deviates
-// drawn from the seed. Same options and seed → identical specimen.
+// Procedure (docs/specimen.md, "Specimen builder"): pack_grains() (rigid clumps jammed
+// by FIRE energy minimisation: force-free, at rest); with the auto clump mix, cement
+// overgrowth (sample/overgrowth.hpp: member spheres grown into the pores, never
+// overlapping another grain) until the porosity is reached; mass properties of each
+// union; bonds between grain pairs whose closest spheres lie within the gap tolerance,
+// the tolerance chosen as the gap of the (Z·N/2)-th closest pair; bond strength
+// deviates drawn from the seed. Same options and seed → identical specimen, whatever
+// the thread count.
 #pragma once
 
 #include <functional>

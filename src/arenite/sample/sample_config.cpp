@@ -16,8 +16,10 @@ io::KeySpec num(const char* name, double def, double lo, bool lo_ex, double hi, 
   k.name = name;
   k.type = integer ? io::ValueType::Integer : io::ValueType::Float;
   if (with_default) {
-    if (integer) k.default_value = static_cast<std::int64_t>(def);
-    else k.default_value = def;
+    if (integer)
+      k.default_value = static_cast<std::int64_t>(def);
+    else
+      k.default_value = def;
   }
   k.min = lo;
   k.min_exclusive = lo_ex;
@@ -48,24 +50,24 @@ io::SectionSpec sample_schema() {
                        "cylinder or disc diameter, mm (cylinder default 38, disc 38)"));
   s.keys.push_back(num("height_mm", cyl.height_m * 1e3, 0, true, 1e4, false,
                        "cylinder height, mm (default 90)"));
-  s.keys.push_back(num("width_mm", vn.width_m * 1e3, 0, true, 1e4, false, "V-notch block width, mm"));
-  s.keys.push_back(num("block_height_mm", vn.height_m * 1e3, 0, true, 1e4, false,
-                       "V-notch block height, mm"));
+  s.keys.push_back(
+      num("width_mm", vn.width_m * 1e3, 0, true, 1e4, false, "V-notch block width, mm"));
+  s.keys.push_back(
+      num("block_height_mm", vn.height_m * 1e3, 0, true, 1e4, false, "V-notch block height, mm"));
   s.keys.push_back(num("thickness_mm", vn.thickness_m * 1e3, 0, true, 1e4, false,
-                       "V-notch block thickness, mm (disc: thickness_mm too, default 19)",
-                       false, false));
+                       "V-notch block thickness, mm (disc: thickness_mm too, default 19)", false,
+                       false));
   s.keys.push_back(num("notch_angle_deg", vn.notch_angle_deg, 0, true, 180, true,
                        "V-notch opening angle, degrees (paper: 50)"));
-  s.keys.push_back(num("notch_depth_mm", vn.notch_depth_m * 1e3, 0, true, 1e4, false,
-                       "V-notch depth, mm"));
+  s.keys.push_back(
+      num("notch_depth_mm", vn.notch_depth_m * 1e3, 0, true, 1e4, false, "V-notch depth, mm"));
   (void)bd;
   s.keys.push_back(num("grains", static_cast<double>(d.grains), 10, false, 5e7, false,
                        "target number of grains (resolution; the builder upscales)", true));
   s.keys.push_back(num("target_porosity", 0.22, 0, true, 1, true,
                        "target porosity, fraction (default: the material's)", false, false));
   s.keys.push_back(num("target_coordination_number", 9.0, 0, true, 14, false,
-                       "target bonded contacts per grain (default: the material's)", false,
-                       false));
+                       "target bonded contacts per grain (default: the material's)", false, false));
   s.keys.push_back(num("porosity_tolerance", d.porosity_tolerance, 0, true, 0.1, false,
                        "allowed |achieved - target| porosity, absolute"));
   s.keys.push_back(num("coordination_tolerance", d.coordination_tolerance, 0, true, 3, false,
@@ -73,14 +75,17 @@ io::SectionSpec sample_schema() {
   s.keys.push_back(num("seed", static_cast<double>(d.seed), 0, false, 9.2e18, false,
                        "random seed (placement, sizes, orientations, strengths)", true));
   s.keys.push_back(num("radius_ratio", 1.66, 1, false, 10, false,
-                       "largest / smallest sphere radius (default: the material's)", false,
-                       false));
-  s.keys.push_back(num("max_spheres_per_grain", d.max_spheres_per_grain, 1, false, 8, false,
+                       "largest / smallest sphere radius (default: the material's)", false, false));
+  s.keys.push_back(num("max_spheres_per_grain", d.max_spheres_per_grain, 1, false, 24, false,
                        "auto clump mix: most overlapping spheres a grain may grow to", true));
+  s.keys.push_back(num("min_member_radius_fraction", d.min_member_radius_fraction, 0.2, false, 1,
+                       false,
+                       "auto clump mix: smallest overgrowth sphere / smallest packed sphere"));
+  s.keys.push_back(num("member_reach", d.member_reach, 0, false, 0.95, false,
+                       "auto clump mix: how far (x member radius) a member centre may lie outside "
+                       "the grain's first sphere"));
   s.keys.push_back(num("max_gap_fraction", d.max_gap_fraction, 0, false, 1, false,
                        "largest bond gap tolerance, fraction of the mean sphere radius"));
-  s.keys.push_back(num("relaxation_stress_mpa", d.relaxation_stress_pa * 1e-6, 0, true, 1e3,
-                       false, "isotropic stress the packing is relaxed to, MPa"));
   io::KeySpec mix;
   mix.name = "clump_mix";
   mix.type = io::ValueType::String;
@@ -95,7 +100,8 @@ io::SectionSpec sample_schema() {
 io::SectionSpec clump_mix_schema() {
   io::SectionSpec s;
   s.name = "sample.clump_mix";
-  s.description = "fractions of the grains per clump shape (used when sample.clump_mix = \"table\")";
+  s.description =
+      "fractions of the grains per clump shape (used when sample.clump_mix = \"table\")";
   for (const auto& t : model::clump_library()) {
     io::KeySpec k = num(t.name.c_str(), 0.0, 0, false, 1, false, "fraction of the grains");
     s.keys.push_back(k);
@@ -146,11 +152,13 @@ SampleOptions sample_options_from_config(const io::Config& config, const model::
   o.radius_ratio = s.has("radius_ratio") ? s.get_float("radius_ratio") : m.radius_ratio;
   o.max_spheres_per_grain = static_cast<int>(s.get_int("max_spheres_per_grain"));
   o.max_gap_fraction = s.get_float("max_gap_fraction");
-  o.relaxation_stress_pa = s.get_float("relaxation_stress_mpa") * 1e6;
+  o.min_member_radius_fraction = s.get_float("min_member_radius_fraction");
+  o.member_reach = s.get_float("member_reach");
   o.auto_clump_mix = s.get_string("clump_mix") == "auto";
   if (!o.auto_clump_mix) {
     if (!config.has_section("sample.clump_mix")) {
-      throw InputError("[sample] clump_mix = \"table\" needs a [sample.clump_mix] table of fractions");
+      throw InputError(
+          "[sample] clump_mix = \"table\" needs a [sample.clump_mix] table of fractions");
     }
     const auto& t = config.section("sample.clump_mix");
     o.clump_mix.clear();

@@ -26,21 +26,27 @@ struct SampleOptions {
   std::size_t grains = 20000;
   double target_porosity = 0.22;
   double target_coordination_number = 9.0;
-  double porosity_tolerance = 0.005;        ///< absolute
+  double porosity_tolerance = 0.005;  ///< absolute
   double coordination_tolerance = 0.25;
   std::uint64_t seed = 1;
-  /// "auto": single spheres packed, then grown in place into clumps of up to
-  /// max_spheres_per_grain overlapping spheres until the porosity is reached; otherwise
-  /// the library mix given here is packed as is (no overgrowth).
+  /// "auto": doublets and triplets jammed, then grown in place (cement overgrowth) into
+  /// clumps of up to max_spheres_per_grain overlapping spheres until the porosity is
+  /// reached; otherwise the library mix given here is jammed as is (no overgrowth).
   bool auto_clump_mix = true;
   std::vector<ClumpMixEntry> clump_mix{{"sphere", 1.0}};
-  int max_spheres_per_grain = 4;
+  int max_spheres_per_grain = 16;
+  /// Overgrowth member spheres are at least this fraction of the smallest packed sphere
+  /// (1: the sphere radius ratio stays the packing's radius_ratio, but then the porosity
+  /// bottoms out near 0.28; 0.5 reaches 0.22 with sphere radius ratio 2 x radius_ratio).
+  double min_member_radius_fraction = 0.5;
+  /// A member's centre lies within core radius + member_reach × its own radius of the
+  /// grain's first sphere (< 1: it always overlaps that sphere).
+  double member_reach = 0.8;
   double radius_ratio = 1.66;
   /// Largest gap (fraction of the mean sphere radius) across which a bond may form; the
   /// builder picks the tolerance ≤ this that hits the target coordination number.
   double max_gap_fraction = 0.1;
-  double relaxation_stress_pa = 1e6;
-  int threads = 0;
+  int threads = 0;  ///< OpenMP threads for the packing (0: the current setting)
 };
 
 io::SectionSpec sample_schema();

@@ -1,0 +1,105 @@
+// tests/sample/overgrowth_test.cpp — cement overgrowth: the lens volume against closed
+// forms, and growth on a small jammed packing: porosity falls to the target, no new
+// overlap between grains, members within their radius bounds, overlapping their core
+// and inside the specimen; unreachable targets stop with reached = false.
+#include "arenite/sample/overgrowth.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "arenite/sample/jamming.hpp"
+#include "arenite/sample/size_distribution.hpp"
+
+namespace arenite::sample {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+TEST(Overgrowth, LensVolumeClosedForms) {
+  EXPECT_DOUBLE_EQ(lens_volume(1.0, 1.0, 2.0), 0.0);                      // touching
+  EXPECT_DOUBLE_EQ(lens_volume(1.0, 0.5, 0.3), 4.0 / 3.0 * kPi * 0.125);  // contained
+  // equal spheres at d = r: V = π(4r + d)(2r − d)²/12 = 5πr³/12
+  EXPECT_NEAR(lens_volume(1.0, 1.0, 1.0), 5.0 * kPi / 12.0, 1e-14);
+  // continuity at both ends
+  EXPECT_NEAR(lens_volume(1.0, 0.5, 0.5 + 1e-9), 4.0 / 3.0 * kPi * 0.125, 1e-8);
+  EXPECT_NEAR(lens_volume(1.0, 0.5, 1.5 - 1e-9), 0.0, 1e-8);
+}
+
+GrainSpheres jammed(const SpecimenGeometry& geom, std::size_t n, std::uint64_t seed) {
+  SeededRandom rng(seed);
+  std::vector<RigidShape> s(n);
+  for (auto& sh : s) {
+    const double r = rng.uniform(1.0, 1.66) * 1e-3;
+    sh.offsets_m = {Vec3::Zero()};
+    sh.radii_m = {r};
+    sh.volume_m3 = 4.0 / 3.0 * kPi * r * r * r;
+  }
+  JammingOptions o;
+  o.seed = seed;
+  const JammedPacking p = jam_grains(geom, s, o);
+  return GrainSpheres{p.centres, p.radii};
+}
+
+TEST(Overgrowth, FillsPoresToTheTargetWithoutNewOverlaps) {
+  const CuboidSpecimen box(CuboidDimensions{0.018, 0.018, 0.018});
+  GrainSpheres w = jammed(box, 500, 3);
+  double r_min = 1e9;
+  for (const auto& v : w.radii) r_min = std::min(r_min, v[0]);
+  const GrainSpheres before = w;
+  OvergrowthOptions o;
+  o.target_porosity = 0.33;
+  o.min_member_radius_m = 0.5 * r_min;
+  o.max_spheres_per_grain = 8;
+  o.member_reach = 0.8;
+  o.seed = 5;
+  const OvergrowthResult res = grow_overgrowth(box, w, o);
+  EXPECT_GT(res.porosity_start, 0.38);
+  EXPECT_TRUE(res.reached);
+  EXPECT_LE(res.porosity, o.target_porosity + o.stop_above_target);
+  EXPECT_GT(res.porosity, o.target_porosity - 0.01);
+  EXPECT_GT(res.members_added, 0u);
+  std::size_t added = 0;
+  for (std::size_t g = 0; g < w.centres.size(); ++g) {
+    ASSERT_EQ(w.centres[g][0], before.centres[g][0]);  // cores stay
+    ASSERT_LE(w.centres[g].size(), 8u);
+    added += w.centres[g].size() - 1;
+    const double R0 = w.radii[g][0];
+    for (std::size_t m = 1; m < w.centres[g].size(); ++m) {
+      const double rm = w.radii[g][m];
+      EXPECT_GE(rm, o.min_member_radius_m * (1 - 1e-12));
+      EXPECT_LE(rm, R0 * (1 + 1e-12));
+      EXPECT_LE((w.centres[g][m] - w.centres[g][0]).norm(), R0 + o.member_reach * rm + 1e-12);
+      EXPECT_LE(box.signed_distance(w.centres[g][m]), -rm * (1 - 1e-9));
+    }
+  }
+  EXPECT_EQ(added, res.members_added);
+  // no sphere of one grain overlaps a sphere of another beyond what the cores did
+  double worst = 0.0;
+  for (std::size_t g = 0; g < w.centres.size(); ++g)
+    for (std::size_t h = g + 1; h < w.centres.size(); ++h)
+      for (std::size_t a = 0; a < w.centres[g].size(); ++a)
+        for (std::size_t b = 0; b < w.centres[h].size(); ++b) {
+          if (a == 0 && b == 0) continue;
+          const double d = (w.centres[g][a] - w.centres[h][b]).norm();
+          worst = std::max(worst, (w.radii[g][a] + w.radii[h][b] - d) / r_min);
+        }
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST(Overgrowth, UnreachableTargetStopsUnreached) {
+  const CuboidSpecimen box(CuboidDimensions{0.012, 0.012, 0.012});
+  GrainSpheres w = jammed(box, 150, 8);
+  OvergrowthOptions o;
+  o.target_porosity = 0.10;
+  o.min_member_radius_m = 1e-3;  // the smallest core: members as big as the cores
+  o.max_spheres_per_grain = 3;
+  const OvergrowthResult res = grow_overgrowth(box, w, o);
+  EXPECT_FALSE(res.reached);
+  EXPECT_GT(res.porosity, 0.2);
+  EXPECT_LT(res.porosity, res.porosity_start);
+}
+
+}  // namespace
+}  // namespace arenite::sample
