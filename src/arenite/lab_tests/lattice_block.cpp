@@ -58,16 +58,22 @@ sample::Specimen make_lattice_specimen(std::shared_ptr<const sample::SpecimenGeo
     return t;
   };
   const double target = static_cast<double>(o.grains);
+  // bisection on log d once the target is bracketed (the count falls as d grows)
   double dtry = std::cbrt(std::sqrt(2.0) * volume / target);
   Sites best = make_sites(dtry);
+  double lo_d = 0.0, hi_d = 0.0;  // counts above / below the target
   double last = static_cast<double>(best.centre.size());
-  for (int pass = 1; pass < 6; ++pass) {
+  for (int pass = 1; pass < 16; ++pass) {
     if (std::fabs(last / target - 1.0) <= 0.02) break;
-    dtry *= std::cbrt(std::max(last / target, 0.05));
+    if (last > target)
+      lo_d = dtry;
+    else
+      hi_d = dtry;
+    dtry = lo_d > 0 && hi_d > 0 ? std::sqrt(lo_d * hi_d)
+                                : dtry * std::cbrt(std::clamp(last / target, 0.05, 20.0));
     Sites t = make_sites(dtry);
     last = static_cast<double>(t.centre.size());
-    if (std::fabs(static_cast<double>(t.centre.size()) - target) <
-        std::fabs(static_cast<double>(best.centre.size()) - target))
+    if (std::fabs(last - target) < std::fabs(static_cast<double>(best.centre.size()) - target))
       best = std::move(t);
   }
   const double d = best.d;

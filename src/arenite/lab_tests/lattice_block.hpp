@@ -11,11 +11,14 @@
 // would cross the boundary (so every sphere is inside and none overlaps); the
 // nearest-neighbour pairs with the smallest gaps bonded until 2·bonds/grains reaches the
 // target coordination number (≤ 12). Porosity = 1 − Σ sphere volumes / V, exact. Because the
-// d/2 margin removes a surface layer, d is refined (up to six passes, d ← d·∛(kept/N),
-// stopping within 2 % of N) and the pass whose count is closest to N is kept.
-// Deterministic from the seed. Like the lattice cylinder it is a development stand-in for
-// the builder's random packing (sample/builder.hpp): a lattice has its own elastic
-// anisotropy and crack paths. Impossible options throw std::invalid_argument.
+// d/2 margin removes a surface layer, d is refined (up to 16 passes: d ← d·∛(kept/N), then
+// bisection of log d once N is bracketed; stopping within 2 % of N) and the pass whose
+// count is closest to N is kept (a thin block with few lattice planes across it can miss
+// N by up to ~20 %: the count jumps by whole planes). The coordination number can stay below the
+// target when the block is so small that its surface grains lack neighbours. Deterministic from the
+// seed. Like the lattice cylinder it is a development stand-in for the builder's random packing
+// (sample/builder.hpp): a lattice has its own elastic anisotropy and crack paths. Impossible
+// options throw std::invalid_argument.
 #pragma once
 
 #include <cstdint>

@@ -878,6 +878,7 @@ nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const
   const std::uint64_t ct = sim.cracks_of_mode(engine::CrackMode::Tensile),
                       cs = sim.cracks_of_mode(engine::CrackMode::Shear);
   results["peak_load_n"] = pu;
+  results["peak_load_kn"] = pu * 1e-3;
   results["peak_load_kn_per_m"] = pu / dims.thickness_m * 1e-3;
   results["displacement_at_peak_mm"] = c_disp.empty() ? 0.0 : c_disp[peak_row] * 1e3;
   results["final_displacement_mm"] = c_disp.empty() ? 0.0 : c_disp.back() * 1e3;
