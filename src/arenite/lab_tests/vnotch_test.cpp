@@ -46,6 +46,16 @@ io::KeySpec fkey(const char* name, double def, double lo, bool lo_ex, std::optio
   k.description = desc;
   return k;
 }
+io::KeySpec skey(const char* name, std::string def, std::vector<std::string> allowed,
+                 const char* desc) {
+  io::KeySpec k;
+  k.name = name;
+  k.type = io::ValueType::String;
+  k.default_value = std::move(def);
+  k.allowed = std::move(allowed);
+  k.description = desc;
+  return k;
+}
 io::KeySpec ikey(const char* name, std::int64_t def, double lo, double hi, const char* desc) {
   io::KeySpec k;
   k.name = name;
@@ -112,6 +122,10 @@ std::vector<io::KeySpec> vnotch_test_keys() {
            "vnotch: load steps written to psa/psa_load_steps.csv"),
       fkey("psa_max_load_fraction", d.psa_max_load_fraction, 0.0, true, 1.0, false,
            "vnotch: the PSA load steps are equally spaced in P/Pu up to this"),
+      skey("poi_component", d.poi_component, {"gamma0", "gamma45"},
+           "vnotch: which grey-field component the points of interest maximise (+) and minimise "
+           "(-): gamma0 = e_zz - e_xx "
+           "(the paper's vertical/horizontal), gamma45 = shear strain e_xz"),
       fkey("poi_reference_load_fraction", d.poi_reference_load_fraction, 0.0, true, 1.0, false,
            "vnotch: P/Pu of the map on which the points of interest are located"),
       fkey("poi_search_radius_mm", 1e3 * d.poi_search_radius_m, 0.0, true, 1e4, false,
@@ -164,6 +178,7 @@ VNotchInputs parse_vnotch_inputs(const io::Config& cfg, const fs::path& file) {
   o.psa_steps = static_cast<int>(t.get_int("psa_steps"));
   o.psa_max_load_fraction = t.get_float("psa_max_load_fraction");
   o.poi_reference_load_fraction = t.get_float("poi_reference_load_fraction");
+  o.poi_component = t.get_string("poi_component");
   o.poi_search_radius_m = t.get_float("poi_search_radius_mm") * 1e-3;
   o.coating_thickness_m = t.get_float("coating_thickness_um") * 1e-6;
   o.coating_thickness_sd_m = t.get_float("coating_thickness_sd_um") * 1e-6;
@@ -616,6 +631,7 @@ nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const
     // nodes closer than half a grain diameter to an edge of the face are not eligible (the
     // smoothed field there rests on a cut kernel)
     measure::CoatingField eligible = ref_fields.coating;
+    if (o.poi_component == "gamma45") eligible.gamma0 = eligible.gamma45;  // the ±45° shear lobes
     for (std::size_t j = 0; j < grid.nz; ++j)
       for (std::size_t i = 0; i < grid.nx; ++i)
         if (block->signed_distance(Eigen::Vector3d(grid.x(i), 0.0, grid.z(j))) > -0.5 * d)
@@ -626,7 +642,7 @@ nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const
       const double th_par = ref_fields.coating.theta1_deg[poi.par_node] * kPi / 180.0;
       e_perp = Vec3(std::cos(th_perp), 0.0, std::sin(th_perp));
       e_par = Vec3(std::cos(th_par), 0.0, std::sin(th_par));
-      if (!(poi.par_gamma0 < 0)) {
+      if (o.poi_component == "gamma0" && !(poi.par_gamma0 < 0)) {
         notes.push_back(
             fmt::format("no negative gamma0 (horizontal-dominant) region within {:.1f} mm of the "
                         "notch tip: the "
@@ -838,6 +854,7 @@ nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const
   psa["points_of_interest"] = {
       {"valid", poi.valid},
       {"reference_load_fraction", o.poi_reference_load_fraction},
+      {"component", o.poi_component},
       {"search_radius_mm", o.poi_search_radius_m * 1e3},
       {"perp_mm", {poi.perp_x_m * 1e3, poi.perp_z_m * 1e3}},
       {"par_mm", {poi.par_x_m * 1e3, poi.par_z_m * 1e3}},
@@ -862,7 +879,8 @@ nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const
       report::plot_curves(
           ro.out_dir / "plots" / "load_displacement.png",
           "V-notch line loading: load - displacement", "indenter displacement (mm)", "load (kN)",
-          {{"indenter load", scaled(c_disp, 1e3), scaled(c_load, 1e-3), "lines lw 2"},
+          {{"load P (mean of indenter and platen)", scaled(c_disp, 1e3), scaled(c_load, 1e-3),
+            "lines lw 2"},
            {"platen reaction", scaled(c_disp, 1e3), scaled(c_react, 1e-3), "lines lw 1 dt 2"}});
       report::plot_curves(ro.out_dir / "plots" / "cracks.png", "V-notch: micro-cracks",
                           "indenter displacement (mm)", "cracks",

@@ -20,7 +20,8 @@
 //     captured stage nearest in load is smoothed onto the x–z grid and turned into the
 //     coating fields (measure/photo_stress_field.hpp); CSV grids and PNG maps
 //     (report/psa_maps.hpp); the ⊥ and ∥ points of interest found near the notch tip
-//     (within poi_search_radius, at least d/2 from the face's edges) on the reference map and
+//     (within poi_search_radius, at least d/2 from the face's edges) on the reference map:
+//     the largest and smallest γ0 (or, with poi_component = gamma45, of γxz) and
 //     tracked over `psa_steps` load steps up to psa_max_load_fraction (retardation at the point;
 //     grain displacement = kernel-weighted mean displacement of the face grains around the point,
 //     projected on the point's major principal direction), written as DIR/psa/psa_load_steps.csv
@@ -34,6 +35,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
 #include "arenite/io/config.hpp"
@@ -57,6 +59,8 @@ struct VNotchTestOptions {
   int psa_steps = 10;
   double psa_max_load_fraction = 0.5;
   double poi_reference_load_fraction = 0.5;
+  std::string poi_component =
+      "gamma0";  ///< gamma0 (⊥ = max, ∥ = min of εzz − εxx) or gamma45 (of γxz)
   double poi_search_radius_m = 0.006;
   double coating_thickness_m = 300e-6;
   double coating_thickness_sd_m = 20e-6;
