@@ -49,7 +49,8 @@ type = "ucs"
 )";
 
 /// A CALIB.toml in its own folder, with the run config beside it; `extra` is appended.
-fs::path write_calibration(const std::string& name, const std::string& extra) {
+fs::path write_calibration(const std::string& name, const std::string& extra,
+                           const std::string& run_config = "small_ucs.toml") {
   const fs::path dir = scratch() / name;
   fs::create_directories(dir);
   std::string run = kSmallUcs;
@@ -59,7 +60,7 @@ fs::path write_calibration(const std::string& name, const std::string& extra) {
   std::ofstream(dir / "calib.toml")
       << "[calibration]\nmaterial = \""
       << fs::absolute(kExamples / "materials" / "niger-delta-sandstone.toml").string()
-      << "\"\nrun_config = \"small_ucs.toml\"\n"
+      << "\"\nrun_config = \"" << run_config << "\"\n"
       << extra;
   return dir / "calib.toml";
 }
@@ -92,7 +93,7 @@ TEST(CalibrateCli, UnknownKeyExitsTwoWithDidYouMeanAndWritesNothing) {
   const fs::path out = scratch() / "bad_key_out";
   const auto r = calibrate(calib, out);
   EXPECT_EQ(r.rc, 2) << r.log;
-  EXPECT_NE(r.log.find("calib.toml:16:1: targets.poisson_ratio.tolerence"), std::string::npos)
+  EXPECT_NE(r.log.find("calib.toml:13:1: targets.poisson_ratio.tolerence"), std::string::npos)
       << r.log;
   EXPECT_NE(r.log.find("did you mean"), std::string::npos) << r.log;
   EXPECT_FALSE(fs::exists(out));
@@ -151,16 +152,17 @@ TEST(CalibrateCli, ABudgetBelowTheFirstBatchAndABadRunConfigAreRefused) {
     const fs::path out = scratch() / "bad_run_out";
     const auto r = calibrate(calib, out);
     EXPECT_EQ(r.rc, 2) << r.log;
-    EXPECT_NE(r.log.find("small_ucs.toml:10:1: test.stop_stres_fraction"), std::string::npos)
+    EXPECT_NE(r.log.find("small_ucs.toml:9:1: test.stop_stres_fraction"), std::string::npos)
         << r.log;
     EXPECT_FALSE(fs::exists(out));
   }
 }
 
 TEST(CalibrateCli, ATinyCalibrationConvergesAndItsMaterialReproducesTheTargets) {
-  // targets twice what the file's parameters give on the 156-grain cylinder (96.8 MPa,
-  // 4.27 GPa): scaling both moduli and strengths by 2 scales every stress by 2, so the
-  // homogeneity-aware secant step must land within 4 % in the second simulation
+  // targets twice what the file's parameters give on the 156-grain 38 x 90 mm cylinder of
+  // examples/ucs.toml (96.8 MPa, 4.27 GPa): scaling both moduli and strengths by 2 scales
+  // every stress by 2, so the homogeneity-aware secant step must land within 4 % in the
+  // second simulation
   const auto calib = write_calibration("tiny", R"(grains = 300
 max_simulations = 4
 [search]
@@ -173,7 +175,8 @@ tolerance = 0.04
 [targets.youngs_modulus_gpa]
 value = 8.53
 tolerance = 0.04
-)");
+)",
+                                       fs::absolute(kExamples / "ucs.toml").string());
   const fs::path out = scratch() / "tiny_out";
   const auto r = calibrate(calib, out);
   ASSERT_EQ(r.rc, 0) << r.log;

@@ -71,6 +71,51 @@ TEST(Search, ConvergesFromTwiceOffInFewEvaluations) {
   EXPECT_EQ(static_cast<int>(r.evaluations.size()), r.converged_at + 2);
 }
 
+// A homogeneous stand-in where the macroscopic response depends on the ratio r = s/m:
+// E = m g(r), UCS = m h(r) (scaling m and s together scales every stress), with
+// g = 10 r^0.3 and h = 150 r^1.5 far from the proportional prior.
+TEST(Search, TheHomogeneityConstraintRepairsAFarOffPriorFromTwiceOff) {
+  const double r_true = std::pow(125.0 / 18.6 / 15.0, 1 / 1.2);
+  const double m_true = 18.6 / (10 * std::pow(r_true, 0.3)), s_true = r_true * m_true;
+  std::vector<TargetSpec> targets{{"youngs_modulus_gpa", 18.6, 0.05}, {"ucs_mpa", 125, 0.05}};
+  BatchModel model = [](const std::vector<std::vector<double>>& pts,
+                        const std::vector<std::string>&) {
+    std::vector<TargetValues> out;
+    for (const auto& p : pts) {
+      const double r = p[1] / p[0];
+      out.push_back({p[0] * 10 * std::pow(r, 0.3), p[0] * 150 * std::pow(r, 1.5)});
+    }
+    return out;
+  };
+  for (const auto& [fm, fs] :
+       std::vector<std::pair<double, double>>{{2, 0.5}, {0.5, 2}, {2, 2}, {0.5, 0.5}}) {
+    std::vector<ParameterSpec> params{{"modulus_scale", fm * m_true, 0.05, 50},
+                                      {"strength_scale", fs * s_true, 0.05, 50}};
+    PriorJacobian prior = proportional_prior();
+    prior.homogeneity_direction = Eigen::VectorXd::Ones(2);
+    prior.homogeneity_degree = {1.0, 1.0};
+    SearchOptions opt;
+    opt.sensitivity_probes = false;
+    const auto r = search(params, targets, prior, model, opt);
+    EXPECT_EQ(r.status, Status::Converged) << fm << "," << fs << ": " << r.message;
+    EXPECT_LE(r.converged_at, fm == fs ? 2 : 6) << fm << "," << fs;
+    // the secant estimate keeps J (1,1)^T = (1,1) exactly
+    EXPECT_NEAR(r.jacobian.row(0).sum(), 1.0, 1e-12);
+    EXPECT_NEAR(r.jacobian.row(1).sum(), 1.0, 1e-12);
+  }
+}
+
+TEST(Search, ProjectHomogeneityIsTheLeastChangeProjection) {
+  Eigen::MatrixXd j(2, 2);
+  j << 1.0, 0.4, 0.2, 0.3;
+  PriorJacobian p{Eigen::MatrixXd::Zero(2, 2), {true, true}, Eigen::VectorXd::Ones(2), {1.0, NAN}};
+  project_homogeneity(j, p);
+  EXPECT_NEAR(j(0, 0), 0.8, 1e-12);  // 1.4 -> 1: each entry moves by -0.2
+  EXPECT_NEAR(j(0, 1), 0.2, 1e-12);
+  EXPECT_NEAR(j(1, 0), 0.2, 1e-12);  // unconstrained row untouched
+  EXPECT_NEAR(j(1, 1), 0.3, 1e-12);
+}
+
 TEST(Search, ProbesUnknownColumnsInTheFirstBatchAndReachesAnInteriorTarget) {
   // nu = 0.1 K^0.5 (stiffness ratio), UCS ∝ s; no prior for K: probed with the start
   std::vector<ParameterSpec> params{{"strength_scale", 1.0, 0.1, 10},

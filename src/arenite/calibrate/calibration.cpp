@@ -945,19 +945,28 @@ void Calibration::write_plot(json& notes) const {
   std::vector<report::DataBlock> blocks;
   std::vector<std::string> plots;
   for (std::size_t i = 0; i < in_.targets.size(); ++i) {
-    std::vector<double> x, y;
+    // the search path as lines, the sensitivity probes around the optimum as open points
+    std::vector<double> x, y, px, py;
     for (const auto& e : result_.evaluations) {
       if (!std::isfinite(e.relative_errors[i])) continue;
-      x.push_back(e.index + 1);
-      y.push_back(std::max(1e-4, 100 * std::abs(e.relative_errors[i])));
+      const double err = std::max(1e-4, 100 * std::abs(e.relative_errors[i]));
+      (e.role == "sensitivity" ? px : x).push_back(e.index + 1);
+      (e.role == "sensitivity" ? py : y).push_back(err);
     }
-    if (x.empty()) continue;
-    blocks.push_back({fmt::format("t{}", i), {x, y}});
-    plots.push_back(fmt::format("$t{} using 1:2 with linespoints lw 2 pt 7 lc {} title \"{}\"", i,
-                                i + 1, report::gnuplot_quote(in_.targets[i].spec.name)));
+    const std::string name = report::gnuplot_quote(in_.targets[i].spec.name);
+    if (!x.empty()) {
+      blocks.push_back({fmt::format("t{}", i), {x, y}});
+      plots.push_back(fmt::format("$t{} using 1:2 with linespoints lw 2 pt 7 lc {} title \"{}\"", i,
+                                  i + 1, name));
+    }
+    if (!px.empty()) {
+      blocks.push_back({fmt::format("p{}", i), {px, py}});
+      plots.push_back(fmt::format(
+          "$p{} using 1:2 with points pt 6 ps 1.5 lc {} title \"{} (sensitivity probes)\"", i,
+          i + 1, name));
+    }
     plots.push_back(fmt::format("{} with lines dt 2 lc {} title \"{} tolerance\"",
-                                100 * in_.targets[i].spec.tolerance, i + 1,
-                                report::gnuplot_quote(in_.targets[i].spec.name)));
+                                100 * in_.targets[i].spec.tolerance, i + 1, name));
   }
   if (blocks.empty()) {
     notes.push_back("plots/convergence.png not written: no evaluation gave a result");

@@ -20,8 +20,11 @@ namespace arenite::calibrate {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
+// "/proc/self/exe" itself, not the file it points to: execve resolves it in the spawned
+// child, which still runs this process's image, so the same binary runs even when the file
+// has been rebuilt (replaced) meanwhile
 fs::path self_executable() {
-  return fs::read_symlink("/proc/self/exe");
+  return "/proc/self/exe";
 }
 
 std::vector<std::string> simulation_arguments(const SimulationJob& job) {
@@ -50,7 +53,10 @@ std::vector<std::string> child_environment() {
 
 pid_t spawn(const fs::path& exe, const SimulationJob& job, const std::vector<std::string>& env) {
   std::vector<std::string> args = simulation_arguments(job);
-  args.insert(args.begin(), exe.string());
+  std::error_code ec;
+  const fs::path shown = exe == "/proc/self/exe" ? fs::read_symlink(exe, ec) : exe;
+  args.insert(args.begin(), shown.empty() ? exe.string() : shown.string());
+  const std::string path = exe.string();
   std::vector<char*> argv, envp;
   for (auto& s : args) argv.push_back(s.data());
   argv.push_back(nullptr);
@@ -66,7 +72,7 @@ pid_t spawn(const fs::path& exe, const SimulationJob& job, const std::vector<std
   posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
   posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), envp.data());
+  const int rc = posix_spawn(&pid, path.c_str(), &fa, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0)
     throw std::runtime_error(fmt::format("cannot start {}: {}", exe.string(), std::strerror(rc)));

@@ -31,7 +31,7 @@ struct SimulationOutcome {
   std::string error;       ///< why the run gave no result ("" when it did)
 };
 
-/// The running executable (/proc/self/exe).
+/// The running executable: "/proc/self/exe" (valid even if the file is replaced meanwhile).
 std::filesystem::path self_executable();
 
 /// The argument vector of one job (without argv[0]).
