@@ -161,6 +161,7 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
   double r_min = 1e300, r_max = 0.0;
   for (const auto& v : w.radii)
     for (double r : v) r_min = std::min(r_min, r), r_max = std::max(r_max, r);
+  const double packed_ratio = r_max / r_min;
 
   // ---- (2) cement overgrowth (auto), or check the fixed mix ----
   double phi_now = phi_packed;
@@ -345,6 +346,10 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
   st.porosity_uncertainty = fin.standard_error;
   st.coordination_number = coordination_number(sp.bonds.size(), n);
   st.radius_ratio = r_max / r_min;
+  notes.push_back(
+      fmt::format("radius ratio: packed spheres (the grain size distribution) {:.3f}; all spheres "
+                  "incl. overgrowth members {:.3f}",
+                  packed_ratio, st.radius_ratio));
   double req = 0.0;
   for (const auto& g : sp.grains)
     req += std::cbrt(3.0 * g.mass / (4.0 * kPi * material.grain_density_kg_m3));

@@ -144,7 +144,6 @@ class Minimiser {
         sorted[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
     }
     const long nyz = nc_.y() * nc_.z();
-#pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n_; ++i) {
       auto& list = nbr_[i];
       list.clear();
@@ -180,7 +179,6 @@ class Minimiser {
 
   /// Forces into f_, per-sphere energies into e_; returns the total energy (serial sum).
   double forces() {
-#pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n_; ++i) {
       Vec3 fi = Vec3::Zero();
       double ei = 0.0;
@@ -271,7 +269,6 @@ class Minimiser {
         n_pos = 0;
       }
       double disp2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : disp2)
       for (std::size_t i = 0; i < n_; ++i) {
         v_[i] = mix_v * v_[i] + mix_f * f_[i];
         v_[i] += dt * f_[i];

@@ -15,9 +15,10 @@
 // pairwise distances fixed = rigid); at zero energy they are at their rest lengths, so
 // the returned members keep the shape to ~1e-5 of a radius. The grains come back in a
 // spatially sorted order, not the input order. Equations: docs/physics.md
-// "Specimen packing". Results are bit-identical for a seed whatever the thread count
-// (per-particle forces in a fixed order, global sums serial); another seed → another
-// packing.
+// "Specimen packing". Single-threaded by design: FIRE needs two global reductions per
+// iteration, and on the shared 2-core machine two OpenMP threads made it 2–7× slower
+// (docs/specimen.md); results are therefore bit-identical for a seed whatever the
+// caller's thread count; another seed → another packing.
 #pragma once
 
 #include <cstdint>
@@ -36,7 +37,7 @@ struct JammingOptions {
   double scale_tolerance = 1e-3;
   /// Nominal solid fraction Σ(grain volumes)/V of the random start (overlapping; when
   /// that is already jammed the packing is decompressed in the same steps first).
-  double start_solid_fraction = 0.60;
+  double start_solid_fraction = 0.62;
   /// Compression step of the nominal solid fraction before jamming is found.
   double compression_step = 0.03;
   int max_fire_iterations =

@@ -80,19 +80,16 @@ struct Neighbour {
 
 /// Largest e ∈ [0, cap] such that the sphere (c0 + e·u, r) keeps |centre − c_j| ≥ r + r_j +
 /// clearance from every neighbour j (one that is already closer at e = 0 only must not
-/// come closer): the smaller root of |w − e·u|² = R², w = c_j − c0.
-double free_offset(const std::vector<Neighbour>& nb, const Vec3& c0, double r, const Vec3& u,
-                   double cap, double clearance) {
+/// come closer): the smaller root of |w − e·u|² = R², w = c_j − c0. `uw[j]` = u·w_j.
+double free_offset(const std::vector<Neighbour>& nb, const std::vector<double>& uw,
+                   const std::vector<double>& d2, double r, double cap, double clearance) {
   double e_max = cap;
-  for (const auto& j : nb) {
-    const Vec3 w = j.c - c0;
-    const double uw = u.dot(w);
-    if (uw <= 0.0) continue;
-    const double d2 = w.squaredNorm();
-    const double R = std::min(r + j.r + clearance, std::sqrt(d2));
-    const double disc = uw * uw - (d2 - R * R);
+  for (std::size_t j = 0; j < nb.size(); ++j) {
+    if (uw[j] <= 0.0) continue;
+    const double R = std::min(r + nb[j].r + clearance, std::sqrt(d2[j]));
+    const double disc = uw[j] * uw[j] - (d2[j] - R * R);
     if (disc < 0.0) continue;
-    e_max = std::min(e_max, std::max(0.0, uw - std::sqrt(disc)));
+    e_max = std::min(e_max, std::max(0.0, uw[j] - std::sqrt(disc)));
     if (e_max <= 0.0) return 0.0;
   }
   return e_max;
@@ -150,6 +147,7 @@ OvergrowthResult grow_overgrowth(const SpecimenGeometry& geom, GrainSpheres& w,
   const std::vector<Vec3> base = fibonacci_directions(std::max(o.directions, 6));
   const double V = geom.volume_m3();
   std::vector<Neighbour> nb;
+  std::vector<double> nb_uw, nb_d2;
   const int max_passes = 4 * std::max(o.max_spheres_per_grain, 1);
   for (int pass = 0; pass < max_passes; ++pass) {
     if (phi.porosity <= o.target_porosity + o.stop_above_target) {
@@ -171,6 +169,9 @@ OvergrowthResult grow_overgrowth(const SpecimenGeometry& geom, GrainSpheres& w,
         const double r = w.radii[h][m];
         if ((c - c0).norm() < (2.0 + o.member_reach) * R0 + r + o.clearance_m) nb.push_back({c, r});
       });
+      nb_d2.resize(nb.size());
+      nb_uw.resize(nb.size());
+      for (std::size_t j = 0; j < nb.size(); ++j) nb_d2[j] = (nb[j].c - c0).squaredNorm();
       const Quat q = random_rotation(rng);
       const double r_lo = std::min(o.min_member_radius_m, R0);
       const double radii[3] = {r_lo, 0.5 * (r_lo + R0), R0};
@@ -178,10 +179,11 @@ OvergrowthResult grow_overgrowth(const SpecimenGeometry& geom, GrainSpheres& w,
       Vec3 best_c = c0;
       for (const auto& d : base) {
         const Vec3 u = q * d;
+        for (std::size_t j = 0; j < nb.size(); ++j) nb_uw[j] = u.dot(nb[j].c - c0);
         for (int k = 0; k < 3; ++k) {
           if (k > 0 && radii[k] <= radii[k - 1]) continue;
           const double rm = radii[k];
-          double e = free_offset(nb, c0, rm, u, R0 + o.member_reach * rm, o.clearance_m);
+          double e = free_offset(nb, nb_uw, nb_d2, rm, R0 + o.member_reach * rm, o.clearance_m);
           if (e <= 1e-3 * R0) continue;
           // inside the specimen: bisection on the signed distance (1-Lipschitz)
           if (geom.signed_distance(c0 + e * u) > -rm) {

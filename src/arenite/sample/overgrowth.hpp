@@ -38,7 +38,7 @@ struct OvergrowthOptions {
   double min_member_radius_m = 0.0;
   int max_spheres_per_grain = 4;
   double clearance_m = 0.0;  ///< smallest gap a member leaves to other grains
-  int directions = 20;
+  int directions = 16;
   /// a member's centre lies within core radius + member_reach × member radius of the core
   /// centre (0: inside the core; < 1 keeps the member overlapping the core)
   double member_reach = 0.0;
