@@ -214,6 +214,41 @@ tolerance = 0.04
   EXPECT_TRUE(fs::exists(out / "plots" / "convergence.png") || !j["notes"].empty());
 }
 
+TEST(CalibrateCli, ARunThatStopsBeforeItsPeakIsReRunWithALargerStrainLimit) {
+  // the base config stops at 0.5 % axial strain; the 156-grain cylinder peaks at 1.53 %:
+  // the first run has no peak, is re-run at 1.5 % (still none: peak at the end), then 4.5 %
+  const fs::path dir = scratch() / "rerun";
+  fs::create_directories(dir);
+  std::ofstream(dir / "ucs_short.toml")
+      << "[material]\nfile = \""
+      << fs::absolute(kExamples / "materials" / "niger-delta-sandstone.toml").string()
+      << "\"\n[sample]\ngrains = 300\n[test]\ntype = \"ucs\"\nmax_axial_strain = 0.005\n";
+  const auto calib = write_calibration("rerun", R"(grains = 300
+max_simulations = 3
+verify = false
+[search]
+sensitivity_probes = false
+[parameters.strength_scale]
+[targets.ucs_mpa]
+value = 96.8
+tolerance = 0.03
+)",
+                                       fs::absolute(dir / "ucs_short.toml").string());
+  const fs::path out = scratch() / "rerun_out";
+  const auto r = calibrate(calib, out);
+  ASSERT_EQ(r.rc, 0) << r.log;
+  std::ifstream f(out / "calibration.json");
+  const auto j = nlohmann::json::parse(f);
+  ASSERT_EQ(j["iterations"].size(), 3u);
+  EXPECT_EQ(j["iterations"][0]["status"], "peak not reached: re-run as sim 2");
+  EXPECT_TRUE(j["iterations"][0]["superseded"].get<bool>());
+  EXPECT_NEAR(j["iterations"][1]["max_axial_strain"].get<double>(), 0.015, 1e-12);
+  EXPECT_EQ(j["iterations"][2]["status"], "ok");
+  EXPECT_NEAR(j["iterations"][2]["max_axial_strain"].get<double>(), 0.045, 1e-12);
+  EXPECT_EQ(j["iterations"][2]["evaluation"], 1);
+  EXPECT_LE(std::abs(j["final_errors"]["ucs_mpa"].get<double>()), 0.03);
+}
+
 TEST(CalibrateCli, FixedModuliAgainstAModulusTargetAreReportedAsConflicting) {
   // the moduli fixed at the file's values (only the strength scale is free): E stays near
   // 4.3 GPa on this cylinder, far from 18.6 GPa

@@ -486,7 +486,7 @@ struct Searcher {
     o.set_maxeval(remaining() + 1);  // the first call is the known best point
     std::vector<double> step(np);
     for (std::size_t j = 0; j < np; ++j)
-      step[j] = std::clamp(trust, 0.02, std::max(0.02, 0.5 * (hi[j] - lo[j])));
+      step[j] = std::clamp(std::min(trust, 0.3), 0.02, std::max(0.02, 0.5 * (hi[j] - lo[j])));
     o.set_initial_step(step);
     const Eigen::VectorXd ub = u_of(best());
     std::vector<double> x(ub.data(), ub.data() + np);
@@ -567,7 +567,8 @@ struct Searcher {
         res.message = fmt::format("every target within its tolerance after {} evaluation(s)",
                                   res.converged_at);
     } else if (res.status != Status::ConflictingTargets) {
-      if (best().ok && !res.analysis.feasible()) {
+      if (best().ok && !res.analysis.feasible() && all_measured() &&
+          res.analysis.worst_excess > opt.conflict_tolerances) {
         res.status = Status::ConflictingTargets;
         if (res.message.empty())
           res.message =
@@ -575,6 +576,12 @@ struct Searcher {
               "targets together";
       } else {
         res.status = Status::NotConverged;
+        if (res.message.empty() && best().ok && !res.analysis.feasible())
+          res.message = fmt::format(
+              "evaluation budget spent before the targets were met; the linearised model's best "
+              "point misses by {:.2f} tolerances, within the conflict threshold {:g} (or with "
+              "unmeasured Jacobian columns): not a proven conflict",
+              res.analysis.worst_excess, opt.conflict_tolerances);
         if (res.message.empty())
           res.message = remaining() <= 0
                             ? "evaluation budget spent before the targets were met (the linearised "
