@@ -1,10 +1,10 @@
-// cli/check_command.cpp — `arenite check CONFIG.toml [--kind run|sample|lab|material] [--set k=v
-// ...]
-// [--print]`: validates a configuration exactly as the command that reads it would, without
-// running anything or writing any file. The kind is told by the file's sections ([test] →
-// `arenite run`, [lab]/[photo_stress]/[ultrasound]/… → `arenite lab`, [sample] without
-// [test] → `arenite sample`, only [material] → a material file) or given with --kind. Exit 0 and a
-// one-line description when valid (--print adds the effective configuration as TOML); exit 2 with
+// cli/check_command.cpp — `arenite check CONFIG.toml [--kind KIND] [--set k=v ...] [--print]`:
+// validates a configuration exactly as the command that reads it would, without running
+// anything or writing any file. The kind is told by the file's sections ([calibration] →
+// `arenite calibrate`, [test] → `arenite run`, [lab]/[photo_stress]/[ultrasound]/… →
+// `arenite lab`, [sample] without [test] → `arenite sample`, only [material] → a material
+// file) or given with --kind run|sample|lab|material|calibrate. Exit 0 and a one-line
+// description when valid (--print adds the effective configuration as TOML); exit 2 with
 // every problem (file:line:col, allowed values) otherwise.
 #include <fmt/format.h>
 
@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "arenite/calibrate/calibration.hpp"
 #include "arenite/cli/commands.hpp"
 #include "arenite/engine/engine_config.hpp"
 #include "arenite/io/config.hpp"
@@ -58,6 +59,7 @@ std::string detect_kind(const fs::path& file) {
       if (s == n || s.rfind(std::string(n) + ".", 0) == 0) return true;
     return false;
   };
+  if (has("calibration") || has("targets")) return "calibrate";
   if (has("test")) return "run";
   for (const char* lab : {"lab", "photo_stress", "ultrasound", "petrophysics", "compression_test",
                           "triaxial_peak", "grain"})
@@ -70,7 +72,7 @@ std::string detect_kind(const fs::path& file) {
                   "[sample] (arenite sample), "
                   "[lab]/[photo_stress]/[ultrasound]/[petrophysics]/[compression_test] (arenite "
                   "lab), [material]; "
-                  "name it with --kind run|sample|lab|material",
+                  "name it with --kind run|sample|lab|material|calibrate",
                   file.string()));
 }
 
@@ -114,6 +116,12 @@ int run_check(const CheckOptions& o) {
     (void)in;
     description = "an `arenite lab` configuration (every CSV it names was read and checked too)";
     effective = io::Config::load(file, lab::lab_schema(), o.overrides).to_toml();
+  } else if (kind == "calibrate") {
+    const auto in = calibrate::read_calibration(file, o.overrides);
+    description = fmt::format("an `arenite calibrate` configuration: {} free parameters, {} targets, {} lab tests, "
+                              "at most {} simulations on {} grains",
+                              in.parameters.size(), in.targets.size(), in.tests.size(), in.max_simulations, in.grains);
+    effective = io::Config::load(file, calibrate::calibration_schema(), o.overrides).to_toml();
   } else if (kind == "material") {
     io::Schema schema;
     schema.sections.push_back(model::material_schema());
@@ -129,7 +137,7 @@ int run_check(const CheckOptions& o) {
     effective = cfg.to_toml();
   } else {
     throw InputError(
-        fmt::format("--kind {}: unknown kind, allowed: auto, run, sample, lab, material", kind));
+        fmt::format("--kind {}: unknown kind, allowed: auto, run, sample, lab, material, calibrate", kind));
   }
   fmt::print("{}: valid — {}\n", file.string(), description);
   if (o.print)
@@ -146,7 +154,7 @@ void register_check_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("config", opts->config, "configuration TOML")->required();
   sub->add_option("--kind", opts->kind,
                   "which command's configuration (default: told by its sections)")
-      ->check(CLI::IsMember({"auto", "run", "sample", "lab", "material"}));
+      ->check(CLI::IsMember({"auto", "run", "sample", "lab", "material", "calibrate"}));
   sub->add_option("--set", opts->overrides,
                   "override section.key=value (repeatable), validated the same way");
   sub->add_flag("--print", opts->print, "also print the effective configuration");
