@@ -85,7 +85,7 @@ int run_check(const CheckOptions& o) {
     const auto in = lab_tests::parse_run_config(file, o.overrides);
     description =
         fmt::format("an `arenite run` configuration: {} test{}, {} grains, material \"{}\"",
-                    lab_tests::to_string(in.test.kind),
+                    in.vnotch ? "vnotch" : lab_tests::to_string(in.test.kind),
                     in.test.confining_pressure_pa > 0
                         ? fmt::format(" at {:g} MPa", in.test.confining_pressure_pa * 1e-6)
                         : "",
