@@ -187,6 +187,12 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
     go.min_member_radius_m = r_min * o.min_member_radius_fraction;
     go.max_spheres_per_grain = o.max_spheres_per_grain;
     go.member_reach = o.member_reach;
+    double r_packed = 0.0;
+    std::size_t n_packed = 0;
+    for (const auto& v : w.radii)
+      for (double r : v) r_packed += r, ++n_packed;
+    go.clearance_m = o.overgrowth_clearance_fraction * r_packed / static_cast<double>(n_packed);
+
     go.seed = o.seed;
     go.progress = [&](const std::string& line) {
       say(fmt::format("  [{:6.1f} s]{}", elapsed(), line));
@@ -195,10 +201,9 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
     phi_now = gr.porosity;
     notes.push_back(
         fmt::format("cement overgrowth: {} member spheres (radius {:.3g}-{:.3g} mm) grown into the "
-                    "pores in {} passes, "
-                    "porosity {:.4f} -> {:.4f}",
+                    "pores in {} passes, leaving {:.3g} mm to other grains, porosity {:.4f} -> {:.4f}",
                     gr.members_added, go.min_member_radius_m * 1e3, r_max * 1e3, gr.passes,
-                    phi_packed, gr.porosity));
+                    go.clearance_m * 1e3, phi_packed, gr.porosity));
     if (phi_now > o.target_porosity + o.porosity_tolerance) {
       throw InputError(
           fmt::format("sample.target_porosity = {:.3f} cannot be reached with clump mix {} and "

@@ -81,6 +81,10 @@ io::SectionSpec sample_schema() {
   s.keys.push_back(num("min_member_radius_fraction", d.min_member_radius_fraction, 0.2, false, 1,
                        false,
                        "auto clump mix: smallest overgrowth sphere / smallest packed sphere"));
+  s.keys.push_back(num("overgrowth_clearance_fraction", d.overgrowth_clearance_fraction, 0, false,
+                       0.2, false,
+                       "auto clump mix: gap an overgrowth sphere leaves to other grains, fraction "
+                       "of the mean packed sphere radius"));
   s.keys.push_back(num("member_reach", d.member_reach, 0, false, 0.95, false,
                        "auto clump mix: how far (x member radius) a member centre may lie outside "
                        "the grain's first sphere"));
@@ -154,6 +158,7 @@ SampleOptions sample_options_from_config(const io::Config& config, const model::
   o.max_gap_fraction = s.get_float("max_gap_fraction");
   o.min_member_radius_fraction = s.get_float("min_member_radius_fraction");
   o.member_reach = s.get_float("member_reach");
+  o.overgrowth_clearance_fraction = s.get_float("overgrowth_clearance_fraction");
   o.auto_clump_mix = s.get_string("clump_mix") == "auto";
   if (!o.auto_clump_mix) {
     if (!config.has_section("sample.clump_mix")) {

@@ -42,6 +42,10 @@ struct SampleOptions {
   /// A member's centre lies within core radius + member_reach × its own radius of the
   /// grain's first sphere (< 1: it always overlaps that sphere).
   double member_reach = 0.8;
+  /// Gap (fraction of the mean packed sphere radius) an overgrowth member leaves to other
+  /// grains: members do not create touching contacts, so the bonds beyond the packing's
+  /// own contacts come from the gap tolerance.
+  double overgrowth_clearance_fraction = 0.01;
   double radius_ratio = 1.66;
   /// Largest gap (fraction of the mean sphere radius) across which a bond may form; the
   /// builder picks the tolerance ≤ this that hits the target coordination number.
