@@ -199,11 +199,11 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
     };
     const OvergrowthResult gr = grow_overgrowth(geom, w, go);
     phi_now = gr.porosity;
-    notes.push_back(
-        fmt::format("cement overgrowth: {} member spheres (radius {:.3g}-{:.3g} mm) grown into the "
-                    "pores in {} passes, leaving {:.3g} mm to other grains, porosity {:.4f} -> {:.4f}",
-                    gr.members_added, go.min_member_radius_m * 1e3, r_max * 1e3, gr.passes,
-                    go.clearance_m * 1e3, phi_packed, gr.porosity));
+    notes.push_back(fmt::format(
+        "cement overgrowth: {} member spheres (radius {:.3g}-{:.3g} mm) grown into the "
+        "pores in {} passes, leaving {:.3g} mm to other grains, porosity {:.4f} -> {:.4f}",
+        gr.members_added, go.min_member_radius_m * 1e3, r_max * 1e3, gr.passes,
+        go.clearance_m * 1e3, phi_packed, gr.porosity));
     if (phi_now > o.target_porosity + o.porosity_tolerance) {
       throw InputError(
           fmt::format("sample.target_porosity = {:.3f} cannot be reached with clump mix {} and "
