@@ -19,9 +19,8 @@ foreach(dir ${ARENITE_TEST_DIRS})
       target_compile_definitions(test_${stage} PRIVATE
         ARENITE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
         ARENITE_BINARY="$<TARGET_FILE:arenite>")
-      if(stage STREQUAL "cli")
-        add_dependencies(test_${stage} arenite)
-      endif()
+      # Every suite may drive the binary through ARENITE_BINARY: build it first.
+      add_dependencies(test_${stage} arenite)
       gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 60
         PROPERTIES LABELS ${stage})
     endif()
