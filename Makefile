@@ -1,5 +1,5 @@
 # Thin front door to CMake. Every target installs what is missing first.
-.PHONY: deps build demo test asan asan-core fuzz ci format clean
+.PHONY: deps build demo test asan asan-full fuzz ci format clean
 
 JOBS ?= 2
 
@@ -16,17 +16,22 @@ demo: build
 test: build
 	ctest --preset release
 
+# The whole suite under ASan+UBSan, except the end-to-end simulations listed in
+# ASAN_SLOW: the sanitizers make the engine ~30x slower (a 200-grain UCS run: 2.9 s of CPU
+# in Release, 91 s under ASan+UBSan), so these take several minutes each there; they run
+# in the Release suite (`make test`), and `make asan-full` runs them under the sanitizers
+# too. See docs/architecture.md, "Reliability".
+ASAN_SLOW = ^(CalibrateCli\.(ATiny|ARunThatStops|FixedModuli).*|Determinism\.OneAndTwoThreads.*|RunCli\.(Summary|Vtk).*|Ucs\..*|Triaxial\..*|LatticeBlockUniaxial\..*|VNotchRun\..*|VNotchSpecimen\..*|cli\.kill_and_resume)$$
+
 asan: deps
 	cmake --preset asan >/dev/null
 	cmake --build --preset asan -j $(JOBS)
-	ctest --preset asan
+	ctest --preset asan -E '$(ASAN_SLOW)'
 
-# The sanitizer build of the stages whose whole test suites are verified under
-# ASan+UBSan in CI time (io, model, report); `make asan` runs everything.
-asan-core: deps
+asan-full: deps
 	cmake --preset asan >/dev/null
-	cmake --build --preset asan -j $(JOBS) --target test_io test_model test_report
-	ctest --preset asan -L '^(io|model|report)$$'
+	cmake --build --preset asan -j $(JOBS)
+	ctest --preset asan
 
 FUZZERS = $(basename $(notdir $(wildcard fuzz/fuzz_*.cpp)))
 

@@ -88,6 +88,11 @@ expect_bad "lab curve non-numeric cell" "curve-text.csv" "abc" -- run "$ucs" --l
 expect_bad "sample: unreachable porosity" "target_porosity" -- sample "$src/examples/sample.toml" --set sample.target_porosity=0.05 --out '$OUT'
 expect_bad "sample: unreachable coordination" "coordination" -- sample "$src/examples/sample.toml" --set sample.target_coordination_number=14 --out '$OUT'
 
+expect_bad "sample: resource guard" "exceeds this machine" "--force" -- sample "$src/examples/sample.toml" --set sample.grains=50000000 --out '$OUT'
+
+# --- arenite calibrate ---
+expect_bad "calibrate: unknown key" "grainz" "did you mean" -- check "$src/examples/calibrate.toml" --set calibration.grainz=300
+
 # --- arenite lab: CSV data ---
 sed -i 's/^step,load_fraction,retardation_perp_nm,/step,load_fraction,retardation_perpendicular_nm,/' "$ex/lab/psa_load_steps.csv"
 expect_bad "lab: PSA CSV column misnamed" "psa_load_steps.csv" "retardation_perp_nm" -- lab "$ex/lab/lab.toml" --out '$OUT'

@@ -6,7 +6,9 @@
 #include <omp.h>
 
 #include <cstdio>
+#include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <memory>
 
 #include <fmt/format.h>
@@ -15,6 +17,7 @@
 #include "arenite/engine/engine_config.hpp"
 #include "arenite/io/config.hpp"
 #include "arenite/io/errors.hpp"
+#include "arenite/lab_tests/resource_guard.hpp"
 #include "arenite/model/material.hpp"
 #include "arenite/sample/builder.hpp"
 #include "arenite/sample/sample_config.hpp"
@@ -27,6 +30,7 @@ struct SampleCommandOptions {
   std::string out_dir;
   std::vector<std::string> overrides;
   int threads = 0;
+  bool force = false;
 };
 
 int run_sample(const SampleCommandOptions& o) {
@@ -48,6 +52,16 @@ int run_sample(const SampleCommandOptions& o) {
   if (o.threads > 0) {
     so.threads = o.threads;
     omp_set_num_threads(o.threads);
+  }
+  {  // will the build fit the machine? (before anything is written)
+    lab_tests::RunResourceInputs ri;
+    ri.grains = so.grains;
+    ri.threads = std::max(1, so.threads);
+    ri.checkpoints_kept = 0;
+    ri.vtk = false;
+    lab_tests::guard_resources(lab_tests::estimate_run_resources(ri), lab_tests::probe_machine(o.out_dir), o.force,
+                               fmt::format("arenite sample: {} grains ({})", so.grains, o.config),
+                               std::numeric_limits<double>::infinity());
   }
   fmt::print("arenite sample: {} grains in a {}, targets porosity {:.3f}, coordination {:.2f}, seed {}\n",
              so.grains, so.geometry->describe(), so.target_porosity, so.target_coordination_number,
@@ -75,6 +89,7 @@ void register_sample_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--out,-o", opts->out_dir, "output directory (created)")->required();
   sub->add_option("--set", opts->overrides, "override section.key=value (repeatable)");
   sub->add_option("--threads", opts->threads, "OpenMP threads")->check(CLI::Range(1, 1024));
+  sub->add_flag("--force", opts->force, "build even if the estimated memory exceeds this machine");
   sub->callback([opts, &runner] { runner = [opts] { return run_sample(*opts); }; });
 }
 
