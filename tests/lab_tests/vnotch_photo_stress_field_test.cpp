@@ -121,7 +121,11 @@ TEST(SmoothFaceStress, KernelAveragesALinearFieldToItsValue) {
       s.szz_pa = 10e6 + 1e9 * s.x_m;
       samples.push_back(s);
     }
-  const auto f = am::smooth_face_stress(samples, grid, 0.001);
+  // kernel width 1.04 mm: the 3-sigma cut-off (3.12 mm) falls between the sample
+  // distances (multiples of 0.25 mm, r^2 = 0.0625 mm^2 (m^2 + n^2)), so which samples it
+  // includes does not hang on the last bit of rounding (it did at exactly 3.00 mm: the
+  // ASan build, compiled without -march=native, included another set of edge samples)
+  const auto f = am::smooth_face_stress(samples, grid, 0.00104);
   EXPECT_NEAR(f.szz_pa[grid.index(10, 5)], 10e6 + 1e9 * grid.x(10), 1.0);
   EXPECT_NEAR(f.szz_pa[grid.index(13, 4)], 10e6 + 1e9 * grid.x(13), 1.0);
 }
