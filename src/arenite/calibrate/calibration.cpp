@@ -24,49 +24,6 @@ using nlohmann::json;
 
 namespace {
 
-io::KeySpec fkey(const char* name, std::optional<double> def, double lo, bool lo_ex,
-                 std::optional<double> hi, bool hi_ex, const char* desc, bool required = false) {
-  io::KeySpec k;
-  k.name = name;
-  k.type = io::ValueType::Float;
-  if (def) k.default_value = *def;
-  k.required = required;
-  k.min = lo;
-  k.min_exclusive = lo_ex;
-  k.max = hi;
-  k.max_exclusive = hi_ex;
-  k.description = desc;
-  return k;
-}
-io::KeySpec ikey(const char* name, std::int64_t def, double lo, double hi, const char* desc) {
-  io::KeySpec k;
-  k.name = name;
-  k.type = io::ValueType::Integer;
-  k.default_value = def;
-  k.min = lo;
-  k.max = hi;
-  k.description = desc;
-  return k;
-}
-io::KeySpec skey(const char* name, std::optional<std::string> def, std::vector<std::string> allowed,
-                 const char* desc, bool required = false) {
-  io::KeySpec k;
-  k.name = name;
-  k.type = io::ValueType::String;
-  if (def) k.default_value = *def;
-  k.required = required;
-  k.allowed = std::move(allowed);
-  k.description = desc;
-  return k;
-}
-io::KeySpec bkey(const char* name, bool def, const char* desc) {
-  io::KeySpec k;
-  k.name = name;
-  k.type = io::ValueType::Boolean;
-  k.default_value = def;
-  k.description = desc;
-  return k;
-}
 
 struct ParameterInfo {
   ParameterKind kind;
@@ -189,17 +146,17 @@ io::Schema calibration_schema() {
     c.required = true;
     c.description = "what to calibrate: fixed inputs, base run configs, resolution, budget";
     c.keys = {
-        skey("material", std::nullopt, {},
+        io::string_key("material", std::nullopt, {},
              "material file with the fixed (measured) inputs, relative to this file", true),
-        skey("run_config", std::nullopt, {},
+        io::string_key("run_config", std::nullopt, {},
              "base `arenite run` config (UCS targets; also triaxial unless triaxial_run_config)",
              true),
-        skey("triaxial_run_config", "", {},
+        io::string_key("triaxial_run_config", "", {},
              "base `arenite run` config for the triaxial targets (default: run_config)"),
-        ikey("grains", 300, 50, 1e8, "specimen resolution: sample.grains of every simulation"),
-        ikey("max_simulations", 12, 1, 10000, "budget: `arenite run` processes at most"),
-        ikey("jobs", 2, 1, 64, "simulations run at once (each one thread)"),
-        bkey("verify", true,
+        io::integer_key("grains", 300, 50, 1e8, "specimen resolution: sample.grains of every simulation"),
+        io::integer_key("max_simulations", 12, 1, 10000, "budget: `arenite run` processes at most"),
+        io::integer_key("jobs", 2, 1, 64, "simulations run at once (each one thread)"),
+        io::bool_key("verify", true,
              "re-run run-<test>.toml with the written material.toml at the end (outside the "
              "budget)"),
     };
@@ -211,18 +168,18 @@ io::Schema calibration_schema() {
     c.name = "search";
     c.description = "search settings";
     c.keys = {
-        skey("jacobian", "prior", {"prior", "probe"},
+        io::string_key("jacobian", "prior", {"prior", "probe"},
              "prior: E ∝ modulus scale, strengths ∝ strength scale, probe the rest; probe: probe "
              "every column"),
-        fkey("probe_log_step", d.probe_log_step, 0.01, false, 1.0, false,
+        io::float_key("probe_log_step", d.probe_log_step, 0.01, false, 1.0, false,
              "finite-difference step in ln(parameter)"),
-        fkey("max_log_step", d.max_log_step, 0.05, false, 5.0, false,
+        io::float_key("max_log_step", d.max_log_step, 0.05, false, 5.0, false,
              "trust region: largest step in ln(parameter)"),
-        bkey("sensitivity_probes", d.sensitivity_probes,
+        io::bool_key("sensitivity_probes", d.sensitivity_probes,
              "once converged, probe each parameter around the optimum (inside the budget)"),
-        skey("fallback", "nelder_mead", {"nelder_mead", "bobyqa", "none"},
+        io::string_key("fallback", "nelder_mead", {"nelder_mead", "bobyqa", "none"},
              "derivative-free optimiser (NLopt) when the secant step stalls"),
-        fkey("conflict_tolerances", d.conflict_tolerances, 1.0, false, 1000.0, false,
+        io::float_key("conflict_tolerances", d.conflict_tolerances, 1.0, false, 1000.0, false,
              "stop early as conflicting when the measured linear model misses a target by this "
              "many tolerances"),
     };
@@ -233,12 +190,12 @@ io::Schema calibration_schema() {
     c.name = std::string("parameters.") + p.name;
     c.description = std::string("free parameter: ") + p.description;
     c.keys = {
-        fkey("initial", p.scale ? std::optional<double>(1.0) : std::nullopt, 0.0, true, p.hard_max,
+        io::float_key("initial", p.scale ? std::optional<double>(1.0) : std::nullopt, 0.0, true, p.hard_max,
              false,
              p.scale ? "starting value (factor on the material file's values)"
                      : "starting value (default: the material file's)"),
-        fkey("min", p.min_default, 0.0, true, p.hard_max, false, "lower bound"),
-        fkey("max", p.max_default, 0.0, true, p.hard_max, false, "upper bound"),
+        io::float_key("min", p.min_default, 0.0, true, p.hard_max, false, "lower bound"),
+        io::float_key("max", p.max_default, 0.0, true, p.hard_max, false, "upper bound"),
     };
     s.sections.push_back(c);
   }
@@ -247,9 +204,9 @@ io::Schema calibration_schema() {
     c.name = std::string("targets.") + t.name;
     c.description = std::string("target: ") + t.description;
     c.keys = {
-        fkey("value", std::nullopt, 0.0, true, std::string(t.name) == "poisson_ratio" ? 0.5 : 1e6,
+        io::float_key("value", std::nullopt, 0.0, true, std::string(t.name) == "poisson_ratio" ? 0.5 : 1e6,
              std::string(t.name) == "poisson_ratio", "target value (lab result)", true),
-        fkey("tolerance", 0.05, 0.0, true, 1.0, true, "relative tolerance |sim/target - 1|"),
+        io::float_key("tolerance", 0.05, 0.0, true, 1.0, true, "relative tolerance |sim/target - 1|"),
     };
     s.sections.push_back(c);
   }
@@ -259,10 +216,10 @@ io::Schema calibration_schema() {
     c.repeated = true;
     c.description = "target: peak deviator stress of a triaxial test at a confining pressure";
     c.keys = {
-        fkey("confining_pressure_mpa", std::nullopt, 0.0, true, 1000.0, false, "sigma3, MPa", true),
-        fkey("peak_deviator_stress_mpa", std::nullopt, 0.0, true, 1e6, false,
+        io::float_key("confining_pressure_mpa", std::nullopt, 0.0, true, 1000.0, false, "sigma3, MPa", true),
+        io::float_key("peak_deviator_stress_mpa", std::nullopt, 0.0, true, 1e6, false,
              "target peak q = sigma1 - sigma3, MPa", true),
-        fkey("tolerance", 0.05, 0.0, true, 1.0, true, "relative tolerance"),
+        io::float_key("tolerance", 0.05, 0.0, true, 1.0, true, "relative tolerance"),
     };
     s.sections.push_back(c);
   }
@@ -270,8 +227,8 @@ io::Schema calibration_schema() {
     io::SectionSpec c;
     c.name = "targets.brazilian_tensile_strength_mpa";
     c.description = "target: Brazilian tensile strength (refused: no Brazilian test exists yet)";
-    c.keys = {fkey("value", std::nullopt, 0.0, true, 1e6, false, "MPa"),
-              fkey("tolerance", 0.05, 0.0, true, 1.0, true, "")};
+    c.keys = {io::float_key("value", std::nullopt, 0.0, true, 1e6, false, "MPa"),
+              io::float_key("tolerance", 0.05, 0.0, true, 1.0, true, "")};
     s.sections.push_back(c);
   }
   return s;

@@ -639,6 +639,53 @@ std::string did_you_mean(std::string_view word, const std::vector<std::string>& 
   return {};
 }
 
+KeySpec float_key(std::string name, std::optional<double> default_value, double min, bool min_exclusive,
+                  std::optional<double> max, bool max_exclusive, std::string description, bool required) {
+  KeySpec k;
+  k.name = std::move(name);
+  k.type = ValueType::Float;
+  if (default_value) k.default_value = *default_value;
+  k.required = required;
+  k.min = min;
+  k.min_exclusive = min_exclusive;
+  k.max = max;
+  k.max_exclusive = max_exclusive;
+  k.description = std::move(description);
+  return k;
+}
+
+KeySpec integer_key(std::string name, std::int64_t default_value, double min, double max, std::string description) {
+  KeySpec k;
+  k.name = std::move(name);
+  k.type = ValueType::Integer;
+  k.default_value = default_value;
+  k.min = min;
+  k.max = max;
+  k.description = std::move(description);
+  return k;
+}
+
+KeySpec string_key(std::string name, std::optional<std::string> default_value, std::vector<std::string> allowed,
+                   std::string description, bool required) {
+  KeySpec k;
+  k.name = std::move(name);
+  k.type = ValueType::String;
+  if (default_value) k.default_value = std::move(*default_value);
+  k.required = required;
+  k.allowed = std::move(allowed);
+  k.description = std::move(description);
+  return k;
+}
+
+KeySpec bool_key(std::string name, bool default_value, std::string description) {
+  KeySpec k;
+  k.name = std::move(name);
+  k.type = ValueType::Boolean;
+  k.default_value = default_value;
+  k.description = std::move(description);
+  return k;
+}
+
 std::string describe_allowed(const KeySpec& spec) {
   if (!spec.allowed.empty()) return "one of: " + join(spec.allowed, ", ");
   const bool numeric = spec.type == ValueType::Float || spec.type == ValueType::Integer ||

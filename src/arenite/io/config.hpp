@@ -164,6 +164,16 @@ class Config {
 /// Levenshtein-based suggestion among `candidates` (empty when nothing is close).
 std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
 
+/// Builders for one schema key each (a section's schema then reads one line per key).
+/// Numeric ranges: min/max with exclusivity; no default (std::nullopt) means the key has
+/// none (required or simply optional).
+KeySpec float_key(std::string name, std::optional<double> default_value, double min, bool min_exclusive,
+                  std::optional<double> max, bool max_exclusive, std::string description, bool required = false);
+KeySpec integer_key(std::string name, std::int64_t default_value, double min, double max, std::string description);
+KeySpec string_key(std::string name, std::optional<std::string> default_value, std::vector<std::string> allowed,
+                   std::string description, bool required = false);
+KeySpec bool_key(std::string name, bool default_value, std::string description);
+
 /// Human-readable allowed range of a key, e.g. "0 < value <= 1" or "one of: ucs, triaxial".
 std::string describe_allowed(const KeySpec& spec);
 

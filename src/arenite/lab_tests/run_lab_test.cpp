@@ -35,43 +35,9 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+/// The run schema's float keys: inclusive maximum.
 io::KeySpec fkey(const char* name, double def, double lo, bool lo_ex, std::optional<double> hi, const char* desc) {
-  io::KeySpec k;
-  k.name = name;
-  k.type = io::ValueType::Float;
-  k.default_value = def;
-  k.min = lo;
-  k.min_exclusive = lo_ex;
-  k.max = hi;
-  k.description = desc;
-  return k;
-}
-io::KeySpec ikey(const char* name, std::int64_t def, double lo, double hi, const char* desc) {
-  io::KeySpec k;
-  k.name = name;
-  k.type = io::ValueType::Integer;
-  k.default_value = def;
-  k.min = lo;
-  k.max = hi;
-  k.description = desc;
-  return k;
-}
-io::KeySpec skey(const char* name, std::string def, std::vector<std::string> allowed, const char* desc) {
-  io::KeySpec k;
-  k.name = name;
-  k.type = io::ValueType::String;
-  k.default_value = std::move(def);
-  k.allowed = std::move(allowed);
-  k.description = desc;
-  return k;
-}
-io::KeySpec bkey(const char* name, bool def, const char* desc) {
-  io::KeySpec k;
-  k.name = name;
-  k.type = io::ValueType::Boolean;
-  k.default_value = def;
-  k.description = desc;
-  return k;
+  return io::float_key(name, def, lo, lo_ex, hi, false, desc);
 }
 
 }  // namespace
@@ -83,10 +49,10 @@ io::SectionSpec test_schema() {
   s.required = true;
   s.description = "the virtual lab test (UCS or triaxial compression)";
   s.keys = {
-      skey("type", "ucs", {"ucs", "triaxial", "vnotch"},
+      io::string_key("type", "ucs", {"ucs", "triaxial", "vnotch"},
            "ucs: platens only; triaxial: consolidation to sigma3, then axial loading; vnotch: V-notch line loading with photo-stress analysis"),
       fkey("confining_pressure_mpa", 0.0, 0.0, false, 1000.0, "sigma3, MPa (0 for UCS, > 0 for triaxial)"),
-      skey("confinement", "membrane", {"membrane", "servo_cylinder"}, "how sigma3 is applied in a triaxial test"),
+      io::string_key("confinement", "membrane", {"membrane", "servo_cylinder"}, "how sigma3 is applied in a triaxial test"),
       fkey("axial_strain_rate_per_s", 0.0, 0.0, false, 1e4, "numerical axial strain rate, 1/s (0 = automatic)"),
       fkey("max_inertial_number", d.max_inertial_number, 0.0, true, 1e-2, "automatic rate: I = rate*d*sqrt(rho/p_ref) at most this"),
       fkey("wave_transits_to_peak", d.wave_transits_to_peak, 1.0, false, 1e6, "automatic rate: elastic-wave transits of the height to reach sigma_c/E"),
@@ -95,15 +61,15 @@ io::SectionSpec test_schema() {
       fkey("max_axial_strain", d.max_axial_strain, 0.0, true, 0.5, "stop at this axial strain"),
       fkey("post_peak_axial_strain", d.post_peak_axial_strain, 0.0, false, 0.5, "stop this far in axial strain past the peak (0 = off)"),
       fkey("record_every_axial_strain", d.record_every_axial_strain, 0.0, true, 0.01, "curve.csv row every this much axial strain"),
-      ikey("max_steps", 0, 0, 1e15, "cap on loading steps (0 = none)"),
+      io::integer_key("max_steps", 0, 0, 1e15, "cap on loading steps (0 = none)"),
       fkey("consolidation_tolerance", d.consolidation_tolerance, 0.0, true, 0.5, "consolidation done when platen and lateral stresses are within this fraction of sigma3"),
-      ikey("max_consolidation_steps", static_cast<std::int64_t>(d.max_consolidation_steps), 200, 1e12, "consolidation step cap"),
-      ikey("membrane_update_steps", d.membrane_update_steps, 1, 1e6, "membrane forces recomputed every N steps"),
+      io::integer_key("max_consolidation_steps", static_cast<std::int64_t>(d.max_consolidation_steps), 200, 1e12, "consolidation step cap"),
+      io::integer_key("membrane_update_steps", d.membrane_update_steps, 1, 1e6, "membrane forces recomputed every N steps"),
       fkey("membrane_cell_diameters", d.membrane_cell_diameters, 0.0, true, 20.0, "membrane cell size in mean grain diameters"),
       fkey("platen_friction_coefficient", d.platen_friction_coefficient, 0.0, false, 10.0, "grain-platen friction"),
       fkey("gauge_half_height_fraction", d.gauge_half_height_fraction, 0.0, true, 0.5, "lateral gauge band: +/- this fraction of the height about mid-height"),
-      skey("specimen_dir", "", {}, "load this saved specimen (DIR/specimen.bin) instead of building one"),
-      skey("lab_curve", "", {}, "CSV (axial_stress_mpa, axial_strain, lateral_strain) to overlay and reduce"),
+      io::string_key("specimen_dir", "", {}, "load this saved specimen (DIR/specimen.bin) instead of building one"),
+      io::string_key("lab_curve", "", {}, "CSV (axial_stress_mpa, axial_strain, lateral_strain) to overlay and reduce"),
   };
   for (auto& k : vnotch_test_keys()) s.keys.push_back(std::move(k));  // test.type = "vnotch" (vnotch_test.hpp)
   return s;
@@ -115,18 +81,18 @@ io::SectionSpec output_schema() {
   s.name = "output";
   s.description = "what the run writes besides summary.json, curve.csv and cracks.csv";
   s.keys = {
-      bkey("vtk", d.vtk, "write ParaView files to DIR/vtk"),
+      io::bool_key("vtk", d.vtk, "write ParaView files to DIR/vtk"),
       fkey("vtk_every_axial_strain", d.vtk_every_axial_strain, 0.0, true, 1.0, "a VTK frame every this much axial strain"),
-      bkey("plots", d.plots, "write PNG plots to DIR/plots (needs gnuplot)"),
+      io::bool_key("plots", d.plots, "write PNG plots to DIR/plots (needs gnuplot)"),
       fkey("section_half_thickness_diameters", d.section_half_thickness_diameters, 0.0, true, 10.0,
            "mid-section slab half thickness, mean grain diameters"),
-      skey("progress", d.progress, {"auto", "on", "off"}, "progress line on stderr (auto: when stderr is a terminal, else every 30 s)"),
-      bkey("checkpoints", d.checkpoints, "write checkpoints to DIR/checkpoints (arenite resume DIR continues a run)"),
-      ikey("checkpoint_every_steps", static_cast<std::int64_t>(d.checkpoint_every_steps), 0, 1e15,
+      io::string_key("progress", d.progress, {"auto", "on", "off"}, "progress line on stderr (auto: when stderr is a terminal, else every 30 s)"),
+      io::bool_key("checkpoints", d.checkpoints, "write checkpoints to DIR/checkpoints (arenite resume DIR continues a run)"),
+      io::integer_key("checkpoint_every_steps", static_cast<std::int64_t>(d.checkpoint_every_steps), 0, 1e15,
            "a checkpoint every this many engine steps (0 = about five during the expected loading)"),
       fkey("checkpoint_every_minutes", d.checkpoint_every_minutes, 0.0, false, 1e6,
            "also a checkpoint every this many minutes of wall time (0 = off)"),
-      ikey("checkpoints_kept", static_cast<std::int64_t>(d.checkpoints_kept), 1, 1e6, "keep the newest N checkpoints"),
+      io::integer_key("checkpoints_kept", static_cast<std::int64_t>(d.checkpoints_kept), 1, 1e6, "keep the newest N checkpoints"),
   };
   return s;
 }
@@ -136,10 +102,10 @@ io::SectionSpec lattice_sample_schema() {
   s.name = "sample";
   s.description = "the specimen (lattice development cylinder)";
   s.keys = {
-      ikey("grains", 2000, 50, 1e8, "number of grains (about)"),
+      io::integer_key("grains", 2000, 50, 1e8, "number of grains (about)"),
       fkey("diameter_mm", 38.0, 0.0, true, 1e4, "cylinder diameter, mm (paper: 38)"),
       fkey("height_mm", 90.0, 0.0, true, 1e4, "cylinder height, mm (paper: 90)"),
-      ikey("seed", 42, 0, 9e18, "random seed"),
+      io::integer_key("seed", 42, 0, 9e18, "random seed"),
   };
   for (auto& k : vnotch_sample_keys()) s.keys.push_back(std::move(k));  // the V-notch block (vnotch_test.hpp)
   return s;
