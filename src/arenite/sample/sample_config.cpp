@@ -120,31 +120,8 @@ io::Schema sample_config_schema() {
   return sc;
 }
 
-SampleOptions sample_options_from_config(const io::Config& config, const model::Material& m) {
-  SampleOptions o;
+void read_structure_options(const io::Config& config, const model::Material& m, SampleOptions& o) {
   const auto& s = config.section("sample");
-  const std::string g = s.get_string("geometry");
-  if (g == "cylinder") {
-    o.geometry = std::make_shared<CylinderSpecimen>(
-        CylinderDimensions{s.get_float("diameter_mm") * 1e-3, s.get_float("height_mm") * 1e-3});
-  } else if (g == "vnotch") {
-    VNotchBlockDimensions d;
-    d.width_m = s.get_float("width_mm") * 1e-3;
-    d.height_m = s.get_float("block_height_mm") * 1e-3;
-    if (s.has("thickness_mm")) d.thickness_m = s.get_float("thickness_mm") * 1e-3;
-    d.notch_angle_deg = s.get_float("notch_angle_deg");
-    d.notch_depth_m = s.get_float("notch_depth_mm") * 1e-3;
-    try {
-      o.geometry = std::make_shared<VNotchBlock>(d);
-    } catch (const std::invalid_argument& e) {
-      throw InputError(std::string("[sample] V-notch block: ") + e.what());
-    }
-  } else {
-    BrazilianDiscDimensions d;
-    d.diameter_m = s.given("diameter_mm") ? s.get_float("diameter_mm") * 1e-3 : d.diameter_m;
-    if (s.has("thickness_mm")) d.thickness_m = s.get_float("thickness_mm") * 1e-3;
-    o.geometry = std::make_shared<BrazilianDisc>(d);
-  }
   o.grains = static_cast<std::size_t>(s.get_int("grains"));
   o.target_porosity = s.has("target_porosity") ? s.get_float("target_porosity") : m.porosity;
   o.target_coordination_number = s.has("target_coordination_number")
@@ -178,6 +155,34 @@ SampleOptions sample_options_from_config(const io::Config& config, const model::
                        ", they must sum to 1");
     }
   }
+}
+
+SampleOptions sample_options_from_config(const io::Config& config, const model::Material& m) {
+  SampleOptions o;
+  const auto& s = config.section("sample");
+  const std::string g = s.get_string("geometry");
+  if (g == "cylinder") {
+    o.geometry = std::make_shared<CylinderSpecimen>(
+        CylinderDimensions{s.get_float("diameter_mm") * 1e-3, s.get_float("height_mm") * 1e-3});
+  } else if (g == "vnotch") {
+    VNotchBlockDimensions d;
+    d.width_m = s.get_float("width_mm") * 1e-3;
+    d.height_m = s.get_float("block_height_mm") * 1e-3;
+    if (s.has("thickness_mm")) d.thickness_m = s.get_float("thickness_mm") * 1e-3;
+    d.notch_angle_deg = s.get_float("notch_angle_deg");
+    d.notch_depth_m = s.get_float("notch_depth_mm") * 1e-3;
+    try {
+      o.geometry = std::make_shared<VNotchBlock>(d);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("[sample] V-notch block: ") + e.what());
+    }
+  } else {
+    BrazilianDiscDimensions d;
+    d.diameter_m = s.given("diameter_mm") ? s.get_float("diameter_mm") * 1e-3 : d.diameter_m;
+    if (s.has("thickness_mm")) d.thickness_m = s.get_float("thickness_mm") * 1e-3;
+    o.geometry = std::make_shared<BrazilianDisc>(d);
+  }
+  read_structure_options(config, m, o);
   return o;
 }
 

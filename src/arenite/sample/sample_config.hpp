@@ -58,6 +58,12 @@ io::SectionSpec sample_schema();
 io::SectionSpec clump_mix_schema();
 /// The [sample] + [sample.clump_mix] sections as one schema.
 io::Schema sample_config_schema();
+/// Reads every [sample] (and [sample.clump_mix]) key except the geometry ones into `o`:
+/// grains, targets, tolerances, seed, radius ratio, clump growth (`arenite run` builds its
+/// cylinder or V-notch block itself and shares these keys). `material` supplies the
+/// default targets.
+void read_structure_options(const io::Config& config, const model::Material& material,
+                            SampleOptions& o);
 /// Reads the validated sections; `material` supplies the default targets.
 SampleOptions sample_options_from_config(const io::Config& config, const model::Material& material);
 
