@@ -13,7 +13,9 @@ namespace arenite::engine {
 
 inline constexpr std::size_t kChunk = 1024;
 
-inline std::size_t chunk_count(std::size_t n) { return (n + kChunk - 1) / kChunk; }
+inline std::size_t chunk_count(std::size_t n) {
+  return (n + kChunk - 1) / kChunk;
+}
 
 /// Calls f(chunk, begin, end) for every chunk, in parallel.
 template <class F>

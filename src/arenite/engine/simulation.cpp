@@ -10,6 +10,7 @@
 // Equations and sources: docs/physics.md.
 #include "arenite/engine/simulation.hpp"
 
+#include <fmt/format.h>
 #include <omp.h>
 
 #include <algorithm>
@@ -20,8 +21,6 @@
 #include <numeric>
 #include <stdexcept>
 
-#include <fmt/format.h>
-
 #include "arenite/engine/parallel.hpp"
 #include "arenite/io/errors.hpp"
 
@@ -30,9 +29,13 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-inline double sgn(double x) { return (x > 0.0) - (x < 0.0); }
+inline double sgn(double x) {
+  return (x > 0.0) - (x < 0.0);
+}
 
-std::string vec_str(const Vec3& v) { return fmt::format("({:.6g}, {:.6g}, {:.6g}) m", v.x(), v.y(), v.z()); }
+std::string vec_str(const Vec3& v) {
+  return fmt::format("({:.6g}, {:.6g}, {:.6g}) m", v.x(), v.y(), v.z());
+}
 
 void require_finite_positive(double v, const char* what) {
   if (!(std::isfinite(v) && v > 0.0)) {
@@ -98,9 +101,11 @@ Simulation::Simulation(model::Material material, EngineOptions options)
 
 std::uint32_t Simulation::add_grain(const GrainSpec& spec) {
   require_finite_positive(spec.mass, "grain mass");
-  for (int k = 0; k < 3; ++k) require_finite_positive(spec.principal_inertia[k], "grain principal inertia");
+  for (int k = 0; k < 3; ++k)
+    require_finite_positive(spec.principal_inertia[k], "grain principal inertia");
   if (spec.spheres.empty()) throw std::invalid_argument("a grain needs at least one sphere");
-  if (!all_finite(spec.position) || !all_finite(spec.velocity) || !all_finite(spec.angular_velocity)) {
+  if (!all_finite(spec.position) || !all_finite(spec.velocity) ||
+      !all_finite(spec.angular_velocity)) {
     throw std::invalid_argument("grain position and velocities must be finite");
   }
   const std::uint32_t g = static_cast<std::uint32_t>(grain_pos_.size());
@@ -119,7 +124,8 @@ std::uint32_t Simulation::add_grain(const GrainSpec& spec) {
   grain_nsph_.push_back(static_cast<std::uint32_t>(spec.spheres.size()));
   grain_id_.push_back(g);
   grain_fixed_.push_back(spec.fixed ? 1 : 0);
-  if (spec.spheres.size() != 1 || spec.spheres[0].offset.squaredNorm() != 0.0) all_single_spheres_ = false;
+  if (spec.spheres.size() != 1 || spec.spheres[0].offset.squaredNorm() != 0.0)
+    all_single_spheres_ = false;
   // angular momentum in the world frame: L = R I_b Rᵀ ω
   const Mat3 R = q.toRotationMatrix();
   const Vec3 wb = R.transpose() * spec.angular_velocity;
@@ -143,7 +149,8 @@ std::uint32_t Simulation::add_grain(const GrainSpec& spec) {
   return g;
 }
 
-std::uint32_t Simulation::add_bond(std::uint32_t sa, std::uint32_t sb, double sigma_c, double tau_c) {
+std::uint32_t Simulation::add_bond(std::uint32_t sa, std::uint32_t sb, double sigma_c,
+                                   double tau_c) {
   if (sa >= sphere_count() || sb >= sphere_count()) {
     throw std::invalid_argument(fmt::format("bond between spheres {} and {}: only {} spheres exist",
                                             sa, sb, sphere_count()));
@@ -152,8 +159,8 @@ std::uint32_t Simulation::add_bond(std::uint32_t sa, std::uint32_t sb, double si
     throw std::invalid_argument("a bond must join spheres of two different grains");
   }
   if (!(std::isfinite(sigma_c) && sigma_c > 0.0 && std::isfinite(tau_c) && tau_c > 0.0)) {
-    throw std::invalid_argument(fmt::format("bond strengths must be finite and > 0 (got {} / {} Pa)",
-                                            sigma_c, tau_c));
+    throw std::invalid_argument(
+        fmt::format("bond strengths must be finite and > 0 (got {} / {} Pa)", sigma_c, tau_c));
   }
   const double ra = sphere_rad_[sa], rb = sphere_rad_[sb];
   const double kn = material_.bond_modulus_pa / (ra + rb);
@@ -242,7 +249,8 @@ void Simulation::rebuild_neighbours() {
   // keep the grid at most ~2 cells per sphere
   auto dims_for = [&](double cell) {
     std::array<std::int64_t, 3> d{};
-    for (int k = 0; k < 3; ++k) d[k] = std::max<std::int64_t>(1, static_cast<std::int64_t>((hi[k] - lo[k]) / cell) + 1);
+    for (int k = 0; k < 3; ++k)
+      d[k] = std::max<std::int64_t>(1, static_cast<std::int64_t>((hi[k] - lo[k]) / cell) + 1);
     return d;
   };
   auto dims = dims_for(h);
@@ -265,7 +273,8 @@ void Simulation::rebuild_neighbours() {
   for (std::size_t c = 0; c < ncells; ++c) cell_start[c + 1] += cell_start[c];
   {
     std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) cell_items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < n; ++i)
+      cell_items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
   }
   // pass 1: count partners j > i per sphere; pass 2: fill; both deterministic per sphere
   std::vector<std::uint32_t> count(n + 1, 0);
@@ -276,7 +285,8 @@ void Simulation::rebuild_neighbours() {
     const std::int64_t cx = cell_coord(xi, 0), cy = cell_coord(xi, 1), cz = cell_coord(xi, 2);
     for (std::int64_t z = std::max<std::int64_t>(0, cz - 1); z <= std::min(nz - 1, cz + 1); ++z)
       for (std::int64_t y = std::max<std::int64_t>(0, cy - 1); y <= std::min(ny - 1, cy + 1); ++y)
-        for (std::int64_t x = std::max<std::int64_t>(0, cx - 1); x <= std::min(nx - 1, cx + 1); ++x) {
+        for (std::int64_t x = std::max<std::int64_t>(0, cx - 1); x <= std::min(nx - 1, cx + 1);
+             ++x) {
           const std::size_t c = static_cast<std::size_t>((z * ny + y) * nx + x);
           for (std::uint32_t k = cell_start[c]; k < cell_start[c + 1]; ++k) {
             const std::uint32_t j = cell_items[k];
@@ -411,9 +421,16 @@ void Simulation::sort_bonds() {
   bool identity = true;
   for (std::size_t k = 0; k < nb && identity; ++k) identity = idx[k] == k;
   if (identity) return;
-  permute(bond_id_, idx); permute(bond_a_, idx); permute(bond_b_, idx); permute(bond_intact_, idx);
-  permute(bond_radius_, idx); permute(bond_kn_, idx); permute(bond_ks_, idx);
-  permute(bond_sigma_c_, idx); permute(bond_tau_c_, idx); permute(bond_state_, idx);
+  permute(bond_id_, idx);
+  permute(bond_a_, idx);
+  permute(bond_b_, idx);
+  permute(bond_intact_, idx);
+  permute(bond_radius_, idx);
+  permute(bond_kn_, idx);
+  permute(bond_ks_, idx);
+  permute(bond_sigma_c_, idx);
+  permute(bond_tau_c_, idx);
+  permute(bond_state_, idx);
   permute(bond_force_, idx);
   std::vector<std::uint32_t> idx2(2 * nb);
   for (std::size_t k = 0; k < nb; ++k) {
@@ -443,7 +460,8 @@ void Simulation::resort_spatially() {
   }
   std::vector<std::uint32_t> order(ng);
   std::iota(order.begin(), order.end(), 0u);
-  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
   bool identity = true;
   for (std::size_t g = 0; g < ng && identity; ++g) identity = order[g] == g;
   if (identity) return;
@@ -454,20 +472,33 @@ void Simulation::resort_spatially() {
   for (std::size_t g = 0; g < ng; ++g) {
     new_first[g] = static_cast<std::uint32_t>(sphere_order.size());
     const std::uint32_t og = order[g];
-    for (std::uint32_t s = 0; s < grain_nsph_[og]; ++s) sphere_order.push_back(grain_first_sphere_[og] + s);
+    for (std::uint32_t s = 0; s < grain_nsph_[og]; ++s)
+      sphere_order.push_back(grain_first_sphere_[og] + s);
   }
   std::vector<std::uint32_t> old_to_new_sphere(sphere_count()), old_to_new_grain(ng);
-  for (std::size_t i = 0; i < sphere_order.size(); ++i) old_to_new_sphere[sphere_order[i]] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = 0; i < sphere_order.size(); ++i)
+    old_to_new_sphere[sphere_order[i]] = static_cast<std::uint32_t>(i);
   for (std::size_t g = 0; g < ng; ++g) old_to_new_grain[order[g]] = static_cast<std::uint32_t>(g);
 
-  permute(grain_pos_, order); permute(grain_vel_, order); permute(grain_angvel_, order);
-  permute(grain_angmom_, order); permute(grain_force_, order); permute(grain_torque_, order);
-  permute(grain_fext_, order); permute(grain_inertia_, order); permute(grain_pos0_, order);
-  permute(grain_q_, order); permute(grain_mass_, order); permute(grain_nsph_, order);
-  permute(grain_id_, order); permute(grain_fixed_, order);
+  permute(grain_pos_, order);
+  permute(grain_vel_, order);
+  permute(grain_angvel_, order);
+  permute(grain_angmom_, order);
+  permute(grain_force_, order);
+  permute(grain_torque_, order);
+  permute(grain_fext_, order);
+  permute(grain_inertia_, order);
+  permute(grain_pos0_, order);
+  permute(grain_q_, order);
+  permute(grain_mass_, order);
+  permute(grain_nsph_, order);
+  permute(grain_id_, order);
+  permute(grain_fixed_, order);
   grain_first_sphere_ = new_first;
-  permute(sphere_pos_, sphere_order); permute(sphere_offset_, sphere_order);
-  permute(sphere_ref_pos_, sphere_order); permute(sphere_rad_, sphere_order);
+  permute(sphere_pos_, sphere_order);
+  permute(sphere_offset_, sphere_order);
+  permute(sphere_ref_pos_, sphere_order);
+  permute(sphere_rad_, sphere_order);
   permute(sphere_grain_, sphere_order);
   for (auto& g : sphere_grain_) g = old_to_new_grain[g];
   for (auto& s : bond_a_) s = old_to_new_sphere[s];
@@ -488,11 +519,14 @@ void Simulation::resort_spatially() {
   std::sort(idx.begin(), idx.end(), [&](std::uint32_t x, std::uint32_t y) {
     return pair_a_[x] < pair_a_[y] || (pair_a_[x] == pair_a_[y] && pair_b_[x] < pair_b_[y]);
   });
-  permute(pair_a_, idx); permute(pair_b_, idx); permute(pair_shear_, idx);
+  permute(pair_a_, idx);
+  permute(pair_b_, idx);
+  permute(pair_shear_, idx);
   for (auto& c : wall_contacts_) c.sphere = old_to_new_sphere[c.sphere];
-  std::sort(wall_contacts_.begin(), wall_contacts_.end(), [](const WallContact& x, const WallContact& y) {
-    return x.wall < y.wall || (x.wall == y.wall && x.sphere < y.sphere);
-  });
+  std::sort(wall_contacts_.begin(), wall_contacts_.end(),
+            [](const WallContact& x, const WallContact& y) {
+              return x.wall < y.wall || (x.wall == y.wall && x.sphere < y.sphere);
+            });
   bond_csr_start_.clear();
 }
 
@@ -626,13 +660,19 @@ void Simulation::compute_forces() {
       }
     }
     double* p = &chunk_scratch_[chunk * W];
-    p[0] = strain; p[1] = slip; p[2] = dash; p[3] = worst; p[4] = worst_k;
+    p[0] = strain;
+    p[1] = slip;
+    p[2] = dash;
+    p[3] = worst;
+    p[4] = worst_k;
   });
   double contact_strain = 0.0, friction = 0.0, dashpot = 0.0;
   max_overlap_ratio_ = 0.0;
   for (std::size_t c = 0; c * W < chunk_scratch_.size(); ++c) {
     const double* p = &chunk_scratch_[c * W];
-    contact_strain += p[0]; friction += p[1]; dashpot += p[2];
+    contact_strain += p[0];
+    friction += p[1];
+    dashpot += p[2];
     if (p[3] > max_overlap_ratio_) {
       max_overlap_ratio_ = p[3];
       max_overlap_pair_ = static_cast<std::uint32_t>(p[4]);
@@ -721,7 +761,8 @@ void Simulation::compute_forces() {
     ev.radius_m = bond_radius_[k];
     cracks_.push_back(ev);
     if (energy) {
-      energy_.bond_breakage += physics::bond_strain_energy(sec, bond_kn_[k], bond_ks_[k], bond_state_[k]);
+      energy_.bond_breakage +=
+          physics::bond_strain_energy(sec, bond_kn_[k], bond_ks_[k], bond_state_[k]);
     }
     bond_state_[k] = {};
     bond_intact_[k] = 0;
@@ -803,8 +844,10 @@ void Simulation::compute_forces() {
     law.kn = physics::wall_normal_stiffness(r, E);
     law.ks = law.kn / K;
     law.friction = wall_mu;
-    if (beta > 0.0 && !grain_fixed_[g]) law.damping = 2.0 * beta * std::sqrt(inertial_mass(g) * law.kn);
-    const auto res = physics::linear_contact_step(law, n, overlap, v, 0.5 * grain_angvel_[g].dot(n), dt, wc.shear);
+    if (beta > 0.0 && !grain_fixed_[g])
+      law.damping = 2.0 * beta * std::sqrt(inertial_mass(g) * law.kn);
+    const auto res = physics::linear_contact_step(law, n, overlap, v, 0.5 * grain_angvel_[g].dot(n),
+                                                  dt, wc.shear);
     wc.touching = true;
     wc.force = res.force_on_a;
     wc.point = c;
@@ -897,7 +940,8 @@ void Simulation::integrate() {
           q_half.normalize();
           const Vec3 wb_half = Iinv.cwiseProduct(q_half.conjugate() * L_new);
           const Quat qd = qdot(q_half, wb_half);
-          Quat q_new(q.w() + dt * qd.w(), q.x() + dt * qd.x(), q.y() + dt * qd.y(), q.z() + dt * qd.z());
+          Quat q_new(q.w() + dt * qd.w(), q.x() + dt * qd.x(), q.y() + dt * qd.y(),
+                     q.z() + dt * qd.z());
           q_new.normalize();
           const Vec3 w_new = q_half * wb_half;
           damp -= td.dot(0.5 * (w + w_new)) * dt;
@@ -927,12 +971,18 @@ void Simulation::integrate() {
       }
     }
     double* p = &chunk_scratch_[chunk * W];
-    p[0] = kin; p[1] = damp; p[2] = ext; p[3] = motion2; p[4] = bad;
+    p[0] = kin;
+    p[1] = damp;
+    p[2] = ext;
+    p[3] = motion2;
+    p[4] = bad;
   });
   double kin = 0.0, damp = 0.0, ext = 0.0, motion2 = 0.0, bad = 0.0;
   for (std::size_t c = 0; c * W < chunk_scratch_.size(); ++c) {
     const double* p = &chunk_scratch_[c * W];
-    kin += p[0]; damp += p[1]; ext += p[2];
+    kin += p[0];
+    damp += p[1];
+    ext += p[2];
     motion2 = std::max(motion2, p[3]);
     bad = std::max(bad, p[4]);
   }
@@ -944,7 +994,8 @@ void Simulation::integrate() {
   }
   if (bad > 0.0) {
     for (std::size_t g = 0; g < ng; ++g) {
-      if (!all_finite(grain_pos_[g]) || !all_finite(grain_vel_[g]) || !all_finite(grain_angvel_[g])) {
+      if (!all_finite(grain_pos_[g]) || !all_finite(grain_vel_[g]) ||
+          !all_finite(grain_angvel_[g])) {
         throw InstabilityError(fmt::format(
             "grain {} (id {}) has a non-finite position or velocity at step {} (t = {:.6g} s). "
             "Likely cause: the time step {:.3g} s is too large for the stiffnesses (contact "
@@ -994,9 +1045,11 @@ void Simulation::move_walls() {
     work += -c.radial_force_n * c.radial_velocity_m_s * dt;
     c.radius_m += c.radial_velocity_m_s * dt;
     if (!(c.radius_m > 0.0)) {
-      throw InstabilityError(fmt::format("cylinder wall '{}' closed to radius {:.3g} m: the servo "
-                                         "found no grains. Remedy: start the wall closer to the "
-                                         "specimen or lower its max speed.", c.name, c.radius_m));
+      throw InstabilityError(
+          fmt::format("cylinder wall '{}' closed to radius {:.3g} m: the servo "
+                      "found no grains. Remedy: start the wall closer to the "
+                      "specimen or lower its max speed.",
+                      c.name, c.radius_m));
     }
     wall_motion_since_rebuild_[planes_.size() + w] += std::fabs(c.radial_velocity_m_s * dt);
   }
@@ -1022,7 +1075,8 @@ void Simulation::check_stability() {
           "{:.3g} m/s. Likely cause: an unstable time step or a grain pushed through a wall by "
           "an excessive overlap. Remedy: lower the time step safety factor (now {}) or the "
           "loading rate.",
-          g, grain_id_[g], steps_, time_, vec_str(x), grain_vel_[g].norm(), options_.timestep_safety));
+          g, grain_id_[g], steps_, time_, vec_str(x), grain_vel_[g].norm(),
+          options_.timestep_safety));
     }
   }
   if (options_.track_energy) {
@@ -1038,8 +1092,8 @@ void Simulation::check_stability() {
           "energy put in ({:.3g} J); fastest grain {} (id {}) at {:.3g} m/s. Likely cause: the "
           "time step {:.3g} s is above the stability limit. Remedy: lower the time step safety "
           "factor (now {}).",
-          steps_, time_, energy_.kinetic, budget, worst, grain_id_[worst],
-          grain_vel_[worst].norm(), dt_, options_.timestep_safety));
+          steps_, time_, energy_.kinetic, budget, worst, grain_id_[worst], grain_vel_[worst].norm(),
+          dt_, options_.timestep_safety));
     }
   }
 }
@@ -1054,7 +1108,8 @@ void Simulation::step() {
   move_walls();
   time_ += dt_;
   ++steps_;
-  if (options_.check_every_steps > 0 && steps_ % static_cast<std::uint64_t>(options_.check_every_steps) == 0) {
+  if (options_.check_every_steps > 0 &&
+      steps_ % static_cast<std::uint64_t>(options_.check_every_steps) == 0) {
     check_stability();
   }
 }
@@ -1082,7 +1137,8 @@ double Simulation::kinetic_energy() const {
     if (grain_fixed_[g]) continue;
     kin += 0.5 * inertial_mass(g) * grain_vel_[g].squaredNorm();
     if (grain_nsph_[g] == 1) {
-      kin += 0.5 * options_.density_scaling * grain_inertia_[g].x() * grain_angvel_[g].squaredNorm();
+      kin +=
+          0.5 * options_.density_scaling * grain_inertia_[g].x() * grain_angvel_[g].squaredNorm();
     } else {
       kin += 0.5 * grain_angvel_[g].dot(grain_angmom_[g]);
     }
@@ -1095,10 +1151,13 @@ const EnergyBudget& Simulation::refresh_energy() {
   double contact = 0.0;
   for (std::size_t k = 0; k < pair_a_.size(); ++k) {
     const std::uint32_t a = pair_a_[k], b = pair_b_[k];
-    const double overlap = sphere_rad_[a] + sphere_rad_[b] - (sphere_pos_[b] - sphere_pos_[a]).norm();
+    const double overlap =
+        sphere_rad_[a] + sphere_rad_[b] - (sphere_pos_[b] - sphere_pos_[a]).norm();
     if (overlap <= 0.0) continue;
-    const double kn = physics::contact_normal_stiffness(sphere_rad_[a], sphere_rad_[b], material_.contact_modulus_pa);
-    contact += 0.5 * kn * overlap * overlap + 0.5 * pair_shear_[k].squaredNorm() * material_.stiffness_ratio / kn;
+    const double kn = physics::contact_normal_stiffness(sphere_rad_[a], sphere_rad_[b],
+                                                        material_.contact_modulus_pa);
+    contact += 0.5 * kn * overlap * overlap +
+               0.5 * pair_shear_[k].squaredNorm() * material_.stiffness_ratio / kn;
   }
   for (const auto& wc : wall_contacts_) {
     if (!wc.touching || wc.kn <= 0.0) continue;
@@ -1113,7 +1172,9 @@ const EnergyBudget& Simulation::refresh_energy() {
       rho -= rho.dot(cyl.axis) * cyl.axis;
       gap = cyl.radius_m - rho.norm() - r;
     }
-    if (gap < 0.0) contact += 0.5 * wc.kn * gap * gap + 0.5 * wc.shear.squaredNorm() * material_.stiffness_ratio / wc.kn;
+    if (gap < 0.0)
+      contact += 0.5 * wc.kn * gap * gap +
+                 0.5 * wc.shear.squaredNorm() * material_.stiffness_ratio / wc.kn;
   }
   energy_.contact_strain = contact;
   energy_.bond_strain = bond_strain_energy();
@@ -1137,8 +1198,14 @@ std::size_t Simulation::cracks_of_mode(CrackMode m) const {
 
 Simulation::BondView Simulation::bond(std::size_t i) const {
   const auto sec = physics::BondSection::of_radius(bond_radius_.at(i));
-  return {bond_a_[i], bond_b_[i], bond_intact_[i] != 0, bond_radius_[i], bond_sigma_c_[i],
-          bond_tau_c_[i], bond_state_[i], physics::bond_tensile_stress(sec, bond_state_[i]),
+  return {bond_a_[i],
+          bond_b_[i],
+          bond_intact_[i] != 0,
+          bond_radius_[i],
+          bond_sigma_c_[i],
+          bond_tau_c_[i],
+          bond_state_[i],
+          physics::bond_tensile_stress(sec, bond_state_[i]),
           physics::bond_shear_stress(sec, bond_state_[i])};
 }
 
@@ -1148,8 +1215,8 @@ double Simulation::bond_strain_energy() const {
     double e = 0.0;
     for (std::size_t k = begin; k < end; ++k) {
       if (!bond_intact_[k]) continue;
-      e += physics::bond_strain_energy(physics::BondSection::of_radius(bond_radius_[k]), bond_kn_[k],
-                                       bond_ks_[k], bond_state_[k]);
+      e += physics::bond_strain_energy(physics::BondSection::of_radius(bond_radius_[k]),
+                                       bond_kn_[k], bond_ks_[k], bond_state_[k]);
     }
     partial[chunk] = e;
   });
@@ -1212,19 +1279,24 @@ void Simulation::for_each_interaction_force(
 }
 
 std::size_t Simulation::memory_bytes() const {
-  auto bytes = [](const auto& v) { return v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type); };
+  auto bytes = [](const auto& v) {
+    return v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type);
+  };
   std::size_t b = 0;
   b += bytes(grain_pos_) + bytes(grain_vel_) + bytes(grain_angvel_) + bytes(grain_angmom_) +
        bytes(grain_force_) + bytes(grain_torque_) + bytes(grain_fext_) + bytes(grain_inertia_) +
        bytes(grain_pos0_) + bytes(grain_q_) + bytes(grain_mass_) + bytes(grain_first_sphere_) +
        bytes(grain_nsph_) + bytes(grain_id_) + bytes(grain_fixed_);
-  b += bytes(sphere_pos_) + bytes(sphere_offset_) + bytes(sphere_ref_pos_) + bytes(sphere_rad_) + bytes(sphere_grain_);
-  b += bytes(pair_a_) + bytes(pair_b_) + bytes(pair_shear_) + bytes(pair_force_) + bytes(pair_torque_) +
-       bytes(pair_fn_);
-  b += bytes(bond_a_) + bytes(bond_b_) + bytes(bond_intact_) + bytes(bond_radius_) + bytes(bond_kn_) +
-       bytes(bond_ks_) + bytes(bond_sigma_c_) + bytes(bond_tau_c_) + bytes(bond_state_) +
-       bytes(bond_force_) + bytes(bond_torque_) + bytes(bond_id_) + bytes(bond_broke_);
-  b += bytes(pair_csr_start_) + bytes(pair_csr_) + bytes(bond_csr_start_) + bytes(bond_csr_) + bytes(wall_contacts_);
+  b += bytes(sphere_pos_) + bytes(sphere_offset_) + bytes(sphere_ref_pos_) + bytes(sphere_rad_) +
+       bytes(sphere_grain_);
+  b += bytes(pair_a_) + bytes(pair_b_) + bytes(pair_shear_) + bytes(pair_force_) +
+       bytes(pair_torque_) + bytes(pair_fn_);
+  b += bytes(bond_a_) + bytes(bond_b_) + bytes(bond_intact_) + bytes(bond_radius_) +
+       bytes(bond_kn_) + bytes(bond_ks_) + bytes(bond_sigma_c_) + bytes(bond_tau_c_) +
+       bytes(bond_state_) + bytes(bond_force_) + bytes(bond_torque_) + bytes(bond_id_) +
+       bytes(bond_broke_);
+  b += bytes(pair_csr_start_) + bytes(pair_csr_) + bytes(bond_csr_start_) + bytes(bond_csr_) +
+       bytes(wall_contacts_);
   b += bytes(cracks_) + bytes(chunk_scratch_);
   return b;
 }

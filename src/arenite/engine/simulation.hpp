@@ -38,7 +38,7 @@ struct GrainSpec {
   double mass = 0.0;
   Vec3 principal_inertia = Vec3::Zero();  ///< about the principal axes (body frame)
   std::vector<SphereSpec> spheres;        ///< at least one
-  bool fixed = false;  ///< neither translates nor rotates (held by the test)
+  bool fixed = false;                     ///< neither translates nor rotates (held by the test)
 };
 
 /// A single sphere grain of density ρ.
@@ -50,10 +50,10 @@ enum class CrackMode : std::uint8_t { Tensile = 0, Shear = 1 };
 struct CrackEvent {
   double time_s = 0.0;
   std::uint64_t step = 0;
-  std::uint32_t bond = 0;  ///< stable bond id (its creation index)
+  std::uint32_t bond = 0;                  ///< stable bond id (its creation index)
   std::uint32_t grain_a = 0, grain_b = 0;  ///< stable grain ids
-  Vec3 position = Vec3::Zero();  ///< bond centre
-  Vec3 normal = Vec3::Zero();    ///< bond axis (crack plane normal)
+  Vec3 position = Vec3::Zero();            ///< bond centre
+  Vec3 normal = Vec3::Zero();              ///< bond axis (crack plane normal)
   CrackMode mode = CrackMode::Tensile;
   double tensile_stress_pa = 0.0;  ///< σ̄ at break
   double shear_stress_pa = 0.0;    ///< τ̄ at break
@@ -79,11 +79,11 @@ struct EnergyBudget {
 };
 
 struct EngineOptions {
-  double timestep_safety = 0.3;   ///< dt = safety × min sqrt(m/k) over grains
-  double fixed_timestep_s = 0.0;  ///< > 0: use this dt instead of the estimate
-  double skin_fraction = 0.3;     ///< Verlet skin = fraction × smallest sphere radius
-  int resort_every_rebuilds = 25; ///< spatial (Morton) re-sort period, 0 = never
-  int threads = 0;                ///< OpenMP threads, 0 = keep the runtime's default
+  double timestep_safety = 0.3;    ///< dt = safety × min sqrt(m/k) over grains
+  double fixed_timestep_s = 0.0;   ///< > 0: use this dt instead of the estimate
+  double skin_fraction = 0.3;      ///< Verlet skin = fraction × smallest sphere radius
+  int resort_every_rebuilds = 25;  ///< spatial (Morton) re-sort period, 0 = never
+  int threads = 0;                 ///< OpenMP threads, 0 = keep the runtime's default
   bool track_energy = true;
   double max_overlap_fraction = 0.5;  ///< overlap / smaller radius that means instability
   int check_every_steps = 100;        ///< instability checks
@@ -101,8 +101,8 @@ class Simulation {
   std::uint32_t add_grain(const GrainSpec& spec);
   /// Bonds sphere `sa` to sphere `sb` (global sphere indices, different grains) with the
   /// given strengths (Pa). The bond radius is λ̄·min(Ra,Rb). Returns the bond index.
-  std::uint32_t add_bond(std::uint32_t sphere_a, std::uint32_t sphere_b,
-                         double normal_strength_pa, double shear_strength_pa);
+  std::uint32_t add_bond(std::uint32_t sphere_a, std::uint32_t sphere_b, double normal_strength_pa,
+                         double shear_strength_pa);
   std::size_t add_plane_wall(const model::PlaneWall& wall);
   std::size_t add_cylinder_wall(const model::CylinderWall& wall);
   /// Domain outside which a grain counts as escaped (default: none).
@@ -274,7 +274,7 @@ class Simulation {
   std::vector<double> bond_radius_, bond_kn_, bond_ks_, bond_sigma_c_, bond_tau_c_;
   std::vector<physics::BondState> bond_state_;
   std::vector<Vec3> bond_force_, bond_torque_;  ///< as for pairs
-  std::vector<std::uint8_t> bond_broke_;  ///< scratch: 1 tensile, 2 shear, this step
+  std::vector<std::uint8_t> bond_broke_;        ///< scratch: 1 tensile, 2 shear, this step
   std::size_t intact_bonds_ = 0;
 
   // per-grain interaction index (CSR): entries encode (interaction index << 1 | side)

@@ -4,11 +4,11 @@
 // padding bytes, so equal states give equal bytes), and deserialize() reads them back
 // with bounds checks, refusing a truncated or inconsistent buffer with InputError. The
 // checkpoint file format (magic, version, checksum) is io/checkpoint's job.
+#include <fmt/format.h>
+
 #include <cstring>
 #include <string>
 #include <type_traits>
-
-#include <fmt/format.h>
 
 #include "arenite/engine/simulation.hpp"
 #include "arenite/io/binary_archive.hpp"
@@ -27,58 +27,112 @@ class Reader : public io::ArchiveReader {
 // Structs with padding are written field by field.
 template <class Ar>
 void visit(Ar& ar, physics::BondState& s) {
-  ar(s.normal_force); ar(s.shear_force); ar(s.twist_moment); ar(s.bending_moment);
+  ar(s.normal_force);
+  ar(s.shear_force);
+  ar(s.twist_moment);
+  ar(s.bending_moment);
 }
 template <class Ar>
 void visit(Ar& ar, CrackEvent& c) {
-  ar(c.time_s); ar(c.step); ar(c.bond); ar(c.grain_a); ar(c.grain_b); ar(c.position); ar(c.normal);
+  ar(c.time_s);
+  ar(c.step);
+  ar(c.bond);
+  ar(c.grain_a);
+  ar(c.grain_b);
+  ar(c.position);
+  ar(c.normal);
   auto mode = static_cast<std::uint8_t>(c.mode);
   ar(mode);
   c.mode = static_cast<CrackMode>(mode);
-  ar(c.tensile_stress_pa); ar(c.shear_stress_pa); ar(c.radius_m);
+  ar(c.tensile_stress_pa);
+  ar(c.shear_stress_pa);
+  ar(c.radius_m);
 }
 template <class Ar>
 void visit(Ar& ar, model::ServoControl& s) {
-  ar(s.enabled); ar(s.target); ar(s.gain); ar(s.max_speed_m_s); ar(s.relaxation);
+  ar(s.enabled);
+  ar(s.target);
+  ar(s.gain);
+  ar(s.max_speed_m_s);
+  ar(s.relaxation);
 }
 template <class Ar>
 void visit(Ar& ar, model::PlaneWall& w) {
-  ar(w.name); ar(w.point); ar(w.normal); ar(w.velocity); ar(w.friction_coefficient);
+  ar(w.name);
+  ar(w.point);
+  ar(w.normal);
+  ar(w.velocity);
+  ar(w.friction_coefficient);
   visit(ar, w.servo);
-  ar(w.force_on_wall); ar(w.contacts); ar(w.contact_stiffness_sum); ar(w.displacement);
+  ar(w.force_on_wall);
+  ar(w.contacts);
+  ar(w.contact_stiffness_sum);
+  ar(w.displacement);
 }
 template <class Ar>
 void visit(Ar& ar, model::CylinderWall& w) {
-  ar(w.name); ar(w.axis_point); ar(w.axis); ar(w.radius_m); ar(w.height_m);
-  ar(w.radial_velocity_m_s); ar(w.friction_coefficient);
+  ar(w.name);
+  ar(w.axis_point);
+  ar(w.axis);
+  ar(w.radius_m);
+  ar(w.height_m);
+  ar(w.radial_velocity_m_s);
+  ar(w.friction_coefficient);
   visit(ar, w.servo);
-  ar(w.radial_force_n); ar(w.contacts); ar(w.contact_stiffness_sum);
+  ar(w.radial_force_n);
+  ar(w.contacts);
+  ar(w.contact_stiffness_sum);
 }
 template <class Ar>
 void visit(Ar& ar, EnergyBudget& e) {
-  ar(e.boundary_work); ar(e.kinetic); ar(e.contact_strain); ar(e.bond_strain); ar(e.friction);
-  ar(e.dashpot); ar(e.local_damping); ar(e.bond_breakage); ar(e.initial);
+  ar(e.boundary_work);
+  ar(e.kinetic);
+  ar(e.contact_strain);
+  ar(e.bond_strain);
+  ar(e.friction);
+  ar(e.dashpot);
+  ar(e.local_damping);
+  ar(e.bond_breakage);
+  ar(e.initial);
 }
 template <class Ar>
 void visit(Ar& ar, model::Material& m) {
   static_assert(sizeof(model::Material) == sizeof(std::string) + 20 * sizeof(double),
                 "Material changed: update the engine state format");
   ar(m.name);
-  for (double* f : {&m.grain_density_kg_m3, &m.contact_modulus_pa, &m.stiffness_ratio,
-                    &m.friction_coefficient, &m.contact_damping_ratio, &m.local_damping,
-                    &m.bond_modulus_pa, &m.bond_radius_multiplier,
-                    &m.bond_normal_strength_mean_pa, &m.bond_normal_strength_sd_pa,
-                    &m.bond_shear_strength_mean_pa, &m.bond_shear_strength_sd_pa, &m.porosity,
-                    &m.coordination_number, &m.radius_ratio, &m.grain_diameter_min_m,
-                    &m.grain_diameter_max_m, &m.youngs_modulus_pa, &m.poisson_ratio,
+  for (double* f : {&m.grain_density_kg_m3,
+                    &m.contact_modulus_pa,
+                    &m.stiffness_ratio,
+                    &m.friction_coefficient,
+                    &m.contact_damping_ratio,
+                    &m.local_damping,
+                    &m.bond_modulus_pa,
+                    &m.bond_radius_multiplier,
+                    &m.bond_normal_strength_mean_pa,
+                    &m.bond_normal_strength_sd_pa,
+                    &m.bond_shear_strength_mean_pa,
+                    &m.bond_shear_strength_sd_pa,
+                    &m.porosity,
+                    &m.coordination_number,
+                    &m.radius_ratio,
+                    &m.grain_diameter_min_m,
+                    &m.grain_diameter_max_m,
+                    &m.youngs_modulus_pa,
+                    &m.poisson_ratio,
                     &m.bulk_density_kg_m3}) {
     ar(*f);
   }
 }
 template <class Ar>
 void visit(Ar& ar, EngineOptions& o) {
-  ar(o.timestep_safety); ar(o.fixed_timestep_s); ar(o.skin_fraction); ar(o.resort_every_rebuilds);
-  ar(o.track_energy); ar(o.max_overlap_fraction); ar(o.check_every_steps); ar(o.gravity);
+  ar(o.timestep_safety);
+  ar(o.fixed_timestep_s);
+  ar(o.skin_fraction);
+  ar(o.resort_every_rebuilds);
+  ar(o.track_energy);
+  ar(o.max_overlap_fraction);
+  ar(o.check_every_steps);
+  ar(o.gravity);
   ar(o.density_scaling);
 }
 template <class Ar, class T>
@@ -100,31 +154,81 @@ void Simulation::visit_state(Archive& ar) {
   }
   visit(ar, material_);
   visit(ar, options_);
-  ar(dt_); ar(time_); ar(steps_); ar(dt_set_);
-  ar(grain_pos_); ar(grain_vel_); ar(grain_angvel_); ar(grain_angmom_); ar(grain_force_);
-  ar(grain_torque_); ar(grain_fext_); ar(grain_inertia_); ar(grain_pos0_); ar(grain_q_);
-  ar(grain_mass_); ar(grain_first_sphere_); ar(grain_nsph_); ar(grain_id_); ar(grain_fixed_);
-  ar(sphere_pos_); ar(sphere_offset_); ar(sphere_ref_pos_); ar(sphere_rad_); ar(sphere_grain_);
-  ar(min_radius_); ar(max_radius_); ar(all_single_spheres_);
-  ar(pair_a_); ar(pair_b_); ar(pair_shear_); ar(pair_force_); ar(pair_torque_); ar(pair_fn_);
-  ar(skin_); ar(rebuilds_); ar(domain_lo_); ar(domain_hi_);
-  ar(bond_id_); ar(bond_a_); ar(bond_b_); ar(bond_intact_); ar(bond_radius_); ar(bond_kn_);
-  ar(bond_ks_); ar(bond_sigma_c_); ar(bond_tau_c_);
+  ar(dt_);
+  ar(time_);
+  ar(steps_);
+  ar(dt_set_);
+  ar(grain_pos_);
+  ar(grain_vel_);
+  ar(grain_angvel_);
+  ar(grain_angmom_);
+  ar(grain_force_);
+  ar(grain_torque_);
+  ar(grain_fext_);
+  ar(grain_inertia_);
+  ar(grain_pos0_);
+  ar(grain_q_);
+  ar(grain_mass_);
+  ar(grain_first_sphere_);
+  ar(grain_nsph_);
+  ar(grain_id_);
+  ar(grain_fixed_);
+  ar(sphere_pos_);
+  ar(sphere_offset_);
+  ar(sphere_ref_pos_);
+  ar(sphere_rad_);
+  ar(sphere_grain_);
+  ar(min_radius_);
+  ar(max_radius_);
+  ar(all_single_spheres_);
+  ar(pair_a_);
+  ar(pair_b_);
+  ar(pair_shear_);
+  ar(pair_force_);
+  ar(pair_torque_);
+  ar(pair_fn_);
+  ar(skin_);
+  ar(rebuilds_);
+  ar(domain_lo_);
+  ar(domain_hi_);
+  ar(bond_id_);
+  ar(bond_a_);
+  ar(bond_b_);
+  ar(bond_intact_);
+  ar(bond_radius_);
+  ar(bond_kn_);
+  ar(bond_ks_);
+  ar(bond_sigma_c_);
+  ar(bond_tau_c_);
   visit_each(ar, bond_state_);
-  ar(bond_force_); ar(bond_torque_); ar(intact_bonds_);
-  ar(pair_csr_start_); ar(pair_csr_); ar(bond_csr_start_); ar(bond_csr_);
+  ar(bond_force_);
+  ar(bond_torque_);
+  ar(intact_bonds_);
+  ar(pair_csr_start_);
+  ar(pair_csr_);
+  ar(bond_csr_start_);
+  ar(bond_csr_);
   visit_each(ar, planes_);
   visit_each(ar, cylinders_);
   std::uint64_t nwc = wall_contacts_.size();
   ar(nwc);
   if (Archive::reading) wall_contacts_.resize(nwc);
   for (auto& c : wall_contacts_) {
-    ar(c.wall); ar(c.sphere); ar(c.shear); ar(c.force); ar(c.point); ar(c.kn); ar(c.touching);
+    ar(c.wall);
+    ar(c.sphere);
+    ar(c.shear);
+    ar(c.force);
+    ar(c.point);
+    ar(c.kn);
+    ar(c.touching);
   }
   ar(wall_motion_since_rebuild_);
   visit_each(ar, cracks_);
   visit(ar, energy_);
-  ar(energy_started_); ar(max_overlap_ratio_); ar(max_overlap_pair_); ar(max_sphere_motion_);
+  ar(energy_started_);
+  ar(max_overlap_ratio_);
+  ar(max_overlap_pair_);
+  ar(max_sphere_motion_);
 }
 
 std::vector<unsigned char> Simulation::serialize() const {
@@ -139,40 +243,43 @@ void Simulation::deserialize(const unsigned char* data, std::size_t size) {
   visit_state(r);
   options_.threads = threads;
   if (!r.done()) {
-    throw InputError(fmt::format("engine state has {} unexpected trailing bytes", size - r.offset()));
+    throw InputError(
+        fmt::format("engine state has {} unexpected trailing bytes", size - r.offset()));
   }
   const std::size_t ng = grain_pos_.size(), ns = sphere_pos_.size(), nb = bond_a_.size(),
                     np = pair_a_.size();
   auto same = [](std::size_t a, std::size_t b) { return a == b; };
-  bool ok = same(grain_vel_.size(), ng) && same(grain_angvel_.size(), ng) &&
-            same(grain_angmom_.size(), ng) && same(grain_q_.size(), ng) &&
-            same(grain_mass_.size(), ng) && same(grain_first_sphere_.size(), ng) &&
-            same(grain_nsph_.size(), ng) && same(grain_id_.size(), ng) &&
-            same(grain_fixed_.size(), ng) && same(grain_force_.size(), ng) &&
-            same(grain_torque_.size(), ng) && same(grain_fext_.size(), ng) &&
-            same(grain_inertia_.size(), ng) && same(grain_pos0_.size(), ng) &&
-            same(sphere_offset_.size(), ns) && same(sphere_ref_pos_.size(), ns) &&
-            same(sphere_rad_.size(), ns) && same(sphere_grain_.size(), ns) &&
-            same(pair_b_.size(), np) && same(pair_shear_.size(), np) &&
-            same(pair_force_.size(), np) && same(pair_torque_.size(), 2 * np) &&
-            same(pair_fn_.size(), np) && same(bond_b_.size(), nb) && same(bond_id_.size(), nb) &&
-            same(bond_intact_.size(), nb) && same(bond_radius_.size(), nb) &&
-            same(bond_kn_.size(), nb) && same(bond_ks_.size(), nb) &&
-            same(bond_sigma_c_.size(), nb) && same(bond_tau_c_.size(), nb) &&
-            same(bond_state_.size(), nb) && same(bond_force_.size(), nb) &&
-            same(bond_torque_.size(), 2 * nb);
+  bool ok =
+      same(grain_vel_.size(), ng) && same(grain_angvel_.size(), ng) &&
+      same(grain_angmom_.size(), ng) && same(grain_q_.size(), ng) && same(grain_mass_.size(), ng) &&
+      same(grain_first_sphere_.size(), ng) && same(grain_nsph_.size(), ng) &&
+      same(grain_id_.size(), ng) && same(grain_fixed_.size(), ng) &&
+      same(grain_force_.size(), ng) && same(grain_torque_.size(), ng) &&
+      same(grain_fext_.size(), ng) && same(grain_inertia_.size(), ng) &&
+      same(grain_pos0_.size(), ng) && same(sphere_offset_.size(), ns) &&
+      same(sphere_ref_pos_.size(), ns) && same(sphere_rad_.size(), ns) &&
+      same(sphere_grain_.size(), ns) && same(pair_b_.size(), np) && same(pair_shear_.size(), np) &&
+      same(pair_force_.size(), np) && same(pair_torque_.size(), 2 * np) &&
+      same(pair_fn_.size(), np) && same(bond_b_.size(), nb) && same(bond_id_.size(), nb) &&
+      same(bond_intact_.size(), nb) && same(bond_radius_.size(), nb) && same(bond_kn_.size(), nb) &&
+      same(bond_ks_.size(), nb) && same(bond_sigma_c_.size(), nb) && same(bond_tau_c_.size(), nb) &&
+      same(bond_state_.size(), nb) && same(bond_force_.size(), nb) &&
+      same(bond_torque_.size(), 2 * nb);
   for (std::size_t i = 0; ok && i < ns; ++i) ok = sphere_grain_[i] < ng;
   for (std::size_t k = 0; ok && k < nb; ++k) ok = bond_a_[k] < ns && bond_b_[k] < ns;
   for (std::size_t k = 0; ok && k < np; ++k) ok = pair_a_[k] < ns && pair_b_[k] < ns;
   for (std::size_t g = 0; ok && g < ng; ++g) ok = grain_first_sphere_[g] + grain_nsph_[g] <= ns;
-  for (const auto& c : wall_contacts_) ok = ok && c.sphere < ns && c.wall < planes_.size() + cylinders_.size();
+  for (const auto& c : wall_contacts_)
+    ok = ok && c.sphere < ns && c.wall < planes_.size() + cylinders_.size();
   ok = ok && wall_motion_since_rebuild_.size() == planes_.size() + cylinders_.size();
-  auto csr_ok = [&](const std::vector<std::uint32_t>& start, const std::vector<std::uint32_t>& items,
-                    std::size_t n_items) {
+  auto csr_ok = [&](const std::vector<std::uint32_t>& start,
+                    const std::vector<std::uint32_t>& items, std::size_t n_items) {
     if (start.empty()) return items.empty();
     if (start.size() != ng + 1 || start.back() != items.size()) return false;
-    for (std::size_t g = 0; g < ng; ++g) if (start[g] > start[g + 1]) return false;
-    for (auto it : items) if ((it >> 1) >= n_items) return false;
+    for (std::size_t g = 0; g < ng; ++g)
+      if (start[g] > start[g + 1]) return false;
+    for (auto it : items)
+      if ((it >> 1) >= n_items) return false;
     return true;
   };
   ok = ok && csr_ok(pair_csr_start_, pair_csr_, np) && csr_ok(bond_csr_start_, bond_csr_, nb);
