@@ -118,9 +118,10 @@ int run_check(const CheckOptions& o) {
     effective = io::Config::load(file, lab::lab_schema(), o.overrides).to_toml();
   } else if (kind == "calibrate") {
     const auto in = calibrate::read_calibration(file, o.overrides);
-    description = fmt::format("an `arenite calibrate` configuration: {} free parameters, {} targets, {} lab tests, "
-                              "at most {} simulations on {} grains",
-                              in.parameters.size(), in.targets.size(), in.tests.size(), in.max_simulations, in.grains);
+    description = fmt::format(
+        "an `arenite calibrate` configuration: {} free parameters, {} targets, {} lab tests, "
+        "at most {} simulations on {} grains",
+        in.parameters.size(), in.targets.size(), in.tests.size(), in.max_simulations, in.grains);
     effective = io::Config::load(file, calibrate::calibration_schema(), o.overrides).to_toml();
   } else if (kind == "material") {
     io::Schema schema;
@@ -136,8 +137,8 @@ int run_check(const CheckOptions& o) {
                               material.stiffness_ratio, material.porosity);
     effective = cfg.to_toml();
   } else {
-    throw InputError(
-        fmt::format("--kind {}: unknown kind, allowed: auto, run, sample, lab, material, calibrate", kind));
+    throw InputError(fmt::format(
+        "--kind {}: unknown kind, allowed: auto, run, sample, lab, material, calibrate", kind));
   }
   fmt::print("{}: valid — {}\n", file.string(), description);
   if (o.print)

@@ -1,6 +1,8 @@
 // lab_tests/run_lab_test.cpp — see run_lab_test.hpp.
 #include "arenite/lab_tests/run_lab_test.hpp"
 
+#include <fmt/format.h>
+#include <omp.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -8,10 +10,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
-#include <omp.h>
 #include <sstream>
-
-#include <fmt/format.h>
 
 #include "arenite/engine/engine_config.hpp"
 #include "arenite/io/atomic_file.hpp"
@@ -36,7 +35,8 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 /// The run schema's float keys: inclusive maximum.
-io::KeySpec fkey(const char* name, double def, double lo, bool lo_ex, std::optional<double> hi, const char* desc) {
+io::KeySpec fkey(const char* name, double def, double lo, bool lo_ex, std::optional<double> hi,
+                 const char* desc) {
   return io::float_key(name, def, lo, lo_ex, hi, false, desc);
 }
 
@@ -50,28 +50,49 @@ io::SectionSpec test_schema() {
   s.description = "the virtual lab test (UCS or triaxial compression)";
   s.keys = {
       io::string_key("type", "ucs", {"ucs", "triaxial", "vnotch"},
-           "ucs: platens only; triaxial: consolidation to sigma3, then axial loading; vnotch: V-notch line loading with photo-stress analysis"),
-      fkey("confining_pressure_mpa", 0.0, 0.0, false, 1000.0, "sigma3, MPa (0 for UCS, > 0 for triaxial)"),
-      io::string_key("confinement", "membrane", {"membrane", "servo_cylinder"}, "how sigma3 is applied in a triaxial test"),
-      fkey("axial_strain_rate_per_s", 0.0, 0.0, false, 1e4, "numerical axial strain rate, 1/s (0 = automatic)"),
-      fkey("max_inertial_number", d.max_inertial_number, 0.0, true, 1e-2, "automatic rate: I = rate*d*sqrt(rho/p_ref) at most this"),
-      fkey("wave_transits_to_peak", d.wave_transits_to_peak, 1.0, false, 1e6, "automatic rate: elastic-wave transits of the height to reach sigma_c/E"),
-      fkey("stop_stress_fraction", d.stop_stress_fraction, 0.0, true, 1.0, "stop when the (deviator) stress falls to this fraction of the peak"),
-      fkey("peak_guard_fraction", d.peak_guard_fraction, 0.0, false, 1.0, "stress-drop rule armed once the peak exceeds this fraction of the mean bond strength"),
+                     "ucs: platens only; triaxial: consolidation to sigma3, then axial loading; "
+                     "vnotch: V-notch line loading with photo-stress analysis"),
+      fkey("confining_pressure_mpa", 0.0, 0.0, false, 1000.0,
+           "sigma3, MPa (0 for UCS, > 0 for triaxial)"),
+      io::string_key("confinement", "membrane", {"membrane", "servo_cylinder"},
+                     "how sigma3 is applied in a triaxial test"),
+      fkey("axial_strain_rate_per_s", 0.0, 0.0, false, 1e4,
+           "numerical axial strain rate, 1/s (0 = automatic)"),
+      fkey("max_inertial_number", d.max_inertial_number, 0.0, true, 1e-2,
+           "automatic rate: I = rate*d*sqrt(rho/p_ref) at most this"),
+      fkey("wave_transits_to_peak", d.wave_transits_to_peak, 1.0, false, 1e6,
+           "automatic rate: elastic-wave transits of the height to reach sigma_c/E"),
+      fkey("stop_stress_fraction", d.stop_stress_fraction, 0.0, true, 1.0,
+           "stop when the (deviator) stress falls to this fraction of the peak"),
+      fkey("peak_guard_fraction", d.peak_guard_fraction, 0.0, false, 1.0,
+           "stress-drop rule armed once the peak exceeds this fraction of the mean bond strength"),
       fkey("max_axial_strain", d.max_axial_strain, 0.0, true, 0.5, "stop at this axial strain"),
-      fkey("post_peak_axial_strain", d.post_peak_axial_strain, 0.0, false, 0.5, "stop this far in axial strain past the peak (0 = off)"),
-      fkey("record_every_axial_strain", d.record_every_axial_strain, 0.0, true, 0.01, "curve.csv row every this much axial strain"),
+      fkey("post_peak_axial_strain", d.post_peak_axial_strain, 0.0, false, 0.5,
+           "stop this far in axial strain past the peak (0 = off)"),
+      fkey("record_every_axial_strain", d.record_every_axial_strain, 0.0, true, 0.01,
+           "curve.csv row every this much axial strain"),
       io::integer_key("max_steps", 0, 0, 1e15, "cap on loading steps (0 = none)"),
-      fkey("consolidation_tolerance", d.consolidation_tolerance, 0.0, true, 0.5, "consolidation done when platen and lateral stresses are within this fraction of sigma3"),
-      io::integer_key("max_consolidation_steps", static_cast<std::int64_t>(d.max_consolidation_steps), 200, 1e12, "consolidation step cap"),
-      io::integer_key("membrane_update_steps", d.membrane_update_steps, 1, 1e6, "membrane forces recomputed every N steps"),
-      fkey("membrane_cell_diameters", d.membrane_cell_diameters, 0.0, true, 20.0, "membrane cell size in mean grain diameters"),
-      fkey("platen_friction_coefficient", d.platen_friction_coefficient, 0.0, false, 10.0, "grain-platen friction"),
-      fkey("gauge_half_height_fraction", d.gauge_half_height_fraction, 0.0, true, 0.5, "lateral gauge band: +/- this fraction of the height about mid-height"),
-      io::string_key("specimen_dir", "", {}, "load this saved specimen (DIR/specimen.bin) instead of building one"),
-      io::string_key("lab_curve", "", {}, "CSV (axial_stress_mpa, axial_strain, lateral_strain) to overlay and reduce"),
+      fkey(
+          "consolidation_tolerance", d.consolidation_tolerance, 0.0, true, 0.5,
+          "consolidation done when platen and lateral stresses are within this fraction of sigma3"),
+      io::integer_key("max_consolidation_steps",
+                      static_cast<std::int64_t>(d.max_consolidation_steps), 200, 1e12,
+                      "consolidation step cap"),
+      io::integer_key("membrane_update_steps", d.membrane_update_steps, 1, 1e6,
+                      "membrane forces recomputed every N steps"),
+      fkey("membrane_cell_diameters", d.membrane_cell_diameters, 0.0, true, 20.0,
+           "membrane cell size in mean grain diameters"),
+      fkey("platen_friction_coefficient", d.platen_friction_coefficient, 0.0, false, 10.0,
+           "grain-platen friction"),
+      fkey("gauge_half_height_fraction", d.gauge_half_height_fraction, 0.0, true, 0.5,
+           "lateral gauge band: +/- this fraction of the height about mid-height"),
+      io::string_key("specimen_dir", "", {},
+                     "load this saved specimen (DIR/specimen.bin) instead of building one"),
+      io::string_key("lab_curve", "", {},
+                     "CSV (axial_stress_mpa, axial_strain, lateral_strain) to overlay and reduce"),
   };
-  for (auto& k : vnotch_test_keys()) s.keys.push_back(std::move(k));  // test.type = "vnotch" (vnotch_test.hpp)
+  for (auto& k : vnotch_test_keys())
+    s.keys.push_back(std::move(k));  // test.type = "vnotch" (vnotch_test.hpp)
   return s;
 }
 
@@ -82,17 +103,22 @@ io::SectionSpec output_schema() {
   s.description = "what the run writes besides summary.json, curve.csv and cracks.csv";
   s.keys = {
       io::bool_key("vtk", d.vtk, "write ParaView files to DIR/vtk"),
-      fkey("vtk_every_axial_strain", d.vtk_every_axial_strain, 0.0, true, 1.0, "a VTK frame every this much axial strain"),
+      fkey("vtk_every_axial_strain", d.vtk_every_axial_strain, 0.0, true, 1.0,
+           "a VTK frame every this much axial strain"),
       io::bool_key("plots", d.plots, "write PNG plots to DIR/plots (needs gnuplot)"),
       fkey("section_half_thickness_diameters", d.section_half_thickness_diameters, 0.0, true, 10.0,
            "mid-section slab half thickness, mean grain diameters"),
-      io::string_key("progress", d.progress, {"auto", "on", "off"}, "progress line on stderr (auto: when stderr is a terminal, else every 30 s)"),
-      io::bool_key("checkpoints", d.checkpoints, "write checkpoints to DIR/checkpoints (arenite resume DIR continues a run)"),
-      io::integer_key("checkpoint_every_steps", static_cast<std::int64_t>(d.checkpoint_every_steps), 0, 1e15,
-           "a checkpoint every this many engine steps (0 = about five during the expected loading)"),
+      io::string_key("progress", d.progress, {"auto", "on", "off"},
+                     "progress line on stderr (auto: when stderr is a terminal, else every 30 s)"),
+      io::bool_key("checkpoints", d.checkpoints,
+                   "write checkpoints to DIR/checkpoints (arenite resume DIR continues a run)"),
+      io::integer_key(
+          "checkpoint_every_steps", static_cast<std::int64_t>(d.checkpoint_every_steps), 0, 1e15,
+          "a checkpoint every this many engine steps (0 = about five during the expected loading)"),
       fkey("checkpoint_every_minutes", d.checkpoint_every_minutes, 0.0, false, 1e6,
            "also a checkpoint every this many minutes of wall time (0 = off)"),
-      io::integer_key("checkpoints_kept", static_cast<std::int64_t>(d.checkpoints_kept), 1, 1e6, "keep the newest N checkpoints"),
+      io::integer_key("checkpoints_kept", static_cast<std::int64_t>(d.checkpoints_kept), 1, 1e6,
+                      "keep the newest N checkpoints"),
   };
   return s;
 }
@@ -107,7 +133,8 @@ io::SectionSpec lattice_sample_schema() {
       fkey("height_mm", 90.0, 0.0, true, 1e4, "cylinder height, mm (paper: 90)"),
       io::integer_key("seed", 42, 0, 9e18, "random seed"),
   };
-  for (auto& k : vnotch_sample_keys()) s.keys.push_back(std::move(k));  // the V-notch block (vnotch_test.hpp)
+  for (auto& k : vnotch_sample_keys())
+    s.keys.push_back(std::move(k));  // the V-notch block (vnotch_test.hpp)
   return s;
 }
 
@@ -143,28 +170,33 @@ RunInputs inputs_from_config(const io::Config& cfg, const fs::path& file, const 
   in.config_base_dir = base;
   in.config_json = cfg.to_json(false);
   in.config_toml = cfg.to_toml();
-  if (cfg.has_section("material")) in.material = model::material_from_config(cfg.section("material"));
+  if (cfg.has_section("material"))
+    in.material = model::material_from_config(cfg.section("material"));
   try {
     in.material.validate();
   } catch (const std::invalid_argument& e) {
     throw InputError(fmt::format("{}: [material]: {}", file.string(), e.what()));
   }
-  if (cfg.has_section("engine")) in.engine = engine::engine_options_from_config(cfg.section("engine"));
+  if (cfg.has_section("engine"))
+    in.engine = engine::engine_options_from_config(cfg.section("engine"));
   const auto& t = cfg.section("test");
   auto& o = in.test;
   o.kind = t.get_string("type") == "triaxial" ? TestKind::Triaxial : TestKind::Ucs;
-  if (t.get_string("type") == "vnotch") in.vnotch = std::make_shared<const VNotchInputs>(parse_vnotch_inputs(cfg, file));
+  if (t.get_string("type") == "vnotch")
+    in.vnotch = std::make_shared<const VNotchInputs>(parse_vnotch_inputs(cfg, file));
   o.confining_pressure_pa = t.get_float("confining_pressure_mpa") * 1e6;
   if (o.kind == TestKind::Ucs && o.confining_pressure_pa != 0) {
-    throw InputError(fmt::format("{}: test.confining_pressure_mpa = {} with test.type = \"ucs\": a UCS test has "
-                                 "no confinement (set type = \"triaxial\" or the pressure to 0)",
-                                 t.origin("confining_pressure_mpa"), o.confining_pressure_pa * 1e-6));
+    throw InputError(
+        fmt::format("{}: test.confining_pressure_mpa = {} with test.type = \"ucs\": a UCS test has "
+                    "no confinement (set type = \"triaxial\" or the pressure to 0)",
+                    t.origin("confining_pressure_mpa"), o.confining_pressure_pa * 1e-6));
   }
   if (o.kind == TestKind::Triaxial && !(o.confining_pressure_pa > 0)) {
-    throw InputError(fmt::format("{}: test.type = \"triaxial\" needs test.confining_pressure_mpa > 0",
-                                 t.origin("type")));
+    throw InputError(fmt::format(
+        "{}: test.type = \"triaxial\" needs test.confining_pressure_mpa > 0", t.origin("type")));
   }
-  o.confinement = t.get_string("confinement") == "membrane" ? Confinement::Membrane : Confinement::ServoCylinder;
+  o.confinement = t.get_string("confinement") == "membrane" ? Confinement::Membrane
+                                                            : Confinement::ServoCylinder;
   o.axial_strain_rate_per_s = t.get_float("axial_strain_rate_per_s");
   o.max_inertial_number = t.get_float("max_inertial_number");
   o.wave_transits_to_peak = t.get_float("wave_transits_to_peak");
@@ -182,31 +214,35 @@ RunInputs inputs_from_config(const io::Config& cfg, const fs::path& file, const 
   o.gauge_half_height_fraction = t.get_float("gauge_half_height_fraction");
   in.specimen_dir = t.get_string("specimen_dir");
   in.lab_curve = t.get_string("lab_curve");
-  if (!in.lab_curve.empty() && fs::path(in.lab_curve).is_relative()) in.lab_curve = (base / in.lab_curve).string();
-  if (!in.specimen_dir.empty() && fs::path(in.specimen_dir).is_relative()) in.specimen_dir = (base / in.specimen_dir).string();
+  if (!in.lab_curve.empty() && fs::path(in.lab_curve).is_relative())
+    in.lab_curve = (base / in.lab_curve).string();
+  if (!in.specimen_dir.empty() && fs::path(in.specimen_dir).is_relative())
+    in.specimen_dir = (base / in.specimen_dir).string();
   if (!in.lab_curve.empty()) {  // read now: a bad file is bad input, before any output
-    const auto tab = io::read_numeric_csv(in.lab_curve, {"axial_stress_mpa", "axial_strain", "lateral_strain"}, 3);
+    const auto tab = io::read_numeric_csv(
+        in.lab_curve, {"axial_stress_mpa", "axial_strain", "lateral_strain"}, 3);
     (void)tab;
   }
   if (cfg.has_section("output")) {
-  const auto& out = cfg.section("output");
-  in.output.vtk = out.get_bool("vtk");
-  in.output.vtk_every_axial_strain = out.get_float("vtk_every_axial_strain");
-  in.output.plots = out.get_bool("plots");
-  in.output.section_half_thickness_diameters = out.get_float("section_half_thickness_diameters");
-  in.output.progress = out.get_string("progress");
-  in.output.checkpoints = out.get_bool("checkpoints");
-  in.output.checkpoint_every_steps = static_cast<std::uint64_t>(out.get_int("checkpoint_every_steps"));
-  in.output.checkpoint_every_minutes = out.get_float("checkpoint_every_minutes");
-  in.output.checkpoints_kept = static_cast<std::size_t>(out.get_int("checkpoints_kept"));
+    const auto& out = cfg.section("output");
+    in.output.vtk = out.get_bool("vtk");
+    in.output.vtk_every_axial_strain = out.get_float("vtk_every_axial_strain");
+    in.output.plots = out.get_bool("plots");
+    in.output.section_half_thickness_diameters = out.get_float("section_half_thickness_diameters");
+    in.output.progress = out.get_string("progress");
+    in.output.checkpoints = out.get_bool("checkpoints");
+    in.output.checkpoint_every_steps =
+        static_cast<std::uint64_t>(out.get_int("checkpoint_every_steps"));
+    in.output.checkpoint_every_minutes = out.get_float("checkpoint_every_minutes");
+    in.output.checkpoints_kept = static_cast<std::size_t>(out.get_int("checkpoints_kept"));
   }
   in.sample_grains = 2000;
   if (cfg.has_section("sample")) {
-  const auto& sm = cfg.section("sample");
-  in.sample_grains = static_cast<std::size_t>(sm.get_int("grains"));
-  in.sample_diameter_m = sm.get_float("diameter_mm") * 1e-3;
-  in.sample_height_m = sm.get_float("height_mm") * 1e-3;
-  in.sample_seed = static_cast<std::uint64_t>(sm.get_int("seed"));
+    const auto& sm = cfg.section("sample");
+    in.sample_grains = static_cast<std::size_t>(sm.get_int("grains"));
+    in.sample_diameter_m = sm.get_float("diameter_mm") * 1e-3;
+    in.sample_height_m = sm.get_float("height_mm") * 1e-3;
+    in.sample_seed = static_cast<std::uint64_t>(sm.get_int("seed"));
   }
   return in;
 }
@@ -226,7 +262,9 @@ sample::Specimen make_specimen(const RunInputs& in) {
 
 namespace {
 
-std::array<double, 3> a3(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+std::array<double, 3> a3(const Vec3& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 struct VtkSeries {
   fs::path dir;
@@ -241,8 +279,9 @@ void write_vtk_frame(VtkSeries& vs, const engine::Simulation& sim, const Compres
   {
     report::VtkMesh m;
     const auto stress = measure::grain_stresses(sim, st.frame.porosity);
-    report::VtkArray radius{"radius_m", 1, {}, false}, gid{"grain_id", 1, {}, true}, vel{"velocity_m_s", 3, {}, false},
-        disp{"displacement_m", 3, {}, false}, sig{"stress_pa", 9, {}, false}, svm{"deviator_stress_pa", 1, {}, false};
+    report::VtkArray radius{"radius_m", 1, {}, false}, gid{"grain_id", 1, {}, true},
+        vel{"velocity_m_s", 3, {}, false}, disp{"displacement_m", 3, {}, false},
+        sig{"stress_pa", 9, {}, false}, svm{"deviator_stress_pa", 1, {}, false};
     for (std::size_t s = 0; s < sim.sphere_count(); ++s) {
       const std::uint32_t g = sim.sphere_grains()[s];
       m.points.push_back(a3(sim.sphere_positions()[s]));
@@ -268,7 +307,8 @@ void write_vtk_frame(VtkSeries& vs, const engine::Simulation& sim, const Compres
     report::VtkMesh m;
     m.cell_kind = report::VtkCellKind::Line;
     for (const auto& p : sim.sphere_positions()) m.points.push_back(a3(p));
-    report::VtkArray intact{"intact", 1, {}, true}, ts{"tensile_stress_pa", 1, {}, false}, ss{"shear_stress_pa", 1, {}, false};
+    report::VtkArray intact{"intact", 1, {}, true}, ts{"tensile_stress_pa", 1, {}, false},
+        ss{"shear_stress_pa", 1, {}, false};
     for (std::size_t b = 0; b < sim.bond_count(); ++b) {
       const auto v = sim.bond(b);
       m.cells.push_back({static_cast<long>(v.sphere_a), static_cast<long>(v.sphere_b)});
@@ -283,8 +323,8 @@ void write_vtk_frame(VtkSeries& vs, const engine::Simulation& sim, const Compres
   // cracks so far
   {
     report::VtkMesh m;
-    report::VtkArray mode{"mode_shear", 1, {}, true}, time{"time_s", 1, {}, false}, nrm{"normal", 3, {}, false},
-        rad{"radius_m", 1, {}, false};
+    report::VtkArray mode{"mode_shear", 1, {}, true}, time{"time_s", 1, {}, false},
+        nrm{"normal", 3, {}, false}, rad{"radius_m", 1, {}, false};
     for (const auto& c : sim.cracks()) {
       m.points.push_back(a3(c.position));
       mode.values.push_back(c.mode == engine::CrackMode::Shear ? 1 : 0);
@@ -305,7 +345,8 @@ void write_vtk_frame(VtkSeries& vs, const engine::Simulation& sim, const Compres
     for (const auto& p : sim.plane_walls()) {
       const long base = static_cast<long>(m.points.size());
       const Vec3 c = p.point;
-      for (const auto& [dx, dy] : {std::pair{-h, -h}, {h, -h}, {h, h}, {-h, h}}) m.points.push_back({c.x() + dx, c.y() + dy, c.z()});
+      for (const auto& [dx, dy] : {std::pair{-h, -h}, {h, -h}, {h, h}, {-h, h}})
+        m.points.push_back({c.x() + dx, c.y() + dy, c.z()});
       m.cells.push_back({base, base + 1, base + 2, base + 3});
       force.values.push_back(p.normal_force());
     }
@@ -351,10 +392,13 @@ nlohmann::json isrm_json(const lab::IsrmResult& r) {
                       {"poisson_ratio", r.poisson_ratio},
                       {"max_volumetric_strain", r.max_volumetric_strain}};
   j["volumetric_reversal_stress_mpa"] =
-      r.volumetric_reversal_stress_pa ? nlohmann::json(*r.volumetric_reversal_stress_pa * 1e-6) : nlohmann::json();
-  j["volumetric_reversal_axial_strain"] =
-      r.volumetric_reversal_axial_strain ? nlohmann::json(*r.volumetric_reversal_axial_strain) : nlohmann::json();
-  j["post_peak_drop_fraction"] = r.post_peak_drop_fraction ? nlohmann::json(*r.post_peak_drop_fraction) : nlohmann::json();
+      r.volumetric_reversal_stress_pa ? nlohmann::json(*r.volumetric_reversal_stress_pa * 1e-6)
+                                      : nlohmann::json();
+  j["volumetric_reversal_axial_strain"] = r.volumetric_reversal_axial_strain
+                                              ? nlohmann::json(*r.volumetric_reversal_axial_strain)
+                                              : nlohmann::json();
+  j["post_peak_drop_fraction"] =
+      r.post_peak_drop_fraction ? nlohmann::json(*r.post_peak_drop_fraction) : nlohmann::json();
   return j;
 }
 
@@ -370,15 +414,17 @@ namespace {
 
 /// The process-local side of a run: where it writes, how it reports progress, and the
 /// checkpoints. Everything the results depend on lives in the Simulation and RunLoopState.
-nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engine::Simulation& sim, RunLoopState& rs,
-                                std::optional<std::uint64_t> resumed_from_step, Clock::time_point wall0) {
+nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engine::Simulation& sim,
+                                RunLoopState& rs, std::optional<std::uint64_t> resumed_from_step,
+                                Clock::time_point wall0) {
   const int threads = std::max(1, ro.threads);
   const bool resuming = resumed_from_step.has_value();
   fs::create_directories(ro.out_dir);
   const fs::path vtk_dir = ro.out_dir / "vtk", plot_dir = ro.out_dir / "plots";
   if (in.output.vtk) fs::create_directories(vtk_dir);
   if (in.output.plots) fs::create_directories(plot_dir);
-  io::AppendingCsv curve_csv(ro.out_dir / "curve.csv", measure::curve_columns(), resuming, rs.test.curve.size());
+  io::AppendingCsv curve_csv(ro.out_dir / "curve.csv", measure::curve_columns(), resuming,
+                             rs.test.curve.size());
 
   const bool tty = isatty(fileno(stderr)) != 0;
   const bool progress = in.output.progress == "on" || (in.output.progress == "auto");
@@ -386,16 +432,19 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
   const std::string label = ro.label.empty() ? std::string(to_string(in.test.kind)) : ro.label;
 
   VtkSeries vtk{vtk_dir, rs.vtk};
-  const double strain_ref = in.material.bond_normal_strength_mean_pa / in.material.youngs_modulus_pa;
+  const double strain_ref =
+      in.material.bond_normal_strength_mean_pa / in.material.youngs_modulus_pa;
   auto last_print = Clock::now();
   std::uint64_t last_steps = sim.steps();
   auto last_steps_time = Clock::now();
   double steps_per_s = 0.0;
 
-  auto print_progress = [&](const engine::Simulation& s, const CompressionTestState& st, bool force) {
+  auto print_progress = [&](const engine::Simulation& s, const CompressionTestState& st,
+                            bool force) {
     if (!progress) return;
     const auto now = Clock::now();
-    if (!force && std::chrono::duration<double>(now - last_print).count() < progress_every_s) return;
+    if (!force && std::chrono::duration<double>(now - last_print).count() < progress_every_s)
+      return;
     const double dt_wall = std::chrono::duration<double>(now - last_steps_time).count();
     if (dt_wall > 0) steps_per_s = static_cast<double>(s.steps() - last_steps) / dt_wall;
     last_steps = s.steps();
@@ -403,35 +452,41 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
     last_print = now;
     std::string line;
     if (st.phase == TestPhase::Consolidation) {
-      line = fmt::format("[{}] consolidating to {:.1f} MPa: platen {:.2f} MPa, {} steps, {:.3g} steps/s", label,
-                         in.test.confining_pressure_pa * 1e-6,
-                         s.plane_walls()[st.top_platen].normal_force() / st.frame.area_m2 * 1e-6,
-                         st.consolidation_steps, steps_per_s);
+      line = fmt::format(
+          "[{}] consolidating to {:.1f} MPa: platen {:.2f} MPa, {} steps, {:.3g} steps/s", label,
+          in.test.confining_pressure_pa * 1e-6,
+          s.plane_walls()[st.top_platen].normal_force() / st.frame.area_m2 * 1e-6,
+          st.consolidation_steps, steps_per_s);
     } else {
       const auto& p = st.curve.back();
       const double peak_strain = st.curve[st.peak_index].axial_strain;
       const double end_strain = std::min(
           in.test.max_axial_strain,
           st.stop_rule_armed && p.deviator_stress_pa < st.peak_deviator_pa
-              ? peak_strain + (in.test.post_peak_axial_strain > 0 ? in.test.post_peak_axial_strain : 0.3 * peak_strain)
+              ? peak_strain + (in.test.post_peak_axial_strain > 0 ? in.test.post_peak_axial_strain
+                                                                  : 0.3 * peak_strain)
               : std::max(1.6 * strain_ref, 1.3 * p.axial_strain));
-      const double steps_left = std::max(0.0, end_strain - p.axial_strain) / (st.strain_rate_per_s * s.timestep());
-      line = fmt::format("[{}] strain {:.3f} %  stress {:.1f} MPa (peak {:.1f})  cracks {}T/{}S  {:.3g} steps/s  ~{} left",
-                         label, 100 * p.axial_strain, p.axial_stress_pa * 1e-6,
-                         (st.peak_deviator_pa + p.confining_stress_pa) * 1e-6, p.cracks_tensile, p.cracks_shear,
-                         steps_per_s, format_duration(steps_per_s > 0 ? steps_left / steps_per_s : -1));
+      const double steps_left =
+          std::max(0.0, end_strain - p.axial_strain) / (st.strain_rate_per_s * s.timestep());
+      line = fmt::format(
+          "[{}] strain {:.3f} %  stress {:.1f} MPa (peak {:.1f})  cracks {}T/{}S  {:.3g} steps/s  "
+          "~{} left",
+          label, 100 * p.axial_strain, p.axial_stress_pa * 1e-6,
+          (st.peak_deviator_pa + p.confining_stress_pa) * 1e-6, p.cracks_tensile, p.cracks_shear,
+          steps_per_s, format_duration(steps_per_s > 0 ? steps_left / steps_per_s : -1));
     }
     std::fprintf(stderr, tty ? "\r%-110s" : "%s\n", line.c_str());
     std::fflush(stderr);
   };
 
-  auto on_record = [&](const engine::Simulation& s, const CompressionTestState& st, const measure::CurvePoint& p) {
+  auto on_record = [&](const engine::Simulation& s, const CompressionTestState& st,
+                       const measure::CurvePoint& p) {
     curve_csv.append(measure::curve_row(p));
     if (st.curve.size() - 1 == st.peak_index) {  // new maximum: a candidate stage snapshot
       if (rs.snapshot_counter++ % rs.snapshot_stride == 0) {
-        rs.snapshots.push_back(measure::capture_section(s, rs.reference_positions_by_id, st.frame.axis_y_m,
-                                                        in.output.section_half_thickness_diameters *
-                                                            st.frame.mean_grain_diameter_m));
+        rs.snapshots.push_back(measure::capture_section(
+            s, rs.reference_positions_by_id, st.frame.axis_y_m,
+            in.output.section_half_thickness_diameters * st.frame.mean_grain_diameter_m));
         rs.snapshots.back().axial_strain = p.axial_strain;
         rs.snapshots.back().axial_stress_pa = p.axial_stress_pa;
         rs.snapshot_curve_index.push_back(st.curve.size() - 1);
@@ -455,7 +510,9 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
     print_progress(s, st, false);
   };
   CompressionTestObserver obs;
-  obs.on_consolidation_chunk = [&](const engine::Simulation& s, const CompressionTestState& st) { print_progress(s, st, false); };
+  obs.on_consolidation_chunk = [&](const engine::Simulation& s, const CompressionTestState& st) {
+    print_progress(s, st, false);
+  };
   obs.on_loading_start = [&](const engine::Simulation& s, const CompressionTestState&) {
     rs.reference_positions_by_id = measure::positions_by_id(s);
   };
@@ -471,7 +528,8 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
     rs.checkpoint_interval_steps = in.output.checkpoint_every_steps;
     if (rs.checkpoint_interval_steps == 0) {  // auto: about five during the expected loading
       const double expected_steps = 1.6 * strain_ref / (rs.test.strain_rate_per_s * sim.timestep());
-      rs.checkpoint_interval_steps = static_cast<std::uint64_t>(std::clamp(expected_steps / 5.0, 1000.0, 1e9));
+      rs.checkpoint_interval_steps =
+          static_cast<std::uint64_t>(std::clamp(expected_steps / 5.0, 1000.0, 1e9));
     }
     rs.next_checkpoint_step = sim.steps() + rs.checkpoint_interval_steps;
   }
@@ -485,17 +543,18 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
     if (!in.output.checkpoints) return;
     io::Checkpoint c;
     c.config_toml = in.config_toml;
-    c.run_metadata_json = nlohmann::json{{"command", "run"},
-                                         {"arenite_version", ARENITE_VERSION},
-                                         {"config_file", in.config_file.string()},
-                                         {"config_base_dir", in.config_base_dir.string()},
-                                         {"label", ro.label},
-                                         {"threads", threads},
-                                         {"step", sim.steps()},
-                                         {"time_s", sim.time()},
-                                         {"phase", static_cast<int>(st.phase)},
-                                         {"curve_points", st.curve.size()}}
-                              .dump();
+    c.run_metadata_json = nlohmann::json{
+        {"command", "run"},
+        {"arenite_version", ARENITE_VERSION},
+        {"config_file", in.config_file.string()},
+        {"config_base_dir", in.config_base_dir.string()},
+        {"label", ro.label},
+        {"threads", threads},
+        {"step", sim.steps()},
+        {"time_s", sim.time()},
+        {"phase", static_cast<int>(st.phase)},
+        {"curve_points",
+         st.curve.size()}}.dump();
     c.controller_state = encode_run_state(rs);
     c.engine_state = sim.serialize();
     const fs::path file = io::checkpoint_path(ro.out_dir, sim.steps());
@@ -515,16 +574,19 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
           save_checkpoint();
           throw InterruptedError(
               sig, in.output.checkpoints
-                       ? fmt::format("interrupted by {} at step {}; state saved in {}.\n  Continue with: arenite resume {}",
-                                     sig == SIGINT ? "SIGINT" : "SIGTERM", sim.steps(), last_checkpoint.string(),
-                                     ro.out_dir.string())
-                       : fmt::format("interrupted by {} at step {} (checkpoints are off: output.checkpoints = false)",
+                       ? fmt::format("interrupted by {} at step {}; state saved in {}.\n  Continue "
+                                     "with: arenite resume {}",
+                                     sig == SIGINT ? "SIGINT" : "SIGTERM", sim.steps(),
+                                     last_checkpoint.string(), ro.out_dir.string())
+                       : fmt::format("interrupted by {} at step {} (checkpoints are off: "
+                                     "output.checkpoints = false)",
                                      sig == SIGINT ? "SIGINT" : "SIGTERM", sim.steps()));
         }
         bool due = false;
         if (sim.steps() >= rs.next_checkpoint_step) {
           due = true;
-          while (rs.next_checkpoint_step <= sim.steps()) rs.next_checkpoint_step += rs.checkpoint_interval_steps;
+          while (rs.next_checkpoint_step <= sim.steps())
+            rs.next_checkpoint_step += rs.checkpoint_interval_steps;
         }
         if (in.output.checkpoint_every_minutes > 0 &&
             std::chrono::duration<double>(Clock::now() - last_checkpoint_time).count() >=
@@ -535,7 +597,8 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
     } catch (const InstabilityError& e) {
       throw InstabilityError(fmt::format(
           "{}\n  last good checkpoint: {}; outputs so far in {}", e.what(),
-          last_checkpoint.empty() ? std::string("none written yet") : last_checkpoint.string(), ro.out_dir.string()));
+          last_checkpoint.empty() ? std::string("none written yet") : last_checkpoint.string(),
+          ro.out_dir.string()));
     }
   }
   const double loop_s = std::chrono::duration<double>(Clock::now() - loop_start).count();
@@ -549,16 +612,27 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
   {
     std::vector<std::vector<double>> cols(13);
     for (const auto& c : sim.cracks()) {
-      const double row[13] = {c.time_s - st.loading_start_time_s, static_cast<double>(c.step), c.position.x(), c.position.y(),
-                              c.position.z(), c.normal.x(), c.normal.y(), c.normal.z(),
-                              c.mode == engine::CrackMode::Shear ? 1.0 : 0.0, c.tensile_stress_pa * 1e-6,
-                              c.shear_stress_pa * 1e-6, c.radius_m, c.time_s >= st.loading_start_time_s ? 1.0 : 0.0};
+      const double row[13] = {c.time_s - st.loading_start_time_s,
+                              static_cast<double>(c.step),
+                              c.position.x(),
+                              c.position.y(),
+                              c.position.z(),
+                              c.normal.x(),
+                              c.normal.y(),
+                              c.normal.z(),
+                              c.mode == engine::CrackMode::Shear ? 1.0 : 0.0,
+                              c.tensile_stress_pa * 1e-6,
+                              c.shear_stress_pa * 1e-6,
+                              c.radius_m,
+                              c.time_s >= st.loading_start_time_s ? 1.0 : 0.0};
       for (int k = 0; k < 13; ++k) cols[static_cast<std::size_t>(k)].push_back(row[k]);
     }
-    io::write_file_atomic(ro.out_dir / "cracks.csv",
-                          io::format_csv({"time_s", "step", "x_m", "y_m", "z_m", "normal_x", "normal_y", "normal_z",
-                                          "mode_shear", "tensile_stress_mpa", "shear_stress_mpa", "radius_m", "during_loading"},
-                                         cols));
+    io::write_file_atomic(
+        ro.out_dir / "cracks.csv",
+        io::format_csv(
+            {"time_s", "step", "x_m", "y_m", "z_m", "normal_x", "normal_y", "normal_z",
+             "mode_shear", "tensile_stress_mpa", "shear_stress_mpa", "radius_m", "during_loading"},
+            cols));
   }
 
   // reduction
@@ -567,7 +641,8 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
   lab::IsrmResult isrm;
   bool reduced = false;
   try {
-    isrm = measure::reduce_curve(st.curve, in.test.kind == TestKind::Ucs ? 0.0 : in.test.confining_pressure_pa);
+    isrm = measure::reduce_curve(
+        st.curve, in.test.kind == TestKind::Ucs ? 0.0 : in.test.confining_pressure_pa);
     reduced = true;
     results = isrm_json(isrm);
   } catch (const std::invalid_argument& e) {
@@ -591,13 +666,15 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
     }
     std::string used = "post-peak cracks";
     if (post.size() < 10) {
-      post.assign(loading.begin() + static_cast<std::ptrdiff_t>(loading.size() * 7 / 10), loading.end());
+      post.assign(loading.begin() + static_cast<std::ptrdiff_t>(loading.size() * 7 / 10),
+                  loading.end());
       used = "last 30 % of the cracks (fewer than 10 after the peak)";
     }
     measure::PlaneFitOptions po;
     po.inlier_distance_m = 2.0 * st.frame.mean_grain_diameter_m;
     const auto plane = measure::fit_failure_plane(post, po);
-    results["failure_plane_angle_deg"] = plane.valid ? nlohmann::json(plane.angle_to_horizontal_deg) : nlohmann::json();
+    results["failure_plane_angle_deg"] =
+        plane.valid ? nlohmann::json(plane.angle_to_horizontal_deg) : nlohmann::json();
     results["failure_plane"] = {{"valid", plane.valid},
                                 {"cracks_used", used},
                                 {"points", plane.points},
@@ -608,20 +685,27 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
                                 {"note", plane.note}};
   }
   const double inertial_peak = inertial_number_at_peak(st, in.material.grain_density_kg_m3);
-  if (inertial_peak > 1e-3) notes.push_back(fmt::format("inertial number at the peak {:.3g} exceeds 1e-3: not quasi-static", inertial_peak));
+  if (inertial_peak > 1e-3)
+    notes.push_back(fmt::format("inertial number at the peak {:.3g} exceeds 1e-3: not quasi-static",
+                                inertial_peak));
   if (in.test.kind == TestKind::Triaxial && !st.consolidation_converged) {
-    notes.push_back("consolidation reached max_consolidation_steps before the stresses settled within tolerance");
+    notes.push_back(
+        "consolidation reached max_consolidation_steps before the stresses settled within "
+        "tolerance");
   }
 
   // lab curve overlay
   std::optional<io::CsvTable> lab_tab;
   if (!in.lab_curve.empty()) {
-    lab_tab = io::read_numeric_csv(in.lab_curve, {"axial_stress_mpa", "axial_strain", "lateral_strain"}, 3);
+    lab_tab = io::read_numeric_csv(in.lab_curve,
+                                   {"axial_stress_mpa", "axial_strain", "lateral_strain"}, 3);
     try {
       lab::IsrmOptions lo;
-      lo.confining_pressure_pa = in.test.kind == TestKind::Ucs ? 0.0 : in.test.confining_pressure_pa;
-      const auto lr = lab::reduce_compression_curve(scaled(lab_tab->column("axial_stress_mpa"), 1e6),
-                                                    lab_tab->column("axial_strain"), lab_tab->column("lateral_strain"), lo);
+      lo.confining_pressure_pa =
+          in.test.kind == TestKind::Ucs ? 0.0 : in.test.confining_pressure_pa;
+      const auto lr = lab::reduce_compression_curve(
+          scaled(lab_tab->column("axial_stress_mpa"), 1e6), lab_tab->column("axial_strain"),
+          lab_tab->column("lateral_strain"), lo);
       results["lab_curve"] = isrm_json(lr);
       results["lab_curve"]["file"] = in.lab_curve;
     } catch (const std::invalid_argument& e) {
@@ -633,7 +717,8 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
   nlohmann::json plots = nlohmann::json::array();
   if (in.output.plots) {
     try {
-      if (!report::gnuplot_available()) throw std::runtime_error("gnuplot with the pngcairo terminal was not found");
+      if (!report::gnuplot_available())
+        throw std::runtime_error("gnuplot with the pngcairo terminal was not found");
       std::vector<double> ea, el, ev, s1, q, ct, cs;
       for (const auto& p : st.curve) {
         ea.push_back(100 * p.axial_strain);
@@ -644,15 +729,19 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
         ct.push_back(static_cast<double>(p.cracks_tensile));
         cs.push_back(static_cast<double>(p.cracks_shear));
       }
-      const std::string what = in.test.kind == TestKind::Ucs ? "UCS"
-                                                             : fmt::format("triaxial, sigma3 = {:g} MPa", in.test.confining_pressure_pa * 1e-6);
+      const std::string what =
+          in.test.kind == TestKind::Ucs
+              ? "UCS"
+              : fmt::format("triaxial, sigma3 = {:g} MPa", in.test.confining_pressure_pa * 1e-6);
       std::vector<report::CurveSeries> ss{{"simulation", ea, s1, "lines lw 2"}};
-      std::vector<report::CurveSeries> sv{{"axial (sim.)", ea, s1, "lines lw 2 lc rgb '#1f77b4'"},
-                                          {"lateral (sim.)", el, s1, "lines lw 2 lc rgb '#2ca02c'"},
-                                          {"volumetric (sim.)", ev, s1, "lines lw 2 lc rgb '#d62728'"}};
+      std::vector<report::CurveSeries> sv{
+          {"axial (sim.)", ea, s1, "lines lw 2 lc rgb '#1f77b4'"},
+          {"lateral (sim.)", el, s1, "lines lw 2 lc rgb '#2ca02c'"},
+          {"volumetric (sim.)", ev, s1, "lines lw 2 lc rgb '#d62728'"}};
       std::vector<report::CurveSeries> sq{{"simulation", ea, q, "lines lw 2"}};
       if (lab_tab) {
-        const auto lea = scaled(lab_tab->column("axial_strain"), 100), lel = scaled(lab_tab->column("lateral_strain"), 100);
+        const auto lea = scaled(lab_tab->column("axial_strain"), 100),
+                   lel = scaled(lab_tab->column("lateral_strain"), 100);
         std::vector<double> lev(lea.size()), lq(lea.size());
         const auto& ls = lab_tab->column("axial_stress_mpa");
         for (std::size_t i = 0; i < lea.size(); ++i) {
@@ -665,13 +754,16 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
         sv.push_back({"volumetric (lab)", lev, ls, "lines lw 2 dt 2 lc rgb '#d62728'"});
         sq.push_back({"lab", lea, lq, "lines lw 2 dt 2 lc rgb 'black'"});
       }
-      report::plot_curves(plot_dir / "stress_strain.png", "Axial stress - axial strain (" + what + ")", "axial strain (%)",
+      report::plot_curves(plot_dir / "stress_strain.png",
+                          "Axial stress - axial strain (" + what + ")", "axial strain (%)",
                           "axial stress (MPa)", ss);
-      report::plot_curves(plot_dir / "strains_vs_stress.png", "Axial, lateral and volumetric strain (" + what + ")",
-                          "strain (%)", "axial stress (MPa)", sv);
-      report::plot_curves(plot_dir / "deviator.png", "Deviator stress (" + what + ")", "axial strain (%)",
-                          "deviator stress q = sigma1 - sigma3 (MPa)", sq);
-      report::plot_curves(plot_dir / "cracks.png", "Micro-cracks (" + what + ")", "axial strain (%)", "cracks",
+      report::plot_curves(plot_dir / "strains_vs_stress.png",
+                          "Axial, lateral and volumetric strain (" + what + ")", "strain (%)",
+                          "axial stress (MPa)", sv);
+      report::plot_curves(plot_dir / "deviator.png", "Deviator stress (" + what + ")",
+                          "axial strain (%)", "deviator stress q = sigma1 - sigma3 (MPa)", sq);
+      report::plot_curves(plot_dir / "cracks.png", "Micro-cracks (" + what + ")",
+                          "axial strain (%)", "cracks",
                           {{"tensile", ea, ct, "lines lw 2"}, {"shear", ea, cs, "lines lw 2"}});
       plots.push_back("plots/stress_strain.png");
       plots.push_back("plots/strains_vs_stress.png");
@@ -689,25 +781,35 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
           return best;
         };
         const std::size_t idx[4] = {0, nearest(0.5), nearest(0.9), snapshots.size() - 1};
-        const char* names[4] = {"(i) initial", "(ii) intermediate", "(iii) intermediate", "(iv) verge of failure"};
+        const char* names[4] = {"(i) initial", "(ii) intermediate", "(iii) intermediate",
+                                "(iv) verge of failure"};
         std::vector<report::ArrowField> vf, df;
         for (int k = 0; k < 4; ++k) {
           const auto& s = snapshots[idx[k]];
           const std::string t = fmt::format("{} {:.2f} MPa", names[k], s.axial_stress_pa * 1e-6);
-          vf.push_back({t, scaled(s.x_m, 1e3), scaled(s.z_m, 1e3), s.vx_m_s, s.vz_m_s, s.speed_m_s, "m/s"});
-          df.push_back({t, scaled(s.x_m, 1e3), scaled(s.z_m, 1e3), s.ux_m, s.uz_m, s.displacement_m, "m"});
+          vf.push_back(
+              {t, scaled(s.x_m, 1e3), scaled(s.z_m, 1e3), s.vx_m_s, s.vz_m_s, s.speed_m_s, "m/s"});
+          df.push_back(
+              {t, scaled(s.x_m, 1e3), scaled(s.z_m, 1e3), s.ux_m, s.uz_m, s.displacement_m, "m"});
         }
         const double arrow = 1.5 * st.frame.mean_grain_diameter_m * 1e3;
-        report::plot_arrow_fields(plot_dir / "velocity_section.png", "Grain velocity, vertical mid-section (" + what + ")", vf, arrow);
-        report::plot_arrow_fields(plot_dir / "displacement_section.png",
-                                  "Grain displacement since loading began, vertical mid-section (" + what + ")", df, arrow);
+        report::plot_arrow_fields(plot_dir / "velocity_section.png",
+                                  "Grain velocity, vertical mid-section (" + what + ")", vf, arrow);
+        report::plot_arrow_fields(
+            plot_dir / "displacement_section.png",
+            "Grain displacement since loading began, vertical mid-section (" + what + ")", df,
+            arrow);
         plots.push_back("plots/velocity_section.png");
         plots.push_back("plots/displacement_section.png");
         nlohmann::json stages = nlohmann::json::array();
         for (int k = 0; k < 4; ++k) {
           const auto& s = snapshots[idx[k]];
-          stages.push_back({{"stage", names[k]}, {"axial_stress_mpa", s.axial_stress_pa * 1e-6}, {"axial_strain", s.axial_strain},
-                            {"grains", s.size()}, {"max_speed_m_s", s.max_speed_m_s()}, {"max_displacement_m", s.max_displacement_m()}});
+          stages.push_back({{"stage", names[k]},
+                            {"axial_stress_mpa", s.axial_stress_pa * 1e-6},
+                            {"axial_strain", s.axial_strain},
+                            {"grains", s.size()},
+                            {"max_speed_m_s", s.max_speed_m_s()},
+                            {"max_displacement_m", s.max_displacement_m()}});
         }
         results["section_stages"] = stages;
       }
@@ -721,10 +823,11 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
   const auto& eo = sim.options();
   nlohmann::json summary;
   summary["arenite_version"] = ARENITE_VERSION;
-  summary["test"] = {{"type", to_string(in.test.kind)},
-                     {"confinement", in.test.kind == TestKind::Ucs ? "none" : to_string(in.test.confinement)},
-                     {"confining_pressure_mpa", in.test.confining_pressure_pa * 1e-6},
-                     {"stop_stress_fraction", in.test.stop_stress_fraction}};
+  summary["test"] = {
+      {"type", to_string(in.test.kind)},
+      {"confinement", in.test.kind == TestKind::Ucs ? "none" : to_string(in.test.confinement)},
+      {"confining_pressure_mpa", in.test.confining_pressure_pa * 1e-6},
+      {"stop_stress_fraction", in.test.stop_stress_fraction}};
   summary["results"] = results;
   summary["specimen"] = {{"grains", sim.grain_count()},
                          {"spheres", sim.sphere_count()},
@@ -738,29 +841,36 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
                          {"height_m", st.frame.top_z_m - st.frame.bottom_z_m},
                          {"source", rs.specimen_source},
                          {"notes", rs.specimen_notes}};
-  summary["numerics"] = {{"timestep_s", sim.timestep()},
-                         {"steps", steps},
-                         {"consolidation_steps", st.consolidation_steps},
-                         {"loading_steps", steps - st.loading_start_step},
-                         {"axial_strain_rate_per_s", st.strain_rate_per_s},
-                         {"strain_rate_inertial_limit_per_s", st.strain_rate_inertial_limit_per_s},
-                         {"strain_rate_wave_limit_per_s", st.strain_rate_wave_limit_per_s},
-                         {"platen_speed_m_s", st.platen_speed_m_s},
-                         {"inertial_number", inertial_peak},
-                         {"inertial_number_reference", st.inertial_number_reference},
-                         {"reference_pressure_mpa", st.reference_pressure_pa * 1e-6},
-                         {"density_scaling", eo.density_scaling},
-                         {"energy_closure_error", eo.track_energy ? nlohmann::json(sim.energy().closure_error()) : nlohmann::json()}};
-  summary["performance"] = {{"wall_s", wall_s},
-                            {"stepping_wall_s", loop_s},
-                            {"particle_steps_per_s", loop_s > 0 ? static_cast<double>(sim.grain_count()) *
-                                                                      static_cast<double>(steps - steps_at_entry) / loop_s
-                                                                : 0.0},
-                            {"threads", threads},
-                            {"resumed_from_step", resumed_from_step ? nlohmann::json(*resumed_from_step) : nlohmann::json()},
-                            {"memory_bytes", sim.memory_bytes()}};
-  summary["outputs"] = {{"curve", "curve.csv"}, {"cracks", "cracks.csv"}, {"plots", plots},
-                        {"vtk", in.output.vtk ? nlohmann::json({"vtk/grains.pvd", "vtk/bonds.pvd", "vtk/cracks.pvd", "vtk/walls.pvd"})
+  summary["numerics"] = {
+      {"timestep_s", sim.timestep()},
+      {"steps", steps},
+      {"consolidation_steps", st.consolidation_steps},
+      {"loading_steps", steps - st.loading_start_step},
+      {"axial_strain_rate_per_s", st.strain_rate_per_s},
+      {"strain_rate_inertial_limit_per_s", st.strain_rate_inertial_limit_per_s},
+      {"strain_rate_wave_limit_per_s", st.strain_rate_wave_limit_per_s},
+      {"platen_speed_m_s", st.platen_speed_m_s},
+      {"inertial_number", inertial_peak},
+      {"inertial_number_reference", st.inertial_number_reference},
+      {"reference_pressure_mpa", st.reference_pressure_pa * 1e-6},
+      {"density_scaling", eo.density_scaling},
+      {"energy_closure_error",
+       eo.track_energy ? nlohmann::json(sim.energy().closure_error()) : nlohmann::json()}};
+  summary["performance"] = {
+      {"wall_s", wall_s},
+      {"stepping_wall_s", loop_s},
+      {"particle_steps_per_s", loop_s > 0 ? static_cast<double>(sim.grain_count()) *
+                                                static_cast<double>(steps - steps_at_entry) / loop_s
+                                          : 0.0},
+      {"threads", threads},
+      {"resumed_from_step",
+       resumed_from_step ? nlohmann::json(*resumed_from_step) : nlohmann::json()},
+      {"memory_bytes", sim.memory_bytes()}};
+  summary["outputs"] = {{"curve", "curve.csv"},
+                        {"cracks", "cracks.csv"},
+                        {"plots", plots},
+                        {"vtk", in.output.vtk ? nlohmann::json({"vtk/grains.pvd", "vtk/bonds.pvd",
+                                                                "vtk/cracks.pvd", "vtk/walls.pvd"})
                                               : nlohmann::json::array()}};
   summary["notes"] = notes;
   summary["config"] = in.config_json;
@@ -784,8 +894,9 @@ nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& ro) {
     ri.threads = threads;
     ri.checkpoints_kept = in.output.checkpoints ? in.output.checkpoints_kept : 0;
     ri.vtk = in.output.vtk;
-    guard_resources(estimate_run_resources(ri), probe_machine(ro.out_dir), ro.force,
-                    fmt::format("arenite run: {} grains ({})", in.sample_grains, in.config_file.string()));
+    guard_resources(
+        estimate_run_resources(ri), probe_machine(ro.out_dir), ro.force,
+        fmt::format("arenite run: {} grains ({})", in.sample_grains, in.config_file.string()));
   }
   if (!spec) spec = std::make_shared<const sample::Specimen>(make_specimen(in));
   auto sim = instantiate_specimen(*spec, in.material, eo);
@@ -794,20 +905,25 @@ nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& ro) {
   rs.specimen_coordination_number = spec->stats.coordination_number;
   rs.specimen_radius_ratio = spec->stats.radius_ratio;
   rs.specimen_notes = spec->stats.notes;
-  rs.specimen_source = in.specimen_dir.empty() ? (ro.specimen ? "provided" : "built") : in.specimen_dir;
+  rs.specimen_source =
+      in.specimen_dir.empty() ? (ro.specimen ? "provided" : "built") : in.specimen_dir;
   return drive_and_report(in, ro, sim, rs, std::nullopt, wall0);
 }
 
 ResumePoint find_resume_point(const fs::path& run_dir) {
-  if (!fs::is_directory(run_dir)) throw InputError(fmt::format("'{}' is not a run directory (it does not exist)", run_dir.string()));
+  if (!fs::is_directory(run_dir))
+    throw InputError(
+        fmt::format("'{}' is not a run directory (it does not exist)", run_dir.string()));
   std::string why;
   const fs::path file = io::latest_valid_checkpoint(run_dir, &why);
   if (file.empty()) {
     const auto all = io::list_checkpoints(run_dir);
-    throw InputError(all.empty() ? fmt::format("no checkpoint in '{}' (a run writes them to DIR/checkpoints/; "
-                                               "was it started with output.checkpoints = false?)",
-                                               (run_dir / "checkpoints").string())
-                                 : fmt::format("no valid checkpoint in '{}':\n{}", (run_dir / "checkpoints").string(), why));
+    throw InputError(
+        all.empty() ? fmt::format("no checkpoint in '{}' (a run writes them to DIR/checkpoints/; "
+                                  "was it started with output.checkpoints = false?)",
+                                  (run_dir / "checkpoints").string())
+                    : fmt::format("no valid checkpoint in '{}':\n{}",
+                                  (run_dir / "checkpoints").string(), why));
   }
   ResumePoint p;
   p.file = file;
@@ -821,7 +937,8 @@ ResumePoint find_resume_point(const fs::path& run_dir) {
     p.threads = meta.at("threads").get<int>();
     p.label = meta.value("label", std::string());
     p.step = meta.at("step").get<std::uint64_t>();
-    if (meta.at("command").get<std::string>() != "run") throw std::invalid_argument("not written by arenite run");
+    if (meta.at("command").get<std::string>() != "run")
+      throw std::invalid_argument("not written by arenite run");
   } catch (const std::exception& e) {
     throw InputError(fmt::format("{}: run metadata unusable: {}", file.string(), e.what()));
   }
@@ -832,7 +949,8 @@ nlohmann::json resume_lab_test(const fs::path& run_dir, int threads) {
   const auto wall0 = Clock::now();
   const ResumePoint p = find_resume_point(run_dir);
   const std::string source = p.file.string();
-  RunInputs in = parse_run_config_text(p.checkpoint.config_toml, source + " [config]", p.config_file, p.base_dir);
+  RunInputs in = parse_run_config_text(p.checkpoint.config_toml, source + " [config]",
+                                       p.config_file, p.base_dir);
   RunLoopState rs = decode_run_state(p.checkpoint.controller_state, source);
   RunOptions ro;
   ro.out_dir = run_dir;
@@ -843,13 +961,18 @@ nlohmann::json resume_lab_test(const fs::path& run_dir, int threads) {
   eo.threads = ro.threads;
   engine::Simulation sim(in.material, eo);
   sim.deserialize(p.checkpoint.engine_state.data(), p.checkpoint.engine_state.size());
-  if (rs.test.top_platen >= sim.plane_walls().size() || rs.test.bottom_platen >= sim.plane_walls().size() ||
+  if (rs.test.top_platen >= sim.plane_walls().size() ||
+      rs.test.bottom_platen >= sim.plane_walls().size() ||
       (rs.test.has_cylinder && rs.test.cylinder >= sim.cylinder_walls().size())) {
-    throw InputError(fmt::format("{}: the lab-test state names walls the engine state does not have", source));
+    throw InputError(
+        fmt::format("{}: the lab-test state names walls the engine state does not have", source));
   }
-  if (!p.skipped.empty()) std::fprintf(stderr, "arenite resume: skipped newer invalid checkpoints:\n%s", p.skipped.c_str());
-  std::fprintf(stderr, "arenite resume: continuing %s from step %llu (%s)\n", run_dir.string().c_str(),
-               static_cast<unsigned long long>(sim.steps()), source.c_str());
+  if (!p.skipped.empty())
+    std::fprintf(stderr, "arenite resume: skipped newer invalid checkpoints:\n%s",
+                 p.skipped.c_str());
+  std::fprintf(stderr, "arenite resume: continuing %s from step %llu (%s)\n",
+               run_dir.string().c_str(), static_cast<unsigned long long>(sim.steps()),
+               source.c_str());
   return drive_and_report(in, ro, sim, rs, sim.steps(), wall0);
 }
 

@@ -23,11 +23,10 @@
 
 #include <filesystem>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "arenite/engine/simulation.hpp"
 #include "arenite/io/checkpoint.hpp"
@@ -63,8 +62,8 @@ struct VNotchInputs;  // lab_tests/vnotch_test.hpp
 struct RunInputs {
   std::filesystem::path config_file;
   std::filesystem::path config_base_dir;  ///< relative paths in the config are relative to this
-  nlohmann::json config_json;  ///< effective configuration, for the summary
-  std::string config_toml;     ///< the same as TOML (exact round trip), stored in checkpoints
+  nlohmann::json config_json;             ///< effective configuration, for the summary
+  std::string config_toml;  ///< the same as TOML (exact round trip), stored in checkpoints
   model::Material material;
   engine::EngineOptions engine;
   CompressionTestOptions test;
@@ -72,16 +71,18 @@ struct RunInputs {
   std::size_t sample_grains = 0;
   double sample_diameter_m = 0.038, sample_height_m = 0.090;
   std::uint64_t sample_seed = 42;
-  std::string specimen_dir;  ///< load this saved specimen instead of building one
-  std::string lab_curve;     ///< user's lab curve CSV ("" = none)
+  std::string specimen_dir;                    ///< load this saved specimen instead of building one
+  std::string lab_curve;                       ///< user's lab curve CSV ("" = none)
   std::shared_ptr<const VNotchInputs> vnotch;  ///< set when test.type = "vnotch"
 };
 
-RunInputs parse_run_config(const std::filesystem::path& file, const std::vector<std::string>& overrides);
+RunInputs parse_run_config(const std::filesystem::path& file,
+                           const std::vector<std::string>& overrides);
 /// The same from the effective TOML a checkpoint stores; `source_name` stands in for the
 /// file in messages, relative paths resolve against `base_dir`.
 RunInputs parse_run_config_text(const std::string& toml_text, const std::string& source_name,
-                                const std::filesystem::path& config_file, const std::filesystem::path& base_dir);
+                                const std::filesystem::path& config_file,
+                                const std::filesystem::path& base_dir);
 
 struct RunOptions {
   std::filesystem::path out_dir;

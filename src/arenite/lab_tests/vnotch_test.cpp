@@ -33,7 +33,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-
 /// One captured stage of the front face (at a new load maximum).
 struct FaceStage {
   double load_n = 0.0, displacement_m = 0.0, time_s = 0.0;
@@ -72,59 +71,65 @@ std::vector<io::KeySpec> vnotch_test_keys() {
   maps.description = "vnotch: load fractions P/Pu at which the coating maps are drawn";
   return {
       io::float_key("indenter_speed_mm_s", 0.0, 0.0, false, 1e6, false,
-           "vnotch: indenter speed, mm/s (0 = automatic)"),
-      io::float_key("indenter_width_diameters", d.indenter_width_diameters, 0.0, true, 50.0, false,
-           "vnotch: indenter width (bottom grains within +/- width/2 of x = 0), mean grain "
-           "diameters"),
+                    "vnotch: indenter speed, mm/s (0 = automatic)"),
+      io::float_key(
+          "indenter_width_diameters", d.indenter_width_diameters, 0.0, true, 50.0, false,
+          "vnotch: indenter width (bottom grains within +/- width/2 of x = 0), mean grain "
+          "diameters"),
       io::float_key("stop_load_fraction", d.stop_load_fraction, 0.0, true, 1.0, true,
-           "vnotch: stop when the load has fallen to this fraction of its peak"),
-      io::float_key("load_guard_fraction", d.peak_guard_fraction, 0.0, false, 1.0, false,
-           "vnotch: the stop rule arms once the peak load exceeds this fraction of sigma_c*t*d"),
+                    "vnotch: stop when the load has fallen to this fraction of its peak"),
+      io::float_key(
+          "load_guard_fraction", d.peak_guard_fraction, 0.0, false, 1.0, false,
+          "vnotch: the stop rule arms once the peak load exceeds this fraction of sigma_c*t*d"),
       io::float_key("max_indenter_displacement_mm", 0.0, 0.0, false, 1e4, false,
-           "vnotch: stop at this indenter displacement, mm (0 = 5 % of the block height)"),
+                    "vnotch: stop at this indenter displacement, mm (0 = 5 % of the block height)"),
       io::integer_key("records_to_peak", d.records_to_peak, 20, 1e6,
-           "vnotch: curve rows over the displacement sigma_c/E*H"),
+                      "vnotch: curve rows over the displacement sigma_c/E*H"),
       maps,
       io::integer_key("psa_steps", d.psa_steps, 3, 1000,
-           "vnotch: load steps written to psa/psa_load_steps.csv"),
+                      "vnotch: load steps written to psa/psa_load_steps.csv"),
       io::float_key("psa_max_load_fraction", d.psa_max_load_fraction, 0.0, true, 1.0, false,
-           "vnotch: the PSA load steps are equally spaced in P/Pu up to this"),
-      io::string_key("poi_component", d.poi_component, {"gamma0", "gamma45"},
-           "vnotch: which grey-field component the points of interest maximise (+) and minimise "
-           "(-): gamma0 = e_zz - e_xx "
-           "(the paper's vertical/horizontal), gamma45 = shear strain e_xz"),
-      io::float_key("poi_reference_load_fraction", d.poi_reference_load_fraction, 0.0, true, 1.0, false,
-           "vnotch: P/Pu of the map on which the points of interest are located"),
-      io::float_key("poi_search_radius_mm", 1e3 * d.poi_search_radius_m, 0.0, true, 1e4, false,
-           "vnotch: points of interest are searched within this distance of the notch tip, mm"),
+                    "vnotch: the PSA load steps are equally spaced in P/Pu up to this"),
+      io::string_key(
+          "poi_component", d.poi_component, {"gamma0", "gamma45"},
+          "vnotch: which grey-field component the points of interest maximise (+) and minimise "
+          "(-): gamma0 = e_zz - e_xx "
+          "(the paper's vertical/horizontal), gamma45 = shear strain e_xz"),
+      io::float_key("poi_reference_load_fraction", d.poi_reference_load_fraction, 0.0, true, 1.0,
+                    false, "vnotch: P/Pu of the map on which the points of interest are located"),
+      io::float_key(
+          "poi_search_radius_mm", 1e3 * d.poi_search_radius_m, 0.0, true, 1e4, false,
+          "vnotch: points of interest are searched within this distance of the notch tip, mm"),
       io::float_key("coating_thickness_um", 1e6 * d.coating_thickness_m, 0.0, true, 1e5, false,
-           "vnotch: birefringent coating thickness t, um (paper: 300)"),
-      io::float_key("coating_thickness_sd_um", 1e6 * d.coating_thickness_sd_m, 0.0, false, 1e5, false,
-           "vnotch: coating thickness SD, um (paper: 20), for lab.toml"),
+                    "vnotch: birefringent coating thickness t, um (paper: 300)"),
+      io::float_key("coating_thickness_sd_um", 1e6 * d.coating_thickness_sd_m, 0.0, false, 1e5,
+                    false, "vnotch: coating thickness SD, um (paper: 20), for lab.toml"),
       io::float_key("strain_optic_coefficient", d.strain_optic_coefficient, 0.0, true, 10.0, false,
-           "vnotch: strain-optic coefficient f of the coating (paper: 0.06)"),
+                    "vnotch: strain-optic coefficient f of the coating (paper: 0.06)"),
       io::float_key("grid_spacing_mm", 0.0, 0.0, false, 100.0, false,
-           "vnotch: map grid spacing, mm (0 = a quarter grain diameter)"),
-      io::float_key("smoothing_width_diameters", d.smoothing_width_diameters, 0.0, true, 20.0, false,
-           "vnotch: Gaussian kernel SD, mean grain diameters"),
-      io::float_key("surface_layer_diameters", d.surface_layer_diameters, 0.0, true, 100.0, false,
-           "vnotch: grains with centres this deep below the front face form the surface layer, "
-           "mean grain diameters"),
+                    "vnotch: map grid spacing, mm (0 = a quarter grain diameter)"),
+      io::float_key("smoothing_width_diameters", d.smoothing_width_diameters, 0.0, true, 20.0,
+                    false, "vnotch: Gaussian kernel SD, mean grain diameters"),
+      io::float_key(
+          "surface_layer_diameters", d.surface_layer_diameters, 0.0, true, 100.0, false,
+          "vnotch: grains with centres this deep below the front face form the surface layer, "
+          "mean grain diameters"),
   };
 }
 
 std::vector<io::KeySpec> vnotch_sample_keys() {
   const sample::VNotchBlockDimensions d;
   return {
-      io::float_key("block_width_mm", 1e3 * d.width_m, 0.0, true, 1e4, false, "vnotch block width (x), mm"),
+      io::float_key("block_width_mm", 1e3 * d.width_m, 0.0, true, 1e4, false,
+                    "vnotch block width (x), mm"),
       io::float_key("block_height_mm", 1e3 * d.height_m, 0.0, true, 1e4, false,
-           "vnotch block height (z), mm"),
+                    "vnotch block height (z), mm"),
       io::float_key("block_thickness_mm", 1e3 * d.thickness_m, 0.0, true, 1e4, false,
-           "vnotch block thickness (y, along the line load), mm"),
+                    "vnotch block thickness (y, along the line load), mm"),
       io::float_key("notch_angle_deg", d.notch_angle_deg, 0.0, true, 180.0, true,
-           "vnotch notch angle, degrees (paper: 50)"),
+                    "vnotch notch angle, degrees (paper: 50)"),
       io::float_key("notch_depth_mm", 1e3 * d.notch_depth_m, 0.0, true, 1e4, false,
-           "vnotch notch depth, mm"),
+                    "vnotch notch depth, mm"),
   };
 }
 

@@ -19,8 +19,8 @@ struct ReproduceRun {
   std::string kind;            ///< "ucs" or "triaxial"
   double stiffness_ratio = 0;  ///< K
   double confining_pressure_mpa = 0;
-  std::optional<double> peak_axial_stress_mpa, peak_deviator_stress_mpa, youngs_modulus_gpa, poisson_ratio,
-      axial_strain_at_peak, failure_plane_angle_deg, dilation_onset_stress_mpa;
+  std::optional<double> peak_axial_stress_mpa, peak_deviator_stress_mpa, youngs_modulus_gpa,
+      poisson_ratio, axial_strain_at_peak, failure_plane_angle_deg, dilation_onset_stress_mpa;
   long cracks_tensile = 0, cracks_shear = 0;
   double wall_s = 0;
   std::string status;  ///< "ok" or the failure
