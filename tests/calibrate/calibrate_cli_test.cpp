@@ -41,6 +41,7 @@ const fs::path kExamples = fs::path(ARENITE_TEST_DATA_DIR) / ".." / "examples";
 const char* kSmallUcs = R"([material]
 file = "MATERIAL"
 [sample]
+packing = "lattice"
 grains = 300
 diameter_mm = 12.0
 height_mm = 24.0
@@ -152,15 +153,15 @@ TEST(CalibrateCli, ABudgetBelowTheFirstBatchAndABadRunConfigAreRefused) {
     const fs::path out = scratch() / "bad_run_out";
     const auto r = calibrate(calib, out);
     EXPECT_EQ(r.rc, 2) << r.log;
-    EXPECT_NE(r.log.find("small_ucs.toml:9:1: test.stop_stres_fraction"), std::string::npos)
+    EXPECT_NE(r.log.find("small_ucs.toml:10:1: test.stop_stres_fraction"), std::string::npos)
         << r.log;
     EXPECT_FALSE(fs::exists(out));
   }
 }
 
 TEST(CalibrateCli, ATinyCalibrationConvergesAndItsMaterialReproducesTheTargets) {
-  // targets twice what the file's parameters give on the 156-grain 38 x 90 mm cylinder of
-  // examples/ucs.toml (96.8 MPa, 4.27 GPa): scaling both moduli and strengths by 2 scales
+  // targets twice what the file's parameters give on the 156-grain 38 x 90 mm lattice cylinder of
+  // examples/calibrate-ucs.toml (96.8 MPa, 4.27 GPa): scaling both moduli and strengths by 2 scales
   // every stress by 2, so the homogeneity-aware secant step must land within 4 % in the
   // second simulation
   const auto calib = write_calibration("tiny", R"(grains = 300
@@ -176,7 +177,7 @@ tolerance = 0.04
 value = 8.53
 tolerance = 0.04
 )",
-                                       fs::absolute(kExamples / "ucs.toml").string());
+                                       fs::absolute(kExamples / "calibrate-ucs.toml").string());
   const fs::path out = scratch() / "tiny_out";
   const auto r = calibrate(calib, out);
   ASSERT_EQ(r.rc, 0) << r.log;
@@ -222,7 +223,7 @@ TEST(CalibrateCli, ARunThatStopsBeforeItsPeakIsReRunWithALargerStrainLimit) {
   std::ofstream(dir / "ucs_short.toml")
       << "[material]\nfile = \""
       << fs::absolute(kExamples / "materials" / "niger-delta-sandstone.toml").string()
-      << "\"\n[sample]\ngrains = 300\n[test]\ntype = \"ucs\"\nmax_axial_strain = 0.005\n";
+      << "\"\n[sample]\npacking = \"lattice\"\ngrains = 300\n[test]\ntype = \"ucs\"\nmax_axial_strain = 0.005\n";
   const auto calib = write_calibration("rerun", R"(grains = 300
 max_simulations = 3
 verify = false

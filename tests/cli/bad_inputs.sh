@@ -120,7 +120,7 @@ mkdir -p "$work/run2/checkpoints"
 head -c 4096 /dev/urandom >"$work/run2/checkpoints/ckpt-200.arck"
 expect_bad "resume: not a checkpoint" "ckpt-200.arck" "not an Arenite checkpoint" -- resume "$work/run2"
 # a real checkpoint with one flipped bit
-"$bin" run "$ucs" --set sample.grains=60 --set output.vtk=false --set output.plots=false --out "$work/real" >/dev/null 2>&1 ||
+"$bin" run "$ucs" --set sample.packing=lattice --set sample.grains=60 --set output.vtk=false --set output.plots=false --out "$work/real" >/dev/null 2>&1 ||
   { echo "FAIL: could not make a real run for the checkpoint cases"; exit 1; }
 ck=$(ls "$work/real/checkpoints" | head -1)
 mkdir -p "$work/run3/checkpoints"

@@ -50,7 +50,7 @@ PY
 
 for kind in ucs triaxial; do
   cfg=$src/examples/$kind.toml
-  set_args=(--set sample.grains=200 --set output.checkpoint_every_steps=8000 --set output.checkpoints_kept=50)
+  set_args=(--set sample.packing=lattice --set sample.grains=200 --set output.checkpoint_every_steps=8000 --set output.checkpoints_kept=50)
   [ $kind = triaxial ] && set_args+=(--set test.confining_pressure_mpa=10)
 
   "$bin" run "$cfg" "${set_args[@]}" --out "$work/$kind-straight" >/dev/null 2>&1
@@ -73,7 +73,7 @@ done
 # SIGINT and SIGTERM: a checkpoint is written, exit 128 + signal, resume completes identically
 for sig in INT TERM; do
   d=$work/ucs-$sig
-  "$bin" run "$src/examples/ucs.toml" --set sample.grains=200 --set output.checkpoint_every_steps=8000 \
+  "$bin" run "$src/examples/ucs.toml" --set sample.packing=lattice --set sample.grains=200 --set output.checkpoint_every_steps=8000 \
     --set output.checkpoints_kept=50 --out "$d" >/dev/null 2>"$work/sig.err" &
   pid=$!
   wait_for_checkpoints "$d" 1 $pid
@@ -93,7 +93,7 @@ done
 
 # a corrupt newest checkpoint: resume names it, falls back to the previous one
 d=$work/ucs-corrupt
-"$bin" run "$src/examples/ucs.toml" --set sample.grains=200 --set output.checkpoint_every_steps=8000 \
+"$bin" run "$src/examples/ucs.toml" --set sample.packing=lattice --set sample.grains=200 --set output.checkpoint_every_steps=8000 \
   --set output.checkpoints_kept=50 --out "$d" >/dev/null 2>&1 &
 pid=$!
 wait_for_checkpoints "$d" 3 $pid
@@ -111,7 +111,7 @@ echo "ok: a truncated newest checkpoint is reported and skipped"
 # checkpoint, which exists and verifies; no summary is written
 d=$work/unstable
 set +e
-"$bin" run "$src/examples/ucs.toml" --set sample.grains=200 --set engine.max_overlap_fraction=0.001 \
+"$bin" run "$src/examples/ucs.toml" --set sample.packing=lattice --set sample.grains=200 --set engine.max_overlap_fraction=0.001 \
   --set output.checkpoint_every_steps=2000 --out "$d" >/dev/null 2>"$work/unstable.err"
 rc=$?
 set -e

@@ -36,6 +36,7 @@ fs::path write_config(const std::string& name, const std::string& text) {
 const char* kSmallUcs = R"([material]
 stiffness_ratio = 2.5
 [sample]
+packing = "lattice"
 grains = 300
 diameter_mm = 12.0
 height_mm = 24.0

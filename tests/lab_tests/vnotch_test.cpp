@@ -42,6 +42,7 @@ fs::path write_config(const std::string& name, const std::string& text) {
 const char* kTiny = R"([material]
 stiffness_ratio = 2.5
 [sample]
+packing = "lattice"
 grains = 250
 seed = 5
 block_width_mm = 30.0

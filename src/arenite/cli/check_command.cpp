@@ -83,13 +83,19 @@ int run_check(const CheckOptions& o) {
   std::string description, effective;
   if (kind == "run") {
     const auto in = lab_tests::parse_run_config(file, o.overrides);
-    description =
-        fmt::format("an `arenite run` configuration: {} test{}, {} grains, material \"{}\"",
-                    in.vnotch ? "vnotch" : lab_tests::to_string(in.test.kind),
-                    in.test.confining_pressure_pa > 0
-                        ? fmt::format(" at {:g} MPa", in.test.confining_pressure_pa * 1e-6)
-                        : "",
-                    in.sample_grains, in.material.name);
+    description = fmt::format(
+        "an `arenite run` configuration: {} test{}, {} grains ({}), material \"{}\"",
+        in.vnotch ? "vnotch" : lab_tests::to_string(in.test.kind),
+        in.test.confining_pressure_pa > 0
+            ? fmt::format(" at {:g} MPa", in.test.confining_pressure_pa * 1e-6)
+            : "",
+        in.sample_grains,
+        !in.specimen_dir.empty() ? "saved specimen " + in.specimen_dir
+        : in.sample_packing == "lattice"
+            ? std::string("lattice development specimen")
+            : fmt::format("random clumped packing, porosity {:g}, coordination {:g}",
+                          in.builder.target_porosity, in.builder.target_coordination_number),
+        in.material.name);
     effective = in.config_toml;
   } else if (kind == "sample") {
     io::Schema schema;

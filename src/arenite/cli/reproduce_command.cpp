@@ -4,14 +4,19 @@
 // each): UCS and triaxial at σ3 = 5, 10, 15, 20 MPa, each with K = 2.5 (measured) and
 // K = 1 (isotropic). Writes DIR/report.md (each run against the paper's values with the
 // error), DIR/fig9a_ucs.png, DIR/fig9b_strains.png, DIR/fig10_<σ3>MPa.png and every run's
-// own outputs under DIR/runs/<name>/. --quick uses a coarse specimen (1500 grains).
+// own outputs under DIR/runs/<name>/. The specimen is the builder's random clumped packing
+// of the paper's 38 x 90 mm cylinder (porosity 0.22, coordination 9; docs/specimen.md);
+// --quick uses a coarse one (kQuickGrains), the default kFullGrains; --set sample.KEY=V
+// passes builder keys, --specimen DIR reuses a saved specimen.
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <omp.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <deque>
@@ -29,7 +34,7 @@
 #include "arenite/io/csv.hpp"
 #include "arenite/io/errors.hpp"
 #include "arenite/lab/mohr_coulomb.hpp"
-#include "arenite/lab_tests/lattice_cylinder.hpp"
+#include "arenite/lab_tests/run_lab_test.hpp"
 #include "arenite/report/gnuplot.hpp"
 #include "arenite/report/lab_test_plots.hpp"
 #include "arenite/report/reproduce_report.hpp"
@@ -41,12 +46,22 @@ namespace arenite::cli {
 namespace fs = std::filesystem;
 namespace {
 
+/// Specimen resolutions (docs/lab-tests.md, "Resolution"): the coarse one that keeps the
+/// whole study within about 10 minutes on 2 cores, and the default one.
+constexpr std::size_t kQuickGrains = 1000;
+constexpr std::size_t kFullGrains = 4000;
+/// At 1000 grains in the 38 mm cylinder the wall layer is a large part of the volume: the
+/// overgrowth needs up to 24 spheres per grain to bring the whole specimen to 0.22.
+constexpr int kQuickMaxSpheresPerGrain = 24;
+
 struct ReproduceOptions {
   bool quick = false;
   std::string out;
   int jobs = 2;
-  std::size_t grains = 0;  ///< 0: 1500 with --quick, 20000 otherwise
+  std::size_t grains = 0;  ///< 0: kQuickGrains with --quick, kFullGrains otherwise
   std::string lab_curve;
+  std::string specimen;                ///< a saved specimen to use instead of building one
+  std::vector<std::string> overrides;  ///< --set sample.KEY=VALUE for the builder
 };
 
 struct Job {
@@ -79,6 +94,69 @@ std::optional<double> opt(const nlohmann::json& j, const char* k) {
   return j[k].get<double>();
 }
 
+/// The paper's qualitative findings, checked on this study's numbers (docs/lab-tests.md).
+std::vector<std::string> reproduce_checks(const std::vector<report::ReproduceRun>& rows) {
+  std::vector<std::string> out;
+  const report::PaperValues paper;
+  const double ucs = paper.ucs_mpa, e = paper.youngs_modulus_gpa,
+               plane = paper.failure_plane_angle_deg;
+  auto find = [&](const std::string& name) -> const report::ReproduceRun* {
+    for (const auto& r : rows)
+      if (r.name == name && r.status == "ok") return &r;
+    return nullptr;
+  };
+  const auto* k25 = find("ucs_K2.5");
+  const auto* k1 = find("ucs_K1");
+  auto verdict = [](bool ok) { return ok ? "**yes**" : "**no**"; };
+  if (k25 && k1 && k25->peak_axial_stress_mpa && k1->peak_axial_stress_mpa) {
+    const double e25 = std::abs(*k25->peak_axial_stress_mpa - ucs),
+                 e1 = std::abs(*k1->peak_axial_stress_mpa - ucs);
+    out.push_back(fmt::format(
+        "K = 2.5 closer to the paper's UCS ({:g} MPa) than K = 1: {} ({:.1f} vs {:.1f} MPa away)",
+        ucs, verdict(e25 < e1), e25, e1));
+  }
+  if (k25 && k25->peak_axial_stress_mpa)
+    out.push_back(fmt::format("UCS (K = 2.5) within {:g} MPa ± 20 %: {} ({:.1f} MPa, {:+.1f} %)",
+                              ucs, verdict(std::abs(*k25->peak_axial_stress_mpa / ucs - 1) <= 0.2),
+                              *k25->peak_axial_stress_mpa,
+                              100 * (*k25->peak_axial_stress_mpa / ucs - 1)));
+  if (k25 && k25->youngs_modulus_gpa)
+    out.push_back(fmt::format("E (K = 2.5) within {:g} GPa ± 25 %: {} ({:.2f} GPa, {:+.1f} %)", e,
+                              verdict(std::abs(*k25->youngs_modulus_gpa / e - 1) <= 0.25),
+                              *k25->youngs_modulus_gpa, 100 * (*k25->youngs_modulus_gpa / e - 1)));
+  if (k25 && k25->failure_plane_angle_deg)
+    out.push_back(fmt::format("failure plane (K = 2.5) within {:g}° ± 15°: {} ({:.1f}°)", plane,
+                              verdict(std::abs(*k25->failure_plane_angle_deg - plane) <= 15.0),
+                              *k25->failure_plane_angle_deg));
+  if (k25)
+    out.push_back(fmt::format(
+        "dilation (volumetric strain reversal) before the peak in the UCS test (K = 2.5): {}{}",
+        verdict(k25->dilation_onset_stress_mpa.has_value()),
+        k25->dilation_onset_stress_mpa
+            ? fmt::format(" (onset at {:.1f} MPa)", *k25->dilation_onset_stress_mpa)
+            : std::string()));
+  for (const double k : {2.5, 1.0}) {
+    std::vector<double> q;
+    bool all = true;
+    for (const double s3 : {5.0, 10.0, 15.0, 20.0}) {
+      const auto* r = find(fmt::format("triaxial_{:g}MPa_K{:g}", s3, k));
+      if (r && r->peak_deviator_stress_mpa)
+        q.push_back(*r->peak_deviator_stress_mpa);
+      else
+        all = false;
+    }
+    if (!all) continue;
+    bool rising = true;
+    for (std::size_t i = 1; i < q.size(); ++i) rising = rising && q[i] > q[i - 1];
+    out.push_back(
+        fmt::format("triaxial peak deviator rises with σ3 (5 < 10 < 15 < 20 MPa), K = {:g}: {} "
+                    "({:.1f}, {:.1f}, "
+                    "{:.1f}, {:.1f} MPa)",
+                    k, verdict(rising), q[0], q[1], q[2], q[3]));
+  }
+  return out;
+}
+
 int run_reproduce(const ReproduceOptions& o) {
   if (o.jobs < 1) throw InputError("reproduce: --jobs must be >= 1");
   if (!o.lab_curve.empty())
@@ -86,14 +164,25 @@ int run_reproduce(const ReproduceOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path out = fs::absolute(o.out);
   fs::create_directories(out / "runs");
-  const std::size_t grains = o.grains ? o.grains : (o.quick ? 1500 : 20000);
-  // one specimen for every run
-  const model::Material mat;
-  lab_tests::LatticeCylinderOptions lo;
-  lo.grains = grains;
-  lo.radius_ratio = mat.radius_ratio;
-  lo.coordination_number = mat.coordination_number;
-  const auto spec = lab_tests::make_lattice_cylinder(lo, mat);
+  const std::size_t grains = o.grains ? o.grains : (o.quick ? kQuickGrains : kFullGrains);
+  // one specimen for every run: the builder's, from the default material and the --set keys
+  for (const auto& kv : o.overrides)
+    if (kv.rfind("sample.", 0) != 0)
+      throw InputError(fmt::format(
+          "reproduce: --set {}: only sample.* keys (the specimen builder's) may be set here; "
+          "the study fixes the material, the tests and their K",
+          kv));
+  std::vector<std::string> sets = {fmt::format("sample.grains={}", grains)};
+  if (o.quick)
+    sets.push_back(fmt::format("sample.max_spheres_per_grain={}", kQuickMaxSpheresPerGrain));
+  sets.insert(sets.end(), o.overrides.begin(), o.overrides.end());
+  const auto built = lab_tests::parse_run_config_text(
+      "[material]\n[sample]\npacking = \"random\"\n[test]\ntype = \"ucs\"\n",
+      "reproduce's specimen", "reproduce.toml", fs::current_path(), sets);
+  if (o.specimen.empty()) omp_set_num_threads(std::max(1, o.jobs));
+  const auto spec = o.specimen.empty()
+                        ? lab_tests::build_random_specimen(built.builder, built.material)
+                        : sample::load_specimen(o.specimen);
   sample::save_specimen(spec, out / "specimen");
   fmt::print("arenite reproduce: specimen {} grains, porosity {:.3f}, coordination {:.2f} -> {}\n",
              spec.stats.grains, spec.stats.porosity, spec.stats.coordination_number,
@@ -181,15 +270,15 @@ int run_reproduce(const ReproduceOptions& o) {
   report::ReproduceContext ctx;
   ctx.quick = o.quick;
   ctx.specimen_description = fmt::format(
-      "{} grains (lattice development cylinder 38 × 90 mm), porosity {:.3f}, "
-      "coordination number {:.2f}, mean grain diameter {:.2f} mm",
-      spec.stats.grains, spec.stats.porosity, spec.stats.coordination_number,
-      2e3 * spec.stats.mean_grain_radius_m);
-  ctx.notes.push_back(
-      "The specimen is the FCC-lattice development cylinder (lab_tests/lattice_cylinder.hpp), not "
-      "the "
-      "paper's random clumped packing: the specimen builder had not landed when this command was "
-      "written.");
+      "{} grains ({} spheres: random clumped packing of the {}, docs/specimen.md), porosity "
+      "{:.3f}, "
+      "coordination number {:.2f}, {} bonds, sphere radius ratio {:.2f}, mean grain diameter "
+      "{:.2f} mm, seed {}",
+      spec.stats.grains, spec.stats.spheres, spec.geometry ? spec.geometry->describe() : "specimen",
+      spec.stats.porosity, spec.stats.coordination_number, spec.stats.bonds,
+      spec.stats.radius_ratio, 2e3 * spec.stats.mean_grain_radius_m, spec.stats.seed);
+  for (const auto& n : spec.stats.notes) ctx.notes.push_back("specimen: " + n);
+  ctx.checks = reproduce_checks(rows);
   // Mohr–Coulomb per K
   for (const double k : {2.5, 1.0}) {
     std::vector<double> s3, s1;
@@ -290,6 +379,11 @@ void register_reproduce_command(CLI::App& app, CommandRunner& runner) {
       ->check(CLI::Range(1, 64));
   sub->add_option("--grains", opts->grains, "specimen grain count (overrides --quick)")
       ->check(CLI::Range(50, 100000000));
+  sub->add_option("--specimen", opts->specimen,
+                  "use this saved specimen (arenite sample ... --out DIR) instead of building one")
+      ->check(CLI::ExistingDirectory);
+  sub->add_option("--set", opts->overrides,
+                  "sample.KEY=VALUE for the specimen builder (repeatable)");
   sub->add_option("--lab-curve", opts->lab_curve,
                   "lab UCS CSV (axial_stress_mpa, axial_strain, lateral_strain) to overlay");
   sub->callback([opts, &runner] { runner = [opts] { return run_reproduce(*opts); }; });

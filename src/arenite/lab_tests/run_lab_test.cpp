@@ -27,6 +27,7 @@
 #include "arenite/report/gnuplot.hpp"
 #include "arenite/report/lab_test_plots.hpp"
 #include "arenite/report/vtk_writer.hpp"
+#include "arenite/sample/builder.hpp"
 
 namespace arenite::lab_tests {
 namespace fs = std::filesystem;
@@ -123,11 +124,18 @@ io::SectionSpec output_schema() {
   return s;
 }
 
-io::SectionSpec lattice_sample_schema() {
+io::SectionSpec run_sample_schema() {
   io::SectionSpec s;
   s.name = "sample";
-  s.description = "the specimen (lattice development cylinder)";
+  s.description =
+      "the specimen: the builder's random clumped packing (default) or the lattice development "
+      "cylinder";
   s.keys = {
+      io::string_key("packing", "random", {"random", "lattice"},
+                     "random: the specimen builder (docs/specimen.md: jammed clumps grown to the "
+                     "target porosity and "
+                     "coordination); lattice: the FCC development specimen (porosity about 0.50, "
+                     "fast, for tests)"),
       io::integer_key("grains", 2000, 50, 1e8, "number of grains (about)"),
       fkey("diameter_mm", 38.0, 0.0, true, 1e4, "cylinder diameter, mm (paper: 38)"),
       fkey("height_mm", 90.0, 0.0, true, 1e4, "cylinder height, mm (paper: 90)"),
@@ -135,13 +143,26 @@ io::SectionSpec lattice_sample_schema() {
   };
   for (auto& k : vnotch_sample_keys())
     s.keys.push_back(std::move(k));  // the V-notch block (vnotch_test.hpp)
+  // the builder's structure keys (targets, tolerances, clump growth), as `arenite sample` reads
+  // them; not its geometry keys: the test decides the shape (cylinder, or the block above for
+  // vnotch)
+  static const std::array<std::string_view, 3> builder_geometry_keys{"geometry", "width_mm",
+                                                                     "thickness_mm"};
+  for (const auto& k : sample::sample_schema().keys) {
+    if (std::none_of(s.keys.begin(), s.keys.end(),
+                     [&](const io::KeySpec& x) { return x.name == k.name; }) &&
+        std::find(builder_geometry_keys.begin(), builder_geometry_keys.end(), k.name) ==
+            builder_geometry_keys.end())
+      s.keys.push_back(k);
+  }
   return s;
 }
 
 io::Schema run_schema() {
   io::Schema schema;
   schema.sections.push_back(model::material_schema());
-  schema.sections.push_back(lattice_sample_schema());
+  schema.sections.push_back(run_sample_schema());
+  schema.sections.push_back(sample::clump_mix_schema());
   schema.sections.push_back(engine::engine_schema());
   schema.sections.push_back(test_schema());
   schema.sections.push_back(output_schema());
@@ -158,8 +179,10 @@ RunInputs parse_run_config(const fs::path& file, const std::vector<std::string>&
 }
 
 RunInputs parse_run_config_text(const std::string& toml_text, const std::string& source_name,
-                                const fs::path& config_file, const fs::path& base_dir) {
-  const io::Config cfg = io::Config::parse(toml_text, source_name, run_schema(), {}, base_dir);
+                                const fs::path& config_file, const fs::path& base_dir,
+                                const std::vector<std::string>& overrides) {
+  const io::Config cfg =
+      io::Config::parse(toml_text, source_name, run_schema(), overrides, base_dir);
   return inputs_from_config(cfg, config_file, base_dir);
 }
 
@@ -243,13 +266,78 @@ RunInputs inputs_from_config(const io::Config& cfg, const fs::path& file, const 
     in.sample_diameter_m = sm.get_float("diameter_mm") * 1e-3;
     in.sample_height_m = sm.get_float("height_mm") * 1e-3;
     in.sample_seed = static_cast<std::uint64_t>(sm.get_int("seed"));
+    in.sample_packing = sm.get_string("packing");
+    if (in.sample_packing == "lattice") {
+      // the builder's keys would be ignored: refuse them when set to anything but their default
+      // (a checkpoint's effective config lists every key with its value, defaults included)
+      const auto differs_from_default = [&sm](const io::KeySpec& k) {
+        if (!sm.given(k.name)) return false;
+        if (const auto* d = std::get_if<double>(&k.default_value))
+          return sm.get_float(k.name) != *d;
+        if (const auto* i = std::get_if<std::int64_t>(&k.default_value))
+          return sm.get_int(k.name) != *i;
+        if (const auto* t = std::get_if<std::string>(&k.default_value))
+          return sm.get_string(k.name) != *t;
+        return true;  // no default: given means set
+      };
+      for (const auto& k : sample::sample_schema().keys) {
+        if (k.name != "grains" && k.name != "seed" && k.name != "diameter_mm" &&
+            k.name != "height_mm" && k.name != "notch_angle_deg" && k.name != "notch_depth_mm" &&
+            k.name != "block_height_mm" && differs_from_default(k))
+          throw InputError(fmt::format(
+              "{}: sample.{} applies to the builder's random packing only, but sample.packing = "
+              "\"lattice\" (remove the key or set packing = \"random\")",
+              sm.origin(k.name), k.name));
+      }
+      const auto& mix =
+          cfg.has_section("sample.clump_mix") ? &cfg.section("sample.clump_mix") : nullptr;
+      bool mix_set = false;
+      for (const auto& t : sample::clump_mix_schema().keys)
+        mix_set = mix_set || (mix && mix->get_float(t.name) != 0.0);
+      if (mix_set)
+        throw InputError(
+            fmt::format("{}: [sample.clump_mix] applies to the builder's random packing only, but "
+                        "sample.packing = \"lattice\"",
+                        file.string()));
+    } else {
+      sample::read_structure_options(cfg, in.material, in.builder);
+      in.builder.geometry = std::make_shared<sample::CylinderSpecimen>(
+          sample::CylinderDimensions{in.sample_diameter_m, in.sample_height_m});
+    }
+  } else {
+    in.builder.grains = in.sample_grains;
+    in.builder.seed = in.sample_seed;
+    in.builder.target_porosity = in.material.porosity;
+    in.builder.target_coordination_number = in.material.coordination_number;
+    in.builder.radius_ratio = in.material.radius_ratio;
   }
   return in;
 }
 }  // namespace
 
+sample::Specimen build_random_specimen(const sample::SampleOptions& options,
+                                       const model::Material& material) {
+  fmt::print(
+      stderr,
+      "[sample] building {} grains ({}), porosity {:.3f}, coordination number {:.2f}, seed {}\n",
+      options.grains, options.geometry->describe(), options.target_porosity,
+      options.target_coordination_number, options.seed);
+  std::fflush(stderr);
+  auto spec = sample::build_specimen(options, material, [](const std::string& line) {
+    fmt::print(stderr, "[sample] {}\n", line);
+    std::fflush(stderr);
+  });
+  fmt::print(stderr,
+             "[sample] built: {} grains, {} spheres, {} bonds, porosity {:.4f}, coordination "
+             "number {:.3f} in {:.1f} s\n",
+             spec.stats.grains, spec.stats.spheres, spec.stats.bonds, spec.stats.porosity,
+             spec.stats.coordination_number, spec.stats.build_wall_s);
+  return spec;
+}
+
 sample::Specimen make_specimen(const RunInputs& in) {
   if (!in.specimen_dir.empty()) return sample::load_specimen(in.specimen_dir);
+  if (in.sample_packing == "random") return build_random_specimen(in.builder, in.material);
   LatticeCylinderOptions lo;
   lo.grains = in.sample_grains;
   lo.diameter_m = in.sample_diameter_m;

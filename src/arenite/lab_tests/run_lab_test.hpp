@@ -33,6 +33,7 @@
 #include "arenite/io/config.hpp"
 #include "arenite/lab_tests/compression_test.hpp"
 #include "arenite/lab_tests/run_state.hpp"
+#include "arenite/sample/sample_config.hpp"
 #include "arenite/sample/specimen.hpp"
 
 namespace arenite::lab_tests {
@@ -40,8 +41,10 @@ namespace arenite::lab_tests {
 /// [test] and [output] sections.
 io::SectionSpec test_schema();
 io::SectionSpec output_schema();
-/// [sample] for the lattice development specimen (grains, diameter_mm, height_mm, seed).
-io::SectionSpec lattice_sample_schema();
+/// [sample]: packing ("random": the specimen builder, "lattice": the development
+/// cylinder), grains, diameter_mm, height_mm, seed, the V-notch block keys, and the
+/// builder's structure keys (targets, tolerances, clump growth; sample/sample_config.hpp).
+io::SectionSpec run_sample_schema();
 /// The whole run schema: material + sample + engine + test + output.
 io::Schema run_schema();
 
@@ -71,6 +74,8 @@ struct RunInputs {
   std::size_t sample_grains = 0;
   double sample_diameter_m = 0.038, sample_height_m = 0.090;
   std::uint64_t sample_seed = 42;
+  std::string sample_packing = "random";       ///< "random" (the builder) or "lattice"
+  sample::SampleOptions builder;               ///< the builder's options (packing = "random")
   std::string specimen_dir;                    ///< load this saved specimen instead of building one
   std::string lab_curve;                       ///< user's lab curve CSV ("" = none)
   std::shared_ptr<const VNotchInputs> vnotch;  ///< set when test.type = "vnotch"
@@ -82,7 +87,8 @@ RunInputs parse_run_config(const std::filesystem::path& file,
 /// file in messages, relative paths resolve against `base_dir`.
 RunInputs parse_run_config_text(const std::string& toml_text, const std::string& source_name,
                                 const std::filesystem::path& config_file,
-                                const std::filesystem::path& base_dir);
+                                const std::filesystem::path& base_dir,
+                                const std::vector<std::string>& overrides = {});
 
 struct RunOptions {
   std::filesystem::path out_dir;
@@ -96,6 +102,9 @@ struct RunOptions {
 
 /// Builds or loads the specimen the inputs ask for.
 sample::Specimen make_specimen(const RunInputs& in);
+/// The builder's random packing for `options`, with its progress on stderr ("[sample] ...").
+sample::Specimen build_random_specimen(const sample::SampleOptions& options,
+                                       const model::Material& material);
 
 /// Runs the test, writes the outputs, returns summary.json's content. Checkpoints go to
 /// DIR/checkpoints/ (every output.checkpoint_every_steps steps, every

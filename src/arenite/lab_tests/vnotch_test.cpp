@@ -194,6 +194,11 @@ sample::Specimen make_vnotch_specimen(const RunInputs& in, const VNotchInputs& v
     }
     return s;
   }
+  if (in.sample_packing == "random") {
+    sample::SampleOptions o = in.builder;
+    o.geometry = std::make_shared<sample::VNotchBlock>(v.block);
+    return build_random_specimen(o, in.material);
+  }
   LatticeSpecimenOptions lo;
   lo.grains = in.sample_grains;
   lo.radius_ratio = in.material.radius_ratio;

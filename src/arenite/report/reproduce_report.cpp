@@ -29,6 +29,11 @@ std::string format_reproduce_report(const std::vector<ReproduceRun>& runs, const
        " MPa, E = " + fmt::format("{:g}", paper.youngs_modulus_gpa) + " GPa, failure plane ≈ " +
        fmt::format("{:g}", paper.failure_plane_angle_deg) +
        "°. Errors are measured/paper − 1 (angles: difference).\n\n";
+  if (!c.checks.empty()) {
+    o += "## The paper's findings, checked on these runs\n\n";
+    for (const auto& l : c.checks) o += "- " + l + "\n";
+    o += "\n";
+  }
   o += "## UCS against the paper\n\n| run | K | UCS (MPa) | error | E (GPa) | error | ν | ε_a at "
        "peak | failure plane (°) | "
        "error | dilation onset (MPa) | cracks T/S | wall (s) | status "

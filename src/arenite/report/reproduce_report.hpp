@@ -39,6 +39,7 @@ struct ReproduceContext {
   std::vector<std::string> figures;  ///< relative PNG paths
   std::vector<std::string> notes;
   std::vector<std::string> mohr_coulomb;  ///< one line per K
+  std::vector<std::string> checks;  ///< the paper's findings, each with yes/no and the numbers
 };
 
 std::string format_reproduce_report(const std::vector<ReproduceRun>& runs, const PaperValues& paper,
