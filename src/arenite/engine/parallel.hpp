@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <utility>
 #include <vector>
 
 namespace arenite::engine {
@@ -17,15 +18,29 @@ inline std::size_t chunk_count(std::size_t n) {
   return (n + kChunk - 1) / kChunk;
 }
 
-/// Calls f(chunk, begin, end) for every chunk, in parallel.
+/// Grain loops carry all of a grain's interactions (tens to hundreds of items for a
+/// clump): smaller chunks keep the threads balanced on a few thousand grains.
+inline constexpr std::size_t kGrainChunk = 256;
+
+inline std::size_t chunk_count(std::size_t n, std::size_t chunk) {
+  return (n + chunk - 1) / chunk;
+}
+
+/// Calls f(chunk, begin, end) for every chunk of `chunk` items, in parallel.
 template <class F>
-void parallel_chunks(std::size_t n, F&& f) {
-  const long long chunks = static_cast<long long>(chunk_count(n));
+void parallel_chunks(std::size_t n, std::size_t chunk, F&& f) {
+  const long long chunks = static_cast<long long>(chunk_count(n, chunk));
 #pragma omp parallel for schedule(static)
   for (long long c = 0; c < chunks; ++c) {
-    const std::size_t begin = static_cast<std::size_t>(c) * kChunk;
-    f(static_cast<std::size_t>(c), begin, std::min(n, begin + kChunk));
+    const std::size_t begin = static_cast<std::size_t>(c) * chunk;
+    f(static_cast<std::size_t>(c), begin, std::min(n, begin + chunk));
   }
+}
+
+/// Calls f(chunk, begin, end) for every chunk of kChunk items, in parallel.
+template <class F>
+void parallel_chunks(std::size_t n, F&& f) {
+  parallel_chunks(n, kChunk, std::forward<F>(f));
 }
 
 /// Sums `width` partial values per chunk (row-major, chunk after chunk) in chunk order.

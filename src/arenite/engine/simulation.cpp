@@ -174,9 +174,9 @@ std::uint32_t Simulation::add_bond(std::uint32_t sa, std::uint32_t sb, double si
   bond_sigma_c_.push_back(sigma_c);
   bond_tau_c_.push_back(tau_c);
   bond_state_.push_back({});
-  bond_force_.push_back(Vec3::Zero());
-  bond_torque_.push_back(Vec3::Zero());
-  bond_torque_.push_back(Vec3::Zero());
+  bond_out_.push_back(Vec3::Zero());
+  bond_out_.push_back(Vec3::Zero());
+  bond_broke_.push_back(0);
   ++intact_bonds_;
   bond_csr_start_.clear();
   dt_set_ = false;
@@ -333,9 +333,11 @@ void Simulation::rebuild_neighbours() {
   pair_a_.swap(new_a);
   pair_b_.swap(new_b);
   pair_shear_.swap(new_shear);
-  pair_force_.assign(npairs, Vec3::Zero());
-  pair_torque_.assign(2 * npairs, Vec3::Zero());
+  pair_out_.assign(2 * npairs, Vec3::Zero());
   pair_fn_.assign(npairs, 0.0);
+  // a carried shear history must be cleared if the pair is apart at the next step
+  pair_live_.resize(npairs);
+  for (std::size_t k = 0; k < npairs; ++k) pair_live_[k] = pair_shear_[k].squaredNorm() > 0.0;
 
   // wall candidates, sorted by (wall, sphere), history carried over
   std::vector<WallContact> walls;
@@ -387,24 +389,56 @@ void Simulation::rebuild_neighbours() {
 }
 
 void Simulation::build_grain_interaction_index() {
-  const std::size_t ng = grain_count();
-  auto build = [&](const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b,
-                   std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& items) {
-    start.assign(ng + 1, 0);
-    for (std::size_t k = 0; k < a.size(); ++k) {
-      ++start[sphere_grain_[a[k]] + 1];
-      ++start[sphere_grain_[b[k]] + 1];
+  // owned ranges need the bonds in order of their lower sphere (pairs are, by (a, b))
+  {
+    bool sorted = true;
+    for (std::size_t k = 1; k < bond_a_.size() && sorted; ++k) {
+      const std::uint32_t lo0 = std::min(bond_a_[k - 1], bond_b_[k - 1]),
+                          lo1 = std::min(bond_a_[k], bond_b_[k]);
+      const std::uint32_t hi0 = std::max(bond_a_[k - 1], bond_b_[k - 1]),
+                          hi1 = std::max(bond_a_[k], bond_b_[k]);
+      sorted = lo0 < lo1 || (lo0 == lo1 && hi0 <= hi1);
     }
-    for (std::size_t g = 0; g < ng; ++g) start[g + 1] += start[g];
+    if (!sorted) sort_bonds();
+  }
+  const std::size_t ng = grain_count();
+  // owner(k): grain owning interaction k (ascending in k); other(k): the other side's
+  // grain and its CSR entry
+  auto build = [&](std::size_t n, auto&& owner, auto&& other, std::vector<std::uint32_t>& own_start,
+                   std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& items) {
+    own_start.assign(ng + 1, 0);
+    start.assign(ng + 1, 0);
+    for (std::size_t k = 0; k < n; ++k) {
+      ++own_start[owner(k) + 1];
+      ++start[other(k).first + 1];
+    }
+    for (std::size_t g = 0; g < ng; ++g) {
+      own_start[g + 1] += own_start[g];
+      start[g + 1] += start[g];
+    }
     items.assign(start[ng], 0);
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t k = 0; k < a.size(); ++k) {
-      items[fill[sphere_grain_[a[k]]]++] = static_cast<std::uint32_t>(k << 1);
-      items[fill[sphere_grain_[b[k]]]++] = static_cast<std::uint32_t>(k << 1 | 1u);
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto [g, item] = other(k);
+      items[fill[g]++] = item;
     }
   };
-  build(pair_a_, pair_b_, pair_csr_start_, pair_csr_);
-  build(bond_a_, bond_b_, bond_csr_start_, bond_csr_);
+  build(
+      pair_a_.size(), [&](std::size_t k) { return sphere_grain_[pair_a_[k]]; },
+      [&](std::size_t k) {
+        return std::pair{sphere_grain_[pair_b_[k]], static_cast<std::uint32_t>(k)};
+      },
+      pair_owner_start_, pair_csr_start_, pair_csr_);
+  build(
+      bond_a_.size(),
+      [&](std::size_t k) { return sphere_grain_[std::min(bond_a_[k], bond_b_[k])]; },
+      [&](std::size_t k) {
+        const bool other_is_b = bond_a_[k] < bond_b_[k];
+        return std::pair{sphere_grain_[other_is_b ? bond_b_[k] : bond_a_[k]],
+                         static_cast<std::uint32_t>(k << 1 | (other_is_b ? 1u : 0u))};
+      },
+      bond_owner_start_, bond_csr_start_, bond_csr_);
+  bond_broke_.assign(bond_a_.size(), 0);
 }
 
 void Simulation::sort_bonds() {
@@ -431,13 +465,12 @@ void Simulation::sort_bonds() {
   permute(bond_sigma_c_, idx);
   permute(bond_tau_c_, idx);
   permute(bond_state_, idx);
-  permute(bond_force_, idx);
   std::vector<std::uint32_t> idx2(2 * nb);
   for (std::size_t k = 0; k < nb; ++k) {
     idx2[2 * k] = 2 * idx[k];
     idx2[2 * k + 1] = 2 * idx[k] + 1;
   }
-  permute(bond_torque_, idx2);
+  permute(bond_out_, idx2);
   bond_csr_start_.clear();
 }
 
@@ -604,60 +637,142 @@ void Simulation::compute_forces() {
   const double K = material_.stiffness_ratio;
   const double mu = material_.friction_coefficient;
   const double beta = material_.contact_damping_ratio;
-  const std::size_t npairs = pair_a_.size();
   const bool energy = options_.track_energy;
-  constexpr std::size_t W = 5;  // contact strain, friction, dashpot, max overlap ratio, argmax
-  chunk_scratch_.assign(chunk_count(npairs) * W, 0.0);
+  const std::size_t ng = grain_count();
+  const Vec3 gravity = options_.gravity;
+  // contact strain, friction, dashpot, max overlap ratio, its pair, a bond broke
+  constexpr std::size_t W = 6;
+  chunk_scratch_.assign(chunk_count(ng, kGrainChunk) * W, 0.0);
+  std::vector<std::uint8_t>& broke = bond_broke_;
 
-  parallel_chunks(npairs, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
-    double strain = 0.0, slip = 0.0, dash = 0.0, worst = 0.0, worst_k = 0.0;
-    for (std::size_t k = begin; k < end; ++k) {
-      const std::uint32_t a = pair_a_[k], b = pair_b_[k];
-      const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
-      const double ra = sphere_rad_[a], rb = sphere_rad_[b];
-      const double rsum = ra + rb;
-      const double dist2 = d.squaredNorm();
-      if (dist2 >= rsum * rsum) {
-        pair_shear_[k].setZero();
-        pair_force_[k].setZero();
-        pair_torque_[2 * k].setZero();
-        pair_torque_[2 * k + 1].setZero();
-        pair_fn_[k] = 0.0;
-        continue;
+  // One pass over the grains: each grain computes the pairs and bonds it owns (those of
+  // its spheres with the lower index), sums its own side at once and leaves the other
+  // side in pair_out_/bond_out_ for integrate() to gather (that grain has a higher
+  // index, so in a serial run its entries are complete when it is reached).
+  // kSingle: every grain is one sphere at its centre of mass (sphere index = grain
+  // index), so bond lever arms lie along n and the grain arrays need no indirection.
+  auto owned = [&]<bool kSingle>(std::size_t chunk, std::size_t begin, std::size_t end) {
+    double strain = 0.0, slip = 0.0, dash = 0.0, worst = 0.0, worst_k = 0.0, any_broke = 0.0;
+    for (std::size_t g = begin; g < end; ++g) {
+      Vec3 fg = grain_fext_[g] + grain_mass_[g] * gravity;
+      Vec3 tg = Vec3::Zero();
+      // contacts
+      for (std::uint32_t k = pair_owner_start_[g]; k < pair_owner_start_[g + 1]; ++k) {
+        const std::uint32_t a = pair_a_[k], b = pair_b_[k];
+        const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
+        const double ra = sphere_rad_[a], rb = sphere_rad_[b];
+        const double rsum = ra + rb;
+        const double dist2 = d.squaredNorm();
+        if (dist2 >= rsum * rsum) {
+          if (pair_live_[k]) {
+            pair_shear_[k].setZero();
+            pair_out_[2 * k].setZero();
+            pair_out_[2 * k + 1].setZero();
+            pair_fn_[k] = 0.0;
+            pair_live_[k] = 0;
+          }
+          continue;
+        }
+        const double dist = std::sqrt(dist2);
+        const Vec3 n = d / dist;
+        const double overlap = rsum - dist;
+        const Vec3 c = sphere_pos_[a] + (ra - 0.5 * overlap) * n;
+        const std::uint32_t ga = kSingle ? a : sphere_grain_[a];
+        const std::uint32_t gb = kSingle ? b : sphere_grain_[b];
+        const Vec3 xa = c - grain_pos_[ga], xb = c - grain_pos_[gb];
+        const Vec3& wa = grain_angvel_[ga];
+        const Vec3& wb = grain_angvel_[gb];
+        const Vec3 v = (grain_vel_[gb] + wb.cross(xb)) - (grain_vel_[ga] + wa.cross(xa));
+        physics::LinearContact law;
+        law.kn = physics::contact_normal_stiffness(ra, rb, E);
+        law.ks = law.kn / K;
+        law.friction = mu;
+        if (beta > 0.0) {
+          const double ma = grain_fixed_[ga] ? 0.0 : inertial_mass(ga);
+          const double mb = grain_fixed_[gb] ? 0.0 : inertial_mass(gb);
+          const double meff = (ma > 0 && mb > 0) ? ma * mb / (ma + mb) : std::max(ma, mb);
+          law.damping = 2.0 * beta * std::sqrt(meff * law.kn);
+        }
+        const double spin = 0.5 * (wa + wb).dot(n);
+        const auto r = physics::linear_contact_step(law, n, overlap, v, spin, dt, pair_shear_[k]);
+        fg += r.force_on_a;
+        tg += xa.cross(r.force_on_a);
+        pair_out_[2 * k] = r.force_on_a;
+        pair_out_[2 * k + 1] = -xb.cross(r.force_on_a);
+        pair_fn_[k] = r.normal_force;
+        pair_live_[k] = 1;
+        strain += r.strain_energy;
+        slip += r.slip_dissipation;
+        dash += r.dashpot_dissipation;
+        const double ratio = overlap / std::min(ra, rb);
+        if (ratio > worst) {
+          worst = ratio;
+          worst_k = static_cast<double>(k);
+        }
       }
-      const double dist = std::sqrt(dist2);
-      const Vec3 n = d / dist;
-      const double overlap = rsum - dist;
-      const Vec3 c = sphere_pos_[a] + (ra - 0.5 * overlap) * n;
-      const std::uint32_t ga = sphere_grain_[a], gb = sphere_grain_[b];
-      const Vec3 xa = c - grain_pos_[ga], xb = c - grain_pos_[gb];
-      const Vec3& wa = grain_angvel_[ga];
-      const Vec3& wb = grain_angvel_[gb];
-      const Vec3 v = (grain_vel_[gb] + wb.cross(xb)) - (grain_vel_[ga] + wa.cross(xa));
-      physics::LinearContact law;
-      law.kn = physics::contact_normal_stiffness(ra, rb, E);
-      law.ks = law.kn / K;
-      law.friction = mu;
-      if (beta > 0.0) {
-        const double ma = grain_fixed_[ga] ? 0.0 : inertial_mass(ga);
-        const double mb = grain_fixed_[gb] ? 0.0 : inertial_mass(gb);
-        const double meff = (ma > 0 && mb > 0) ? ma * mb / (ma + mb) : std::max(ma, mb);
-        law.damping = 2.0 * beta * std::sqrt(meff * law.kn);
+      // parallel bonds
+      for (std::uint32_t k = bond_owner_start_[g]; k < bond_owner_start_[g + 1]; ++k) {
+        if (!bond_intact_[k]) continue;
+        const std::uint32_t a = bond_a_[k], b = bond_b_[k];
+        const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
+        const double dist = std::sqrt(d.squaredNorm());
+        const Vec3 n = d * (1.0 / dist);
+        const double ra = sphere_rad_[a];
+        const double overlap = ra + sphere_rad_[b] - dist;
+        const double la = ra - 0.5 * overlap;  // centre of a → bond centre
+        const std::uint32_t ga = kSingle ? a : sphere_grain_[a];
+        const std::uint32_t gb = kSingle ? b : sphere_grain_[b];
+        const Vec3& wa = grain_angvel_[ga];
+        const Vec3& wb = grain_angvel_[gb];
+        Vec3 xa, xb, v;
+        if constexpr (kSingle) {
+          const double lb = dist - la;
+          v = grain_vel_[gb] - grain_vel_[ga] - (lb * wb + la * wa).cross(n);
+        } else {
+          const Vec3 c = sphere_pos_[a] + la * n;
+          xa = c - grain_pos_[ga];
+          xb = c - grain_pos_[gb];
+          v = (grain_vel_[gb] + wb.cross(xb)) - (grain_vel_[ga] + wa.cross(xa));
+        }
+        const auto sec = physics::BondSection::of_radius(bond_radius_[k]);
+        auto& st = bond_state_[k];
+        physics::parallel_bond_advance(sec, bond_kn_[k], bond_ks_[k], n, v, wb - wa,
+                                       0.5 * (wa + wb).dot(n), dt, st);
+        const int failure = physics::bond_failure(sec, st, bond_sigma_c_[k], bond_tau_c_[k]);
+        if (failure) {
+          // broken for good: it carries nothing from this step on (booked after the
+          // loop, in bond order); the state is kept until then for the crack record
+          broke[k] = static_cast<std::uint8_t>(failure);
+          any_broke = 1.0;
+          bond_out_[2 * k].setZero();
+          bond_out_[2 * k + 1].setZero();
+          continue;
+        }
+        const Vec3 f = physics::bond_force_on_a(st, n);
+        const Vec3 m = physics::bond_moment_on_a(st, n);
+        Vec3 ta, tb;
+        if constexpr (kSingle) {
+          // xa = la n, xb = −lb n: xa × f = la (n × Fs), −xb × f = lb (n × Fs)
+          const Vec3 nxs = n.cross(st.shear_force);
+          ta = la * nxs + m;
+          tb = (dist - la) * nxs - m;
+        } else {
+          ta = xa.cross(f) + m;
+          tb = -xb.cross(f) - m;
+        }
+        bond_out_[2 * k] = f;
+        if (a < b) {
+          fg += f;
+          tg += ta;
+          bond_out_[2 * k + 1] = tb;
+        } else {
+          fg -= f;
+          tg += tb;
+          bond_out_[2 * k + 1] = ta;
+        }
       }
-      const double spin = 0.5 * (wa + wb).dot(n);
-      const auto r = physics::linear_contact_step(law, n, overlap, v, spin, dt, pair_shear_[k]);
-      pair_force_[k] = r.force_on_a;
-      pair_torque_[2 * k] = xa.cross(r.force_on_a);
-      pair_torque_[2 * k + 1] = -xb.cross(r.force_on_a);
-      pair_fn_[k] = r.normal_force;
-      strain += r.strain_energy;
-      slip += r.slip_dissipation;
-      dash += r.dashpot_dissipation;
-      const double ratio = overlap / std::min(ra, rb);
-      if (ratio > worst) {
-        worst = ratio;
-        worst_k = static_cast<double>(k);
-      }
+      grain_force_[g] = fg;
+      grain_torque_[g] = tg;
     }
     double* p = &chunk_scratch_[chunk * W];
     p[0] = strain;
@@ -665,6 +780,15 @@ void Simulation::compute_forces() {
     p[2] = dash;
     p[3] = worst;
     p[4] = worst_k;
+    p[5] = any_broke;
+  };
+  const bool single = all_single_spheres_;
+  parallel_chunks(ng, kGrainChunk, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+    if (single) {
+      owned.template operator()<true>(chunk, begin, end);
+    } else {
+      owned.template operator()<false>(chunk, begin, end);
+    }
   });
   double contact_strain = 0.0, friction = 0.0, dashpot = 0.0;
   max_overlap_ratio_ = 0.0;
@@ -679,120 +803,35 @@ void Simulation::compute_forces() {
     }
   }
 
-  // parallel bonds
-  const std::size_t nbonds = bond_a_.size();
-  bond_broke_.assign(nbonds, 0);
-  std::vector<std::uint8_t>& broke = bond_broke_;
-  // kSingle: every grain is one sphere at its centre of mass (sphere index = grain index),
-  // so lever arms lie along n and the grain arrays need no indirection
-  auto bond_kernel = [&]<bool kSingle>(std::size_t begin, std::size_t end) {
-    for (std::size_t k = begin; k < end; ++k) {
-      if (!bond_intact_[k]) continue;
-      const std::uint32_t a = bond_a_[k], b = bond_b_[k];
-      const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
-      const double dist = std::sqrt(d.squaredNorm());
-      const Vec3 n = d * (1.0 / dist);
-      const double ra = sphere_rad_[a];
-      const double overlap = ra + sphere_rad_[b] - dist;
-      const double la = ra - 0.5 * overlap;  // centre of a → bond centre
-      const std::uint32_t ga = kSingle ? a : sphere_grain_[a];
-      const std::uint32_t gb = kSingle ? b : sphere_grain_[b];
-      const Vec3& wa = grain_angvel_[ga];
-      const Vec3& wb = grain_angvel_[gb];
-      Vec3 xa, xb, v;
-      if constexpr (kSingle) {
-        const double lb = dist - la;
-        v = grain_vel_[gb] - grain_vel_[ga] - (lb * wb + la * wa).cross(n);
-      } else {
-        const Vec3 c = sphere_pos_[a] + la * n;
-        xa = c - grain_pos_[ga];
-        xb = c - grain_pos_[gb];
-        v = (grain_vel_[gb] + wb.cross(xb)) - (grain_vel_[ga] + wa.cross(xa));
-      }
+  // broken bonds, in bond order (only chunks that saw a break are scanned)
+  for (std::size_t c = 0; c * W < chunk_scratch_.size(); ++c) {
+    if (chunk_scratch_[c * W + 5] == 0.0) continue;
+    const std::size_t g0 = c * kGrainChunk, g1 = std::min(ng, g0 + kGrainChunk);
+    for (std::size_t k = bond_owner_start_[g0]; k < bond_owner_start_[g1]; ++k) {
+      if (!broke[k]) continue;
       const auto sec = physics::BondSection::of_radius(bond_radius_[k]);
-      auto& st = bond_state_[k];
-      physics::parallel_bond_advance(sec, bond_kn_[k], bond_ks_[k], n, v, wb - wa,
-                                     0.5 * (wa + wb).dot(n), dt, st);
-      const int failure = physics::bond_failure(sec, st, bond_sigma_c_[k], bond_tau_c_[k]);
-      if (failure) {
-        // broken for good: it carries nothing from this step on (booked below, in bond
-        // order); the state is kept until then for the crack record
-        broke[k] = static_cast<std::uint8_t>(failure);
-        bond_force_[k].setZero();
-        bond_torque_[2 * k].setZero();
-        bond_torque_[2 * k + 1].setZero();
-        continue;
+      CrackEvent ev;
+      ev.time_s = time_;
+      ev.step = steps_;
+      ev.bond = bond_id_[k];
+      ev.grain_a = grain_id_[sphere_grain_[bond_a_[k]]];
+      ev.grain_b = grain_id_[sphere_grain_[bond_b_[k]]];
+      bond_geometry(k, ev.position, ev.normal);
+      ev.mode = broke[k] == 1 ? CrackMode::Tensile : CrackMode::Shear;
+      ev.tensile_stress_pa = physics::bond_tensile_stress(sec, bond_state_[k]);
+      ev.shear_stress_pa = physics::bond_shear_stress(sec, bond_state_[k]);
+      ev.radius_m = bond_radius_[k];
+      cracks_.push_back(ev);
+      if (energy) {
+        energy_.bond_breakage +=
+            physics::bond_strain_energy(sec, bond_kn_[k], bond_ks_[k], bond_state_[k]);
       }
-      const Vec3 f = physics::bond_force_on_a(st, n);
-      const Vec3 m = physics::bond_moment_on_a(st, n);
-      bond_force_[k] = f;
-      if constexpr (kSingle) {
-        // xa = la n, xb = −lb n: xa × f = la (n × Fs), −xb × f = lb (n × Fs)
-        const Vec3 nxs = n.cross(st.shear_force);
-        bond_torque_[2 * k] = la * nxs + m;
-        bond_torque_[2 * k + 1] = (dist - la) * nxs - m;
-      } else {
-        bond_torque_[2 * k] = xa.cross(f) + m;
-        bond_torque_[2 * k + 1] = -xb.cross(f) - m;
-      }
+      bond_state_[k] = {};
+      bond_intact_[k] = 0;
+      broke[k] = 0;
+      --intact_bonds_;
     }
-  };
-  const bool single = all_single_spheres_;
-  parallel_chunks(nbonds, [&](std::size_t, std::size_t begin, std::size_t end) {
-    if (single) {
-      bond_kernel.template operator()<true>(begin, end);
-    } else {
-      bond_kernel.template operator()<false>(begin, end);
-    }
-  });
-  for (std::size_t k = 0; k < nbonds; ++k) {
-    if (!broke[k]) continue;
-    const auto sec = physics::BondSection::of_radius(bond_radius_[k]);
-    CrackEvent ev;
-    ev.time_s = time_;
-    ev.step = steps_;
-    ev.bond = bond_id_[k];
-    ev.grain_a = grain_id_[sphere_grain_[bond_a_[k]]];
-    ev.grain_b = grain_id_[sphere_grain_[bond_b_[k]]];
-    bond_geometry(k, ev.position, ev.normal);
-    ev.mode = broke[k] == 1 ? CrackMode::Tensile : CrackMode::Shear;
-    ev.tensile_stress_pa = physics::bond_tensile_stress(sec, bond_state_[k]);
-    ev.shear_stress_pa = physics::bond_shear_stress(sec, bond_state_[k]);
-    ev.radius_m = bond_radius_[k];
-    cracks_.push_back(ev);
-    if (energy) {
-      energy_.bond_breakage +=
-          physics::bond_strain_energy(sec, bond_kn_[k], bond_ks_[k], bond_state_[k]);
-    }
-    bond_state_[k] = {};
-    bond_intact_[k] = 0;
-    --intact_bonds_;
   }
-
-  // gather per grain, in CSR order
-  const std::size_t ng = grain_count();
-  const Vec3 gravity = options_.gravity;
-  parallel_chunks(ng, [&](std::size_t, std::size_t begin, std::size_t end) {
-    for (std::size_t g = begin; g < end; ++g) {
-      Vec3 f = grain_fext_[g] + grain_mass_[g] * gravity;
-      Vec3 t = Vec3::Zero();
-      // branch-free: the side bit picks the sign of the force and the torque slot
-      for (std::uint32_t e = pair_csr_start_[g]; e < pair_csr_start_[g + 1]; ++e) {
-        const std::uint32_t item = pair_csr_[e], k = item >> 1;
-        const double sign = 1.0 - 2.0 * static_cast<double>(item & 1u);
-        f += sign * pair_force_[k];
-        t += pair_torque_[item];
-      }
-      for (std::uint32_t e = bond_csr_start_[g]; e < bond_csr_start_[g + 1]; ++e) {
-        const std::uint32_t item = bond_csr_[e], k = item >> 1;
-        const double sign = 1.0 - 2.0 * static_cast<double>(item & 1u);
-        f += sign * bond_force_[k];
-        t += bond_torque_[item];
-      }
-      grain_force_[g] = f;
-      grain_torque_[g] = t;
-    }
-  });
 
   // walls: few contacts, summed sequentially (deterministic)
   for (auto& p : planes_) {
@@ -885,13 +924,29 @@ void Simulation::integrate() {
   const double scale = options_.density_scaling;
   const std::size_t ng = grain_count();
   constexpr std::size_t W = 5;  // kinetic, damping, external work, max motion², nonfinite
-  chunk_scratch_.assign(chunk_count(ng) * W, 0.0);
+  chunk_scratch_.assign(chunk_count(ng, kGrainChunk) * W, 0.0);
   const Vec3 gravity = options_.gravity;
-  parallel_chunks(ng, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+  parallel_chunks(ng, kGrainChunk, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
     double kin = 0.0, damp = 0.0, ext = 0.0, motion2 = 0.0, bad = 0.0;
     for (std::size_t g = begin; g < end; ++g) {
-      const Vec3 f = grain_force_[g];
-      const Vec3 t = grain_torque_[g];
+      // the other sides of the grain's interactions (its own sides and the walls are in
+      // grain_force_/grain_torque_ already), in CSR order
+      Vec3 f = grain_force_[g];
+      Vec3 t = grain_torque_[g];
+      for (std::uint32_t e = pair_csr_start_[g]; e < pair_csr_start_[g + 1]; ++e) {
+        const std::uint32_t k = pair_csr_[e];
+        f -= pair_out_[2 * k];
+        t += pair_out_[2 * k + 1];
+      }
+      // branch-free: the side bit picks the sign of the force
+      for (std::uint32_t e = bond_csr_start_[g]; e < bond_csr_start_[g + 1]; ++e) {
+        const std::uint32_t item = bond_csr_[e], k = item >> 1;
+        const double sign = 1.0 - 2.0 * static_cast<double>(item & 1u);
+        f += sign * bond_out_[2 * k];
+        t += bond_out_[2 * k + 1];
+      }
+      grain_force_[g] = f;
+      grain_torque_[g] = t;
       const std::uint32_t s0 = grain_first_sphere_[g], ns = grain_nsph_[g];
       if (grain_fixed_[g]) {
         // kinematic grain: moves with its prescribed velocities; the work it does on
@@ -1243,13 +1298,13 @@ void Simulation::bond_geometry(std::size_t i, Vec3& centre, Vec3& normal) const 
 std::vector<Simulation::ContactView> Simulation::contacts() const {
   std::vector<ContactView> out;
   for (std::size_t k = 0; k < pair_a_.size(); ++k) {
-    if (pair_fn_[k] <= 0.0 && pair_force_[k].squaredNorm() == 0.0) continue;
+    if (pair_fn_[k] <= 0.0 && pair_out_[2 * k].squaredNorm() == 0.0) continue;
     const std::uint32_t a = pair_a_[k], b = pair_b_[k];
     const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
     const double dist = d.norm();
     const Vec3 n = d / dist;
     const double overlap = sphere_rad_[a] + sphere_rad_[b] - dist;
-    out.push_back({a, b, sphere_pos_[a] + (sphere_rad_[a] - 0.5 * overlap) * n, n, pair_force_[k],
+    out.push_back({a, b, sphere_pos_[a] + (sphere_rad_[a] - 0.5 * overlap) * n, n, pair_out_[2 * k],
                    overlap, pair_fn_[k]});
   }
   return out;
@@ -1258,19 +1313,19 @@ std::vector<Simulation::ContactView> Simulation::contacts() const {
 void Simulation::for_each_interaction_force(
     const std::function<void(std::uint32_t, std::uint32_t, const Vec3&, const Vec3&)>& f) const {
   for (std::size_t k = 0; k < pair_a_.size(); ++k) {
-    if (pair_force_[k].squaredNorm() == 0.0) continue;
+    if (pair_out_[2 * k].squaredNorm() == 0.0) continue;
     const std::uint32_t a = pair_a_[k], b = pair_b_[k];
     const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
     const double dist = d.norm();
     const double overlap = sphere_rad_[a] + sphere_rad_[b] - dist;
     const Vec3 c = sphere_pos_[a] + (sphere_rad_[a] - 0.5 * overlap) * (d / dist);
-    f(sphere_grain_[a], sphere_grain_[b], c, pair_force_[k]);
+    f(sphere_grain_[a], sphere_grain_[b], c, pair_out_[2 * k]);
   }
   for (std::size_t k = 0; k < bond_a_.size(); ++k) {
     if (!bond_intact_[k]) continue;
     Vec3 c, n;
     bond_geometry(k, c, n);
-    f(sphere_grain_[bond_a_[k]], sphere_grain_[bond_b_[k]], c, bond_force_[k]);
+    f(sphere_grain_[bond_a_[k]], sphere_grain_[bond_b_[k]], c, bond_out_[2 * k]);
   }
   for (const auto& wc : wall_contacts_) {
     if (!wc.touching) continue;
@@ -1289,14 +1344,13 @@ std::size_t Simulation::memory_bytes() const {
        bytes(grain_nsph_) + bytes(grain_id_) + bytes(grain_fixed_);
   b += bytes(sphere_pos_) + bytes(sphere_offset_) + bytes(sphere_ref_pos_) + bytes(sphere_rad_) +
        bytes(sphere_grain_);
-  b += bytes(pair_a_) + bytes(pair_b_) + bytes(pair_shear_) + bytes(pair_force_) +
-       bytes(pair_torque_) + bytes(pair_fn_);
+  b += bytes(pair_a_) + bytes(pair_b_) + bytes(pair_shear_) + bytes(pair_out_) + bytes(pair_fn_) +
+       bytes(pair_live_);
   b += bytes(bond_a_) + bytes(bond_b_) + bytes(bond_intact_) + bytes(bond_radius_) +
        bytes(bond_kn_) + bytes(bond_ks_) + bytes(bond_sigma_c_) + bytes(bond_tau_c_) +
-       bytes(bond_state_) + bytes(bond_force_) + bytes(bond_torque_) + bytes(bond_id_) +
-       bytes(bond_broke_);
-  b += bytes(pair_csr_start_) + bytes(pair_csr_) + bytes(bond_csr_start_) + bytes(bond_csr_) +
-       bytes(wall_contacts_);
+       bytes(bond_state_) + bytes(bond_out_) + bytes(bond_id_) + bytes(bond_broke_);
+  b += bytes(pair_owner_start_) + bytes(pair_csr_start_) + bytes(pair_csr_) +
+       bytes(bond_owner_start_) + bytes(bond_csr_start_) + bytes(bond_csr_) + bytes(wall_contacts_);
   b += bytes(cracks_) + bytes(chunk_scratch_);
   return b;
 }

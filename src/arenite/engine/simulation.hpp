@@ -261,9 +261,10 @@ class Simulation {
   // neighbour pairs (Verlet list, sorted by (a,b), a < b) with contact history
   std::vector<std::uint32_t> pair_a_, pair_b_;
   std::vector<Vec3> pair_shear_;
-  std::vector<Vec3> pair_force_;   ///< on sphere a
-  std::vector<Vec3> pair_torque_;  ///< [2k] on a's grain, [2k+1] on b's grain
+  /// [2k] force on sphere a, [2k+1] torque on b's grain (a's side is summed in the loop)
+  std::vector<Vec3> pair_out_;
   std::vector<double> pair_fn_;
+  std::vector<std::uint8_t> pair_live_;  ///< outputs or shear history may be non-zero
   double skin_ = 0.0;
   std::uint64_t rebuilds_ = 0;
   Vec3 domain_lo_ = Vec3::Constant(-1e300), domain_hi_ = Vec3::Constant(1e300);
@@ -273,13 +274,19 @@ class Simulation {
   std::vector<std::uint8_t> bond_intact_;
   std::vector<double> bond_radius_, bond_kn_, bond_ks_, bond_sigma_c_, bond_tau_c_;
   std::vector<physics::BondState> bond_state_;
-  std::vector<Vec3> bond_force_, bond_torque_;  ///< as for pairs
-  std::vector<std::uint8_t> bond_broke_;        ///< scratch: 1 tensile, 2 shear, this step
+  /// [2k] force on sphere a, [2k+1] torque on the grain of the bond's higher sphere
+  /// (the owner, the grain of the lower sphere, sums its side in the bond loop)
+  std::vector<Vec3> bond_out_;
+  std::vector<std::uint8_t> bond_broke_;  ///< scratch: 1 tensile, 2 shear, this step (0 after)
   std::size_t intact_bonds_ = 0;
 
-  // per-grain interaction index (CSR): entries encode (interaction index << 1 | side)
-  std::vector<std::uint32_t> pair_csr_start_, pair_csr_;
-  std::vector<std::uint32_t> bond_csr_start_, bond_csr_;
+  // Per-grain interaction index. An interaction is owned by the grain of its lower sphere
+  // (pairs: a; bonds sorted by min(a, b)), so each grain's owned pairs and bonds are one
+  // contiguous range ([g], [g+1]) of *_owner_start_; the other side is gathered through
+  // a CSR (pairs: entries are pair indices; bonds: bond index << 1 | 1 if the other
+  // side is sphere b).
+  std::vector<std::uint32_t> pair_owner_start_, pair_csr_start_, pair_csr_;
+  std::vector<std::uint32_t> bond_owner_start_, bond_csr_start_, bond_csr_;
 
   // walls and their contact candidates (sphere, shear history)
   std::vector<model::PlaneWall> planes_;

@@ -6,6 +6,7 @@
 // checkpoint file format (magic, version, checksum) is io/checkpoint's job.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstring>
 #include <string>
 #include <type_traits>
@@ -147,10 +148,20 @@ void visit_each(Ar& ar, std::vector<T>& v) {
 
 template <class Archive>
 void Simulation::visit_state(Archive& ar) {
-  std::uint32_t magic = 0x41524e53;  // "ARNS": engine state layout 1
+  // "ARNS" + layout: 1 had per-pair force and two torques; 2 keeps one side's force and
+  // the other side's torque (the owner sums its side in the interaction loop)
+  constexpr std::uint32_t kMagic = 0x41524e53, kLayout = 2;
+  std::uint32_t magic = kMagic, layout = kLayout;
   ar(magic);
-  if (Archive::reading && magic != 0x41524e53) {
+  if (Archive::reading && magic != kMagic) {
     throw InputError("engine state: wrong layout marker (not an Arenite engine state)");
+  }
+  ar(layout);
+  if (Archive::reading && layout != kLayout) {
+    throw InputError(
+        fmt::format("engine state layout {} (this build reads layout {}): the "
+                    "checkpoint was written by another version of Arenite",
+                    layout, kLayout));
   }
   visit(ar, material_);
   visit(ar, options_);
@@ -184,9 +195,9 @@ void Simulation::visit_state(Archive& ar) {
   ar(pair_a_);
   ar(pair_b_);
   ar(pair_shear_);
-  ar(pair_force_);
-  ar(pair_torque_);
+  ar(pair_out_);
   ar(pair_fn_);
+  ar(pair_live_);
   ar(skin_);
   ar(rebuilds_);
   ar(domain_lo_);
@@ -201,11 +212,12 @@ void Simulation::visit_state(Archive& ar) {
   ar(bond_sigma_c_);
   ar(bond_tau_c_);
   visit_each(ar, bond_state_);
-  ar(bond_force_);
-  ar(bond_torque_);
+  ar(bond_out_);
   ar(intact_bonds_);
+  ar(pair_owner_start_);
   ar(pair_csr_start_);
   ar(pair_csr_);
+  ar(bond_owner_start_);
   ar(bond_csr_start_);
   ar(bond_csr_);
   visit_each(ar, planes_);
@@ -259,12 +271,11 @@ void Simulation::deserialize(const unsigned char* data, std::size_t size) {
       same(grain_pos0_.size(), ng) && same(sphere_offset_.size(), ns) &&
       same(sphere_ref_pos_.size(), ns) && same(sphere_rad_.size(), ns) &&
       same(sphere_grain_.size(), ns) && same(pair_b_.size(), np) && same(pair_shear_.size(), np) &&
-      same(pair_force_.size(), np) && same(pair_torque_.size(), 2 * np) &&
-      same(pair_fn_.size(), np) && same(bond_b_.size(), nb) && same(bond_id_.size(), nb) &&
-      same(bond_intact_.size(), nb) && same(bond_radius_.size(), nb) && same(bond_kn_.size(), nb) &&
-      same(bond_ks_.size(), nb) && same(bond_sigma_c_.size(), nb) && same(bond_tau_c_.size(), nb) &&
-      same(bond_state_.size(), nb) && same(bond_force_.size(), nb) &&
-      same(bond_torque_.size(), 2 * nb);
+      same(pair_out_.size(), 2 * np) && same(pair_live_.size(), np) && same(pair_fn_.size(), np) &&
+      same(bond_b_.size(), nb) && same(bond_id_.size(), nb) && same(bond_intact_.size(), nb) &&
+      same(bond_radius_.size(), nb) && same(bond_kn_.size(), nb) && same(bond_ks_.size(), nb) &&
+      same(bond_sigma_c_.size(), nb) && same(bond_tau_c_.size(), nb) &&
+      same(bond_state_.size(), nb) && same(bond_out_.size(), 2 * nb);
   for (std::size_t i = 0; ok && i < ns; ++i) ok = sphere_grain_[i] < ng;
   for (std::size_t k = 0; ok && k < nb; ++k) ok = bond_a_[k] < ns && bond_b_[k] < ns;
   for (std::size_t k = 0; ok && k < np; ++k) ok = pair_a_[k] < ns && pair_b_[k] < ns;
@@ -273,16 +284,34 @@ void Simulation::deserialize(const unsigned char* data, std::size_t size) {
     ok = ok && c.sphere < ns && c.wall < planes_.size() + cylinders_.size();
   ok = ok && wall_motion_since_rebuild_.size() == planes_.size() + cylinders_.size();
   auto csr_ok = [&](const std::vector<std::uint32_t>& start,
-                    const std::vector<std::uint32_t>& items, std::size_t n_items) {
+                    const std::vector<std::uint32_t>& items, std::size_t n_items, unsigned shift) {
     if (start.empty()) return items.empty();
     if (start.size() != ng + 1 || start.back() != items.size()) return false;
     for (std::size_t g = 0; g < ng; ++g)
       if (start[g] > start[g + 1]) return false;
     for (auto it : items)
-      if ((it >> 1) >= n_items) return false;
+      if ((it >> shift) >= n_items) return false;
     return true;
   };
-  ok = ok && csr_ok(pair_csr_start_, pair_csr_, np) && csr_ok(bond_csr_start_, bond_csr_, nb);
+  // owned ranges: ascending, covering every interaction, each interaction owned by the
+  // grain of its lower sphere
+  auto owner_ok = [&](const std::vector<std::uint32_t>& start, const std::vector<std::uint32_t>& a,
+                      const std::vector<std::uint32_t>& b) {
+    if (start.empty()) return true;
+    if (start.size() != ng + 1 || start.front() != 0 || start.back() != a.size()) return false;
+    for (std::size_t g = 0; g < ng; ++g) {
+      if (start[g] > start[g + 1]) return false;
+      for (std::uint32_t k = start[g]; k < start[g + 1]; ++k)
+        if (sphere_grain_[std::min(a[k], b[k])] != g) return false;
+    }
+    return true;
+  };
+  ok = ok && csr_ok(pair_csr_start_, pair_csr_, np, 0) &&
+       csr_ok(bond_csr_start_, bond_csr_, nb, 1) && owner_ok(pair_owner_start_, pair_a_, pair_b_) &&
+       owner_ok(bond_owner_start_, bond_a_, bond_b_) &&
+       pair_owner_start_.empty() == pair_csr_start_.empty() &&
+       bond_owner_start_.empty() == bond_csr_start_.empty();
+  bond_broke_.assign(nb, 0);
   if (!ok) throw InputError("engine state is inconsistent (array sizes or indices do not match)");
 }
 
