@@ -162,15 +162,10 @@ std::uint32_t Simulation::add_bond(std::uint32_t sa, std::uint32_t sb, double si
     throw std::invalid_argument(
         fmt::format("bond strengths must be finite and > 0 (got {} / {} Pa)", sigma_c, tau_c));
   }
-  const double ra = sphere_rad_[sa], rb = sphere_rad_[sb];
-  const double kn = material_.bond_modulus_pa / (ra + rb);
   bond_id_.push_back(static_cast<std::uint32_t>(bond_a_.size()));
   bond_a_.push_back(sa);
   bond_b_.push_back(sb);
   bond_intact_.push_back(1);
-  bond_radius_.push_back(material_.bond_radius_multiplier * std::min(ra, rb));
-  bond_kn_.push_back(kn);
-  bond_ks_.push_back(kn / material_.stiffness_ratio);
   bond_sigma_c_.push_back(sigma_c);
   bond_tau_c_.push_back(tau_c);
   bond_state_.push_back({});
@@ -459,9 +454,6 @@ void Simulation::sort_bonds() {
   permute(bond_a_, idx);
   permute(bond_b_, idx);
   permute(bond_intact_, idx);
-  permute(bond_radius_, idx);
-  permute(bond_kn_, idx);
-  permute(bond_ks_, idx);
   permute(bond_sigma_c_, idx);
   permute(bond_tau_c_, idx);
   permute(bond_state_, idx);
@@ -589,12 +581,12 @@ double Simulation::update_timestep() {
   }
   for (std::size_t k = 0; k < bond_a_.size(); ++k) {
     if (!bond_intact_[k]) continue;
-    const auto sec = physics::BondSection::of_radius(bond_radius_[k]);
-    const double kn = bond_kn_[k] * sec.area;
-    const double krot = bond_kn_[k] * sec.inertia + bond_ks_[k] * sec.polar;
+    const auto sec = physics::BondSection::of_radius(bond_radius(k));
+    const double kn = bond_kn(k) * sec.area;
+    const double krot = bond_kn(k) * sec.inertia + bond_ks(k) * sec.polar;
     for (std::uint32_t s : {bond_a_[k], bond_b_[k]}) {
       k_tran[sphere_grain_[s]] += kn;
-      k_rot[sphere_grain_[s]] += krot + bond_ks_[k] * sec.area * lever2(s);
+      k_rot[sphere_grain_[s]] += krot + bond_ks(k) * sec.area * lever2(s);
     }
   }
   for (const auto& c : wall_contacts_) {
@@ -638,6 +630,8 @@ void Simulation::compute_forces() {
   const double mu = material_.friction_coefficient;
   const double beta = material_.contact_damping_ratio;
   const bool energy = options_.track_energy;
+  const double bond_modulus = material_.bond_modulus_pa;
+  const double bond_lambda = material_.bond_radius_multiplier;
   const std::size_t ng = grain_count();
   const Vec3 gravity = options_.gravity;
   // contact strain, friction, dashpot, max overlap ratio, its pair, a bond broke
@@ -651,7 +645,8 @@ void Simulation::compute_forces() {
   // index, so in a serial run its entries are complete when it is reached).
   // kSingle: every grain is one sphere at its centre of mass (sphere index = grain
   // index), so bond lever arms lie along n and the grain arrays need no indirection.
-  auto owned = [&]<bool kSingle>(std::size_t chunk, std::size_t begin, std::size_t end) {
+  auto owned = [&]<bool kSingle>(std::size_t chunk, std::size_t begin, std::size_t end)
+      __attribute__((flatten)) {
     double strain = 0.0, slip = 0.0, dash = 0.0, worst = 0.0, worst_k = 0.0, any_broke = 0.0;
     for (std::size_t g = begin; g < end; ++g) {
       Vec3 fg = grain_fext_[g] + grain_mass_[g] * gravity;
@@ -717,8 +712,8 @@ void Simulation::compute_forces() {
         const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
         const double dist = std::sqrt(d.squaredNorm());
         const Vec3 n = d * (1.0 / dist);
-        const double ra = sphere_rad_[a];
-        const double overlap = ra + sphere_rad_[b] - dist;
+        const double ra = sphere_rad_[a], rb = sphere_rad_[b];
+        const double overlap = ra + rb - dist;
         const double la = ra - 0.5 * overlap;  // centre of a → bond centre
         const std::uint32_t ga = kSingle ? a : sphere_grain_[a];
         const std::uint32_t gb = kSingle ? b : sphere_grain_[b];
@@ -734,10 +729,12 @@ void Simulation::compute_forces() {
           xb = c - grain_pos_[gb];
           v = (grain_vel_[gb] + wb.cross(xb)) - (grain_vel_[ga] + wa.cross(xa));
         }
-        const auto sec = physics::BondSection::of_radius(bond_radius_[k]);
+        // radius and stiffnesses from the spheres' radii (as bond_radius(), bond_kn())
+        const auto sec = physics::BondSection::of_radius(bond_lambda * std::min(ra, rb));
+        const double kn = bond_modulus / (ra + rb);
         auto& st = bond_state_[k];
-        physics::parallel_bond_advance(sec, bond_kn_[k], bond_ks_[k], n, v, wb - wa,
-                                       0.5 * (wa + wb).dot(n), dt, st);
+        physics::parallel_bond_advance(sec, kn, kn / K, n, v, wb - wa, 0.5 * (wa + wb).dot(n), dt,
+                                       st);
         const int failure = physics::bond_failure(sec, st, bond_sigma_c_[k], bond_tau_c_[k]);
         if (failure) {
           // broken for good: it carries nothing from this step on (booked after the
@@ -809,7 +806,7 @@ void Simulation::compute_forces() {
     const std::size_t g0 = c * kGrainChunk, g1 = std::min(ng, g0 + kGrainChunk);
     for (std::size_t k = bond_owner_start_[g0]; k < bond_owner_start_[g1]; ++k) {
       if (!broke[k]) continue;
-      const auto sec = physics::BondSection::of_radius(bond_radius_[k]);
+      const auto sec = physics::BondSection::of_radius(bond_radius(k));
       CrackEvent ev;
       ev.time_s = time_;
       ev.step = steps_;
@@ -820,11 +817,11 @@ void Simulation::compute_forces() {
       ev.mode = broke[k] == 1 ? CrackMode::Tensile : CrackMode::Shear;
       ev.tensile_stress_pa = physics::bond_tensile_stress(sec, bond_state_[k]);
       ev.shear_stress_pa = physics::bond_shear_stress(sec, bond_state_[k]);
-      ev.radius_m = bond_radius_[k];
+      ev.radius_m = bond_radius(k);
       cracks_.push_back(ev);
       if (energy) {
         energy_.bond_breakage +=
-            physics::bond_strain_energy(sec, bond_kn_[k], bond_ks_[k], bond_state_[k]);
+            physics::bond_strain_energy(sec, bond_kn(k), bond_ks(k), bond_state_[k]);
       }
       bond_state_[k] = {};
       bond_intact_[k] = 0;
@@ -1252,11 +1249,12 @@ std::size_t Simulation::cracks_of_mode(CrackMode m) const {
 }
 
 Simulation::BondView Simulation::bond(std::size_t i) const {
-  const auto sec = physics::BondSection::of_radius(bond_radius_.at(i));
+  if (i >= bond_a_.size()) throw std::out_of_range("Simulation::bond: no such bond");
+  const auto sec = physics::BondSection::of_radius(bond_radius(i));
   return {bond_a_[i],
           bond_b_[i],
           bond_intact_[i] != 0,
-          bond_radius_[i],
+          bond_radius(i),
           bond_sigma_c_[i],
           bond_tau_c_[i],
           bond_state_[i],
@@ -1270,8 +1268,8 @@ double Simulation::bond_strain_energy() const {
     double e = 0.0;
     for (std::size_t k = begin; k < end; ++k) {
       if (!bond_intact_[k]) continue;
-      e += physics::bond_strain_energy(physics::BondSection::of_radius(bond_radius_[k]),
-                                       bond_kn_[k], bond_ks_[k], bond_state_[k]);
+      e += physics::bond_strain_energy(physics::BondSection::of_radius(bond_radius(k)), bond_kn(k),
+                                       bond_ks(k), bond_state_[k]);
     }
     partial[chunk] = e;
   });
@@ -1346,9 +1344,9 @@ std::size_t Simulation::memory_bytes() const {
        bytes(sphere_grain_);
   b += bytes(pair_a_) + bytes(pair_b_) + bytes(pair_shear_) + bytes(pair_out_) + bytes(pair_fn_) +
        bytes(pair_live_);
-  b += bytes(bond_a_) + bytes(bond_b_) + bytes(bond_intact_) + bytes(bond_radius_) +
-       bytes(bond_kn_) + bytes(bond_ks_) + bytes(bond_sigma_c_) + bytes(bond_tau_c_) +
-       bytes(bond_state_) + bytes(bond_out_) + bytes(bond_id_) + bytes(bond_broke_);
+  b += bytes(bond_a_) + bytes(bond_b_) + bytes(bond_intact_) + bytes(bond_sigma_c_) +
+       bytes(bond_tau_c_) + bytes(bond_state_) + bytes(bond_out_) + bytes(bond_id_) +
+       bytes(bond_broke_);
   b += bytes(pair_owner_start_) + bytes(pair_csr_start_) + bytes(pair_csr_) +
        bytes(bond_owner_start_) + bytes(bond_csr_start_) + bytes(bond_csr_) + bytes(wall_contacts_);
   b += bytes(cracks_) + bytes(chunk_scratch_);

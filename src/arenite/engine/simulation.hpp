@@ -12,6 +12,7 @@
 // std::invalid_argument.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -272,7 +273,17 @@ class Simulation {
   // bonds (SoA)
   std::vector<std::uint32_t> bond_id_, bond_a_, bond_b_;
   std::vector<std::uint8_t> bond_intact_;
-  std::vector<double> bond_radius_, bond_kn_, bond_ks_, bond_sigma_c_, bond_tau_c_;
+  std::vector<double> bond_sigma_c_, bond_tau_c_;
+  // A bond's radius and stiffnesses follow from its spheres' radii and the material
+  // (docs/physics.md §3); not stored, which saves 24 B per bond in the step.
+  double bond_radius(std::size_t k) const {
+    return material_.bond_radius_multiplier *
+           std::min(sphere_rad_[bond_a_[k]], sphere_rad_[bond_b_[k]]);
+  }
+  double bond_kn(std::size_t k) const {
+    return material_.bond_modulus_pa / (sphere_rad_[bond_a_[k]] + sphere_rad_[bond_b_[k]]);
+  }
+  double bond_ks(std::size_t k) const { return bond_kn(k) / material_.stiffness_ratio; }
   std::vector<physics::BondState> bond_state_;
   /// [2k] force on sphere a, [2k+1] torque on the grain of the bond's higher sphere
   /// (the owner, the grain of the lower sphere, sums its side in the bond loop)

@@ -149,8 +149,9 @@ void visit_each(Ar& ar, std::vector<T>& v) {
 template <class Archive>
 void Simulation::visit_state(Archive& ar) {
   // "ARNS" + layout: 1 had per-pair force and two torques; 2 keeps one side's force and
-  // the other side's torque (the owner sums its side in the interaction loop)
-  constexpr std::uint32_t kMagic = 0x41524e53, kLayout = 2;
+  // the other side's torque (the owner sums its side in the interaction loop); 3 drops
+  // the per-bond radius and stiffnesses (functions of the two spheres' radii)
+  constexpr std::uint32_t kMagic = 0x41524e53, kLayout = 3;
   std::uint32_t magic = kMagic, layout = kLayout;
   ar(magic);
   if (Archive::reading && magic != kMagic) {
@@ -206,9 +207,6 @@ void Simulation::visit_state(Archive& ar) {
   ar(bond_a_);
   ar(bond_b_);
   ar(bond_intact_);
-  ar(bond_radius_);
-  ar(bond_kn_);
-  ar(bond_ks_);
   ar(bond_sigma_c_);
   ar(bond_tau_c_);
   visit_each(ar, bond_state_);
@@ -273,7 +271,6 @@ void Simulation::deserialize(const unsigned char* data, std::size_t size) {
       same(sphere_grain_.size(), ns) && same(pair_b_.size(), np) && same(pair_shear_.size(), np) &&
       same(pair_out_.size(), 2 * np) && same(pair_live_.size(), np) && same(pair_fn_.size(), np) &&
       same(bond_b_.size(), nb) && same(bond_id_.size(), nb) && same(bond_intact_.size(), nb) &&
-      same(bond_radius_.size(), nb) && same(bond_kn_.size(), nb) && same(bond_ks_.size(), nb) &&
       same(bond_sigma_c_.size(), nb) && same(bond_tau_c_.size(), nb) &&
       same(bond_state_.size(), nb) && same(bond_out_.size(), 2 * nb);
   for (std::size_t i = 0; ok && i < ns; ++i) ok = sphere_grain_[i] < ng;
