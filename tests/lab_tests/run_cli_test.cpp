@@ -8,16 +8,16 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 namespace {
 namespace fs = std::filesystem;
 
 fs::path scratch() {
-  static const fs::path dir = fs::temp_directory_path() / ("arenite_lab_tests_" + std::to_string(getpid()));
+  static const fs::path dir =
+      fs::temp_directory_path() / ("arenite_lab_tests_" + std::to_string(getpid()));
   fs::create_directories(dir);
   return dir;
 }
@@ -52,8 +52,8 @@ class RunCli : public ::testing::Test {
   static void SetUpTestSuite() {
     out_ = scratch() / "ucs_out";
     const auto cfg = write_config("small_ucs.toml", kSmallUcs);
-    rc_ = run_shell(std::string(ARENITE_BINARY) + " run " + cfg.string() + " --out " + out_.string() +
-                    " --threads 1 > " + (scratch() / "ucs.log").string() + " 2>&1");
+    rc_ = run_shell(std::string(ARENITE_BINARY) + " run " + cfg.string() + " --out " +
+                    out_.string() + " --threads 1 > " + (scratch() / "ucs.log").string() + " 2>&1");
   }
   static fs::path out_;
   static int rc_;
@@ -65,28 +65,34 @@ TEST_F(RunCli, SummaryHasEveryPromisedField) {
   ASSERT_EQ(rc_, 0);
   std::ifstream in(out_ / "summary.json");
   const auto j = nlohmann::json::parse(in);
-  for (const char* k : {"peak_axial_stress_mpa", "peak_deviator_stress_mpa", "confining_pressure_mpa", "youngs_modulus_gpa",
-                        "poisson_ratio", "axial_strain_at_peak", "failure_plane_angle_deg", "cracks_tensile", "cracks_shear"}) {
+  for (const char* k :
+       {"peak_axial_stress_mpa", "peak_deviator_stress_mpa", "confining_pressure_mpa",
+        "youngs_modulus_gpa", "poisson_ratio", "axial_strain_at_peak", "failure_plane_angle_deg",
+        "cracks_tensile", "cracks_shear"}) {
     EXPECT_TRUE(j["results"].contains(k)) << k;
   }
-  for (const char* k : {"grains", "porosity", "coordination_number"}) EXPECT_TRUE(j["specimen"].contains(k)) << k;
-  for (const char* k : {"timestep_s", "steps", "inertial_number"}) EXPECT_TRUE(j["numerics"].contains(k)) << k;
-  for (const char* k : {"wall_s", "particle_steps_per_s", "threads"}) EXPECT_TRUE(j["performance"].contains(k)) << k;
+  for (const char* k : {"grains", "porosity", "coordination_number"})
+    EXPECT_TRUE(j["specimen"].contains(k)) << k;
+  for (const char* k : {"timestep_s", "steps", "inertial_number"})
+    EXPECT_TRUE(j["numerics"].contains(k)) << k;
+  for (const char* k : {"wall_s", "particle_steps_per_s", "threads"})
+    EXPECT_TRUE(j["performance"].contains(k)) << k;
   EXPECT_GT(j["results"]["peak_axial_stress_mpa"].get<double>(), 10.0);
   EXPECT_GT(j["specimen"]["grains"].get<int>(), 100);
   EXPECT_LT(j["numerics"]["inertial_number"].get<double>(), 1e-3);
   EXPECT_EQ(j["performance"]["threads"].get<int>(), 1);
   EXPECT_TRUE(fs::exists(out_ / "curve.csv"));
   EXPECT_TRUE(fs::exists(out_ / "cracks.csv"));
-  for (const char* p : {"stress_strain.png", "strains_vs_stress.png", "deviator.png", "velocity_section.png",
-                        "displacement_section.png"}) {
+  for (const char* p : {"stress_strain.png", "strains_vs_stress.png", "deviator.png",
+                        "velocity_section.png", "displacement_section.png"}) {
     EXPECT_TRUE(fs::exists(out_ / "plots" / p)) << p;
   }
 }
 
 TEST_F(RunCli, VtkFilesOpenInARealVtkReader) {
   ASSERT_EQ(rc_, 0);
-  if (!fs::exists("/usr/bin/python3") || run_shell("/usr/bin/python3 -c 'import vtk' 2>/dev/null") != 0) {
+  if (!fs::exists("/usr/bin/python3") ||
+      run_shell("/usr/bin/python3 -c 'import vtk' 2>/dev/null") != 0) {
     GTEST_SKIP() << "python3-vtk9 not installed";
   }
   const fs::path script = scratch() / "read_vtk.py";
@@ -114,27 +120,83 @@ for kind, arrays, celldata in [("grains", ["velocity_m_s", "displacement_m", "st
     print(kind, g.GetNumberOfPoints(), g.GetNumberOfCells())
 print("ok")
 )";
-  EXPECT_EQ(run_shell("/usr/bin/python3 " + script.string() + " " + (out_ / "vtk").string() + " > " +
-                      (scratch() / "vtk.log").string() + " 2>&1"),
+  EXPECT_EQ(run_shell("/usr/bin/python3 " + script.string() + " " + (out_ / "vtk").string() +
+                      " > " + (scratch() / "vtk.log").string() + " 2>&1"),
             0);
+}
+
+// The default specimen: the builder's random clumped packing, built by `arenite run` itself.
+// A small cylinder (400 grains, 12 x 24 mm) whose wall layer keeps it above 0.22: target
+// 0.28 (the builder's documented range is 0.10-0.50), bonds up to 0.2 mean radii apart.
+TEST(RunCliRandomPacking, BuildsTheSpecimenToItsTargetsAndRunsTheTest) {
+  const auto cfg = write_config("random_ucs.toml", R"([material]
+stiffness_ratio = 2.5
+[sample]
+packing = "random"
+grains = 400
+diameter_mm = 12.0
+height_mm = 24.0
+seed = 7
+target_porosity = 0.28
+target_coordination_number = 9.0
+max_gap_fraction = 0.2
+[test]
+type = "ucs"
+max_axial_strain = 0.002
+[output]
+vtk = false
+plots = false
+progress = "off"
+)");
+  const fs::path out = scratch() / "random_out";
+  const fs::path log = scratch() / "random.log";
+  ASSERT_EQ(run_shell(std::string(ARENITE_BINARY) + " run " + cfg.string() + " --out " +
+                      out.string() + " --threads 1 > " + log.string() + " 2>&1"),
+            0);
+  std::ifstream in(out / "summary.json");
+  const auto j = nlohmann::json::parse(in);
+  const auto& sp = j["specimen"];
+  EXPECT_EQ(sp["grains"].get<int>(), 400);
+  EXPECT_NEAR(sp["porosity"].get<double>(), 0.28, 0.005);  // the builder's default tolerance
+  EXPECT_NEAR(sp["coordination_number"].get<double>(), 9.0, 0.25);
+  EXPECT_GT(sp["spheres"].get<int>(), 2 * 400);  // clumps: doublets and triplets, then overgrowth
+  EXPECT_EQ(sp["source"].get<std::string>(), "built");
+  // the loading ran on it: the stress rose, the stop rule was the strain limit
+  EXPECT_GT(j["results"]["peak_axial_stress_mpa"].get<double>(), 10.0);
+  EXPECT_EQ(j["results"]["stop_reason"].get<std::string>().find("axial strain"), 0u)
+      << j["results"]["stop_reason"];
+  std::stringstream ss;
+  ss << std::ifstream(log).rdbuf();
+  EXPECT_NE(ss.str().find("[sample] built: 400 grains"), std::string::npos) << ss.str();
+  // the builder's keys are refused with the lattice, and an unreachable target before any output
+  const fs::path bad = scratch() / "random_bad";
+  EXPECT_EQ(run_shell(std::string(ARENITE_BINARY) + " run " + cfg.string() + " --out " +
+                      bad.string() + " --set sample.packing=lattice 2>/dev/null"),
+            2);
+  EXPECT_EQ(run_shell(std::string(ARENITE_BINARY) + " run " + cfg.string() + " --out " +
+                      bad.string() + " --set sample.target_porosity=0.05 2>/dev/null"),
+            2);
+  EXPECT_FALSE(fs::exists(bad / "summary.json"));
 }
 
 TEST(RunCliErrors, BadConfigExitsTwoAndWritesNothing) {
   const auto cfg = write_config("bad.toml", "[test]\nkind = \"ucs\"\nstop_stres_fraction = 0.7\n");
   const fs::path out = scratch() / "bad_out";
-  EXPECT_EQ(run_shell(std::string(ARENITE_BINARY) + " run " + cfg.string() + " --out " + out.string() + " 2>/dev/null"), 2);
-  EXPECT_FALSE(fs::exists(out));
-  const auto good = write_config("good.toml", kSmallUcs);
-  EXPECT_EQ(run_shell(std::string(ARENITE_BINARY) + " run " + good.string() + " --out " + out.string() +
-                      " --set material.stiffness_ratio=-1 2>/dev/null"),
+  EXPECT_EQ(run_shell(std::string(ARENITE_BINARY) + " run " + cfg.string() + " --out " +
+                      out.string() + " 2>/dev/null"),
             2);
   EXPECT_FALSE(fs::exists(out));
-  EXPECT_EQ(run_shell(std::string(ARENITE_BINARY) + " run " + good.string() + " --out " + out.string() +
-                      " --set test.confining_pressure_mpa=10 2>/dev/null"),
+  const auto good = write_config("good.toml", kSmallUcs);
+  EXPECT_EQ(run_shell(std::string(ARENITE_BINARY) + " run " + good.string() + " --out " +
+                      out.string() + " --set material.stiffness_ratio=-1 2>/dev/null"),
+            2);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(run_shell(std::string(ARENITE_BINARY) + " run " + good.string() + " --out " +
+                      out.string() + " --set test.confining_pressure_mpa=10 2>/dev/null"),
             2);  // UCS with confinement
   EXPECT_FALSE(fs::exists(out));
-  EXPECT_EQ(run_shell(std::string(ARENITE_BINARY) + " run " + good.string() + " --out " + out.string() +
-                      " --set sample.grains=10 2>/dev/null"),
+  EXPECT_EQ(run_shell(std::string(ARENITE_BINARY) + " run " + good.string() + " --out " +
+                      out.string() + " --set sample.grains=10 2>/dev/null"),
             2);
   EXPECT_FALSE(fs::exists(out));
 }
