@@ -484,3 +484,56 @@ TEST(ClumpLibrary, UnknownNameListsTheKnownShapes) {
 
 }  // namespace
 }  // namespace arenite::model
+
+namespace arenite::model {
+namespace {
+
+// Clumps like the builder's overgrown grains (a core of radius 1 and nine members of
+// radius 0.3–1 centred within 1 + 0.8 r of the core centre): the leaf edge follows the
+// members' summed radii, so the small members do not refine the whole union, and the error
+// at the builder's tolerance 3e-2 (sample/builder.cpp) stays below the documented
+// 2e-3 (volume, centre of mass over the size) and 3e-3 (inertia) — the reference is the
+// same quadrature at 1e-5 (error below 1e-5).
+TEST(UnionMassPropertiesOctree, GrownClumpsAtTheBuilderTolerance) {
+  std::mt19937_64 rng(1234);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double worst_v = 0.0, worst_c = 0.0, worst_i = 0.0;
+  for (int trial = 0; trial < 12; ++trial) {
+    std::vector<MemberSphere> s{{Eigen::Vector3d::Zero(), 1.0}};
+    for (int m = 1; m < 10; ++m) {
+      const double r = 0.3 + 0.7 * u(rng);
+      const Eigen::Vector3d e =
+          Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized();
+      s.push_back({(1.0 + 0.8 * r) * std::sqrt(u(rng)) * e, r});
+    }
+    const MassProperties ref = union_mass_properties(s, 1e-5);
+    const MassProperties q = union_mass_properties(s, 3e-2);
+    worst_v = std::max(worst_v, std::abs(q.volume / ref.volume - 1.0));
+    worst_c =
+        std::max(worst_c, (q.centre_of_mass - ref.centre_of_mass).norm() / std::cbrt(ref.volume));
+    worst_i = std::max(worst_i, (q.inertia_per_density - ref.inertia_per_density).norm() /
+                                    ref.inertia_per_density.norm());
+    // more members never make the leaves finer than the largest member asks for alone
+    EXPECT_LE(octree_leaf_level(s, 3e-2), octree_leaf_level(s, 1e-5));
+  }
+  EXPECT_LT(worst_v, 2e-3);
+  EXPECT_LT(worst_c, 2e-3);
+  EXPECT_LT(worst_i, 3e-3);
+  EXPECT_GT(worst_v + worst_c + worst_i, 1e-6);  // a real quadrature error, not the reference
+}
+
+// One sphere: the rule 0.15·h²·Σr/r_max³ = tol reduces to the calibrated 0.15·(h/r)² = tol;
+// a second, much smaller member that overlaps the first asks for only slightly finer leaves
+// (Σr grows by its radius), where a rule on the smallest radius would refine 10×.
+TEST(UnionMassPropertiesOctree, SmallMemberDoesNotRefineTheWholeUnion) {
+  const std::vector<MemberSphere> one{{Eigen::Vector3d::Zero(), 1.0}};
+  const std::vector<MemberSphere> two{{Eigen::Vector3d::Zero(), 1.0},
+                                      {Eigen::Vector3d(1.0, 0.0, 0.0), 0.1}};
+  EXPECT_LE(octree_leaf_level(two, 1e-3) - octree_leaf_level(one, 1e-3), 1);
+  const MassProperties exact = two_sphere_union_exact(1.0, 0.1, 1.0);
+  const MassProperties q = union_mass_properties_octree(two, 1e-3);
+  EXPECT_LT(std::abs(q.volume / exact.volume - 1.0), 1e-3);
+}
+
+}  // namespace
+}  // namespace arenite::model

@@ -15,8 +15,10 @@
 //    are constant in (y,z), the whole sum equals the Gauss rule applied to the full chord
 //    function F(y,z) of the union, which is continuous (kinks only at the projected
 //    intersection circles, square-root edges at the silhouettes); the error falls like h².
-//    The leaf edge h is set from the tolerance (0.15·(h/r_min)² = tol, calibrated against
-//    the closed forms) and the grid is shifted off the members' symmetry points so that
+//    The leaf edge h is set from the tolerance (0.15·h²·Σr_s/r_max³ = tol: the one-sphere
+//    calibration 0.15·(h/r)² against the closed forms, summed over the members' surfaces
+//    relative to the largest member's volume) and the grid is shifted off the members'
+//    symmetry points so that
 //    leaf errors do not add up coherently. Cost: ≈0.1 s of one core for tol = 1e-5.
 #include "arenite/model/clump_shape.hpp"
 
@@ -380,18 +382,25 @@ OctreePlan plan_octree(const std::vector<MemberSphere>& spheres, double relative
     throw std::invalid_argument("union_mass_properties: relative_tolerance must be in (0, 0.1]");
   }
   Eigen::Vector3d lo = spheres[0].centre, hi = spheres[0].centre;
-  double r_min = spheres[0].radius;
+  double r_max = spheres[0].radius, r_sum = 0.0;
   for (const auto& s : spheres) {
     lo = lo.cwiseMin(s.centre - Eigen::Vector3d::Constant(s.radius));
     hi = hi.cwiseMax(s.centre + Eigen::Vector3d::Constant(s.radius));
-    r_min = std::min(r_min, s.radius);
+    r_max = std::max(r_max, s.radius);
+    r_sum += s.radius;
   }
   const double side = (hi - lo).maxCoeff();
   // Calibrated against the closed forms (tests/model/clump_shape_test.cpp): with 3×3 Gauss
-  // points per leaf face the relative error of volume, centre of mass and inertia was at
-  // most 0.11·(h/r_min)² (typically 0.02–0.06·(h/r_min)²), h being the leaf edge; the
-  // leaf edge is chosen so that 0.15·(h/r_min)² = tol.
-  const double h_target = r_min * std::sqrt(relative_tolerance / 0.15);
+  // points per leaf face the relative error of volume, centre of mass and inertia of one
+  // sphere of radius r, or of a pair, was at most 0.11·(h/r)² (typically
+  // 0.02–0.06·(h/r)²), h being the leaf edge. The error comes from the leaves on a
+  // member's surface, so member s contributes at most 0.15·(h/r_s)²·V_s = 0.15·h²·(4/3)π·r_s
+  // (absolute); relative to the union's volume, at least that of its largest member
+  // (4/3)π·r_max³, the bound is 0.15·h²·Σr_s / r_max³, and h is chosen so that it is tol.
+  // For one sphere this is 0.15·(h/r)² = tol; a small member adds error only in
+  // proportion to its size (a bound based on the smallest radius alone would refine the
+  // whole union to the small member's scale).
+  const double h_target = std::sqrt(relative_tolerance * r_max * r_max * r_max / (0.15 * r_sum));
   OctreePlan plan;
   plan.centre = 0.5 * (lo + hi);
   plan.level = static_cast<int>(std::ceil(std::log2(side / h_target + 1.0)));

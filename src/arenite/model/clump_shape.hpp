@@ -1,8 +1,9 @@
 // model/clump_shape.hpp — geometry and mass properties of a rigid clump of overlapping spheres.
 //
 // Promise: volume, centre of mass and inertia tensor are those of the *union* of the
-// member spheres (overlaps counted once), computed by adaptive octree quadrature to a
-// relative accuracy better than 1e-4 (exact formulas for one sphere and two spheres);
+// member spheres (overlaps counted once), computed by adaptive octree quadrature to
+// the requested relative accuracy (default 1e-5; exact formulas for one sphere and two
+// spheres; the leaf edge follows the members' summed radii, see clump_shape.cpp);
 // principal moments and axes are those of that tensor. Shapes are given in a local frame
 // and normalise()d to have their centre of mass at the origin and principal axes along
 // x, y, z. Templates are the grain shapes the specimen builder mixes.
