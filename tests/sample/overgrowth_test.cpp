@@ -5,6 +5,7 @@
 #include "arenite/sample/overgrowth.hpp"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 #include <numbers>
@@ -99,6 +100,71 @@ TEST(Overgrowth, UnreachableTargetStopsUnreached) {
   EXPECT_FALSE(res.reached);
   EXPECT_GT(res.porosity, 0.2);
   EXPECT_LT(res.porosity, res.porosity_start);
+}
+
+// The candidate search runs in parallel against the state at the start of a pass and the
+// candidates are taken serially in the pass's order: the same bits with 1 and 2 threads;
+// another seed grows other members.
+TEST(Overgrowth, SameSeedSameBitsWithAnyThreadCountOtherSeedOther) {
+  const CuboidSpecimen box(CuboidDimensions{0.012, 0.012, 0.012});
+  const GrainSpheres start = jammed(box, 150, 4);
+  double r_min = 1e9;
+  for (const auto& v : start.radii) r_min = std::min(r_min, v[0]);
+  OvergrowthOptions o;
+  o.target_porosity = 0.30;
+  o.min_member_radius_m = 0.5 * r_min;
+  o.max_spheres_per_grain = 6;
+  o.member_reach = 0.8;
+  o.clearance_m = 0.01 * r_min;
+  o.seed = 9;
+  const int threads = omp_get_max_threads();
+  GrainSpheres a = start, b = start, c = start;
+  omp_set_num_threads(1);
+  const OvergrowthResult ra = grow_overgrowth(box, a, o);
+  omp_set_num_threads(2);
+  const OvergrowthResult rb = grow_overgrowth(box, b, o);
+  omp_set_num_threads(threads);
+  o.seed = 10;
+  grow_overgrowth(box, c, o);
+  EXPECT_GT(ra.members_added, 150u);
+  EXPECT_EQ(ra.members_added, rb.members_added);
+  EXPECT_EQ(ra.porosity, rb.porosity);
+  bool other = false;
+  for (std::size_t g = 0; g < a.centres.size(); ++g) {
+    ASSERT_EQ(a.centres[g].size(), b.centres[g].size()) << g;
+    for (std::size_t m = 0; m < a.centres[g].size(); ++m) {
+      ASSERT_EQ(a.centres[g][m], b.centres[g][m]) << g << " " << m;
+      ASSERT_EQ(a.radii[g][m], b.radii[g][m]) << g << " " << m;
+    }
+    other = other || a.centres[g].size() != c.centres[g].size() ||
+            (a.centres[g].size() > 1 && a.centres[g][1] != c.centres[g][1]);
+  }
+  EXPECT_TRUE(other);
+}
+
+// More candidate directions and radii find larger additions: the same porosity is reached
+// with fewer member spheres (the point of the 64 × 8 default).
+TEST(Overgrowth, MoreCandidatesNeedFewerMembers) {
+  const CuboidSpecimen box(CuboidDimensions{0.012, 0.012, 0.012});
+  const GrainSpheres start = jammed(box, 150, 6);
+  double r_min = 1e9;
+  for (const auto& v : start.radii) r_min = std::min(r_min, v[0]);
+  OvergrowthOptions o;
+  o.target_porosity = 0.30;
+  o.min_member_radius_m = 0.5 * r_min;
+  o.max_spheres_per_grain = 12;
+  o.member_reach = 0.8;
+  o.seed = 3;
+  GrainSpheres few = start, many = start;
+  o.directions = 16;
+  o.candidate_radii = 3;
+  const OvergrowthResult rf = grow_overgrowth(box, few, o);
+  o.directions = 64;
+  o.candidate_radii = 8;
+  const OvergrowthResult rm = grow_overgrowth(box, many, o);
+  ASSERT_TRUE(rf.reached);
+  ASSERT_TRUE(rm.reached);
+  EXPECT_LT(static_cast<double>(rm.members_added), 0.9 * static_cast<double>(rf.members_added));
 }
 
 }  // namespace

@@ -3,15 +3,20 @@
 //
 // Promise: grow_overgrowth() adds member spheres to the grains (each grain keeps its
 // first sphere, the core) in passes over the grains in seeded random order. A new member
-// has a radius in [min_member_radius_m, core radius] (so the radius ratio of all spheres
-// stays that of the cores), its centre lies within the core, at the largest offset along
-// one of `directions` randomly rotated directions at which it overlaps no sphere of
-// another grain (closer than `clearance_m`) and stays inside the specimen; of those
-// candidates the one adding most solid volume to the grain is taken (two-sphere union
-// volume minus the lenses shared with the grain's other members). Growth stops once the
+// has one of `candidate_radii` radii evenly spaced in [min_member_radius_m, core radius],
+// its centre lies within core radius + member_reach × its radius of the core centre, at
+// the largest offset along one of `directions` randomly rotated directions at which it
+// comes no closer than `clearance_m` to any sphere of another grain and stays inside the
+// specimen; of those candidates the one adding most solid volume to the grain is taken
+// (the member minus its lenses with the grain's other members). Each pass first searches
+// every grain's candidate in parallel against the state at the start of the pass, then
+// takes them in the pass's random order, searching again (serially) for a grain whose
+// neighbour grew within its reach earlier in the pass; a grain that found nothing in
+// `retire_after_failures` passes in a row is not tried again. Growth stops once the
 // measured union porosity (sample/structure.hpp) is at the target, when every grain has
 // `max_spheres_per_grain` spheres, or when no grain can grow; `reached` says which.
-// Nothing overlaps that did not overlap before. Same input and seed → same result.
+// Nothing overlaps that did not overlap before. Same input and seed → same result, with
+// any number of threads (per-grain random directions are a hash of seed, pass, grain).
 // Sources and equations: docs/physics.md ("Specimen packing: cement overgrowth").
 #pragma once
 
@@ -38,11 +43,18 @@ struct OvergrowthOptions {
   double min_member_radius_m = 0.0;
   int max_spheres_per_grain = 4;
   double clearance_m = 0.0;  ///< smallest gap a member leaves to other grains
-  int directions = 16;
+  /// directions tried per grain and pass (a Fibonacci lattice, randomly rotated): 64
+  /// directions × 8 radii gave 10 spheres per grain at 5 000 grains where 16 × 3 needed 15
+  int directions = 64;
+  int candidate_radii = 8;  ///< member radii tried per direction (evenly spaced, ≥ 1)
+  /// passes in a row without a candidate after which a grain is not tried again
+  int retire_after_failures = 3;
   /// a member's centre lies within core radius + member_reach × member radius of the core
   /// centre (0: inside the core; < 1 keeps the member overlapping the core)
   double member_reach = 0.0;
   std::uint64_t seed = 1;
+  /// line spacing of the per-pass porosity measurement: the mean radius of the spheres
+  /// before growth over this (fixed for all passes)
   double porosity_lines_per_mean_radius = 4.0;
   std::function<void(const std::string&)> progress;
 };
