@@ -16,6 +16,8 @@ namespace arenite::sample {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+/// Spheres per work item of the parallel loops and per partial sum of the reductions.
+constexpr std::size_t kChunk = 1024;
 
 /// Outcome of one minimisation.
 struct Minimum {
@@ -144,6 +146,8 @@ class Minimiser {
         sorted[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
     }
     const long nyz = nc_.y() * nc_.z();
+    // each sphere's list is its own: the same lists with any number of threads
+#pragma omp parallel for schedule(dynamic, kChunk)
     for (std::size_t i = 0; i < n_; ++i) {
       auto& list = nbr_[i];
       list.clear();
@@ -177,8 +181,10 @@ class Minimiser {
       springs;  ///< per sphere: (j, rest length at s = 1)
   double spring_stiffness = 10.0;
 
-  /// Forces into f_, per-sphere energies into e_; returns the total energy (serial sum).
+  /// Forces into f_, per-sphere energies into e_ (each sphere's own slot: the same bits with
+  /// any number of threads); returns the total energy, summed in fixed chunks.
   double forces() {
+#pragma omp parallel for schedule(dynamic, kChunk)
     for (std::size_t i = 0; i < n_; ++i) {
       Vec3 fi = Vec3::Zero();
       double ei = 0.0;
@@ -218,6 +224,37 @@ class Minimiser {
     return e;
   }
 
+  /// Σ|F|², max |F|², Σ F·v, Σ|v|² over fixed chunks of kChunk spheres, chunk sums added in
+  /// chunk order: the same bits with any number of threads (no atomics on doubles).
+  struct Sums {
+    double fmax2 = 0.0, f2 = 0.0, p = 0.0, v2 = 0.0;
+  };
+  Sums sums() {
+    const std::size_t nchunk = (n_ + kChunk - 1) / kChunk;
+    chunk_sums_.assign(nchunk, Sums{});
+#pragma omp parallel for schedule(static)
+    for (std::size_t c = 0; c < nchunk; ++c) {
+      Sums s;
+      const std::size_t end = std::min(n_, (c + 1) * kChunk);
+      for (std::size_t i = c * kChunk; i < end; ++i) {
+        const double fi2 = f_[i].squaredNorm();
+        s.fmax2 = std::max(s.fmax2, fi2);
+        s.f2 += fi2;
+        s.p += f_[i].dot(v_[i]);
+        s.v2 += v_[i].squaredNorm();
+      }
+      chunk_sums_[c] = s;
+    }
+    Sums t;
+    for (const Sums& s : chunk_sums_) {
+      t.fmax2 = std::max(t.fmax2, s.fmax2);
+      t.f2 += s.f2;
+      t.p += s.p;
+      t.v2 += s.v2;
+    }
+    return t;
+  }
+
   /// FIRE (Bitzek et al. 2006) with unit masses: stops at zero energy (unjammed), at force
   /// balance (max |F| below 1 % of the rms overlap), or after max_it iterations.
   Minimum minimise(int max_it) {
@@ -241,14 +278,8 @@ class Minimiser {
         m.jammed = false;
         return m;
       }
-      double fmax2 = 0.0, p = 0.0, v2 = 0.0, f2 = 0.0;
-      for (std::size_t i = 0; i < n_; ++i) {
-        const double fi2 = f_[i].squaredNorm();
-        fmax2 = std::max(fmax2, fi2);
-        f2 += fi2;
-        p += f_[i].dot(v_[i]);
-        v2 += v_[i].squaredNorm();
-      }
+      const Sums sm = sums();
+      const double fmax2 = sm.fmax2, p = sm.p, v2 = sm.v2, f2 = sm.f2;
       const double rms_overlap = std::sqrt(2.0 * e / nd);
       if (std::sqrt(fmax2) < 2e-2 * rms_overlap) {
         m.jammed = true;
@@ -269,6 +300,7 @@ class Minimiser {
         n_pos = 0;
       }
       double disp2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : disp2)
       for (std::size_t i = 0; i < n_; ++i) {
         v_[i] = mix_v * v_[i] + mix_f * f_[i];
         v_[i] += dt * f_[i];
@@ -367,6 +399,7 @@ class Minimiser {
   std::vector<std::vector<std::uint32_t>> nbr_;
   std::vector<char> near_wall_;
   std::vector<Face> faces_;
+  std::vector<Sums> chunk_sums_;
 };
 
 }  // namespace

@@ -15,10 +15,12 @@
 // pairwise distances fixed = rigid); at zero energy they are at their rest lengths, so
 // the returned members keep the shape to ~1e-5 of a radius. The grains come back in a
 // spatially sorted order, not the input order. Equations: docs/physics.md
-// "Specimen packing". Single-threaded by design: FIRE needs two global reductions per
-// iteration, and on the shared 2-core machine two OpenMP threads made it 2–7× slower
-// (docs/specimen.md); results are therefore bit-identical for a seed whatever the
-// caller's thread count; another seed → another packing.
+// "Specimen packing". The force, neighbour-list and update loops run on the OpenMP
+// threads (each sphere writes only its own slots) and the FIRE reductions are summed over
+// fixed chunks of 1024 spheres in chunk order, so the result is bit-identical for a seed
+// whatever the thread count; another seed → another packing. (The builder picks the
+// thread count from the load: on busy cores the three loops per iteration are many times
+// slower with two threads, docs/specimen.md "Threads".)
 #pragma once
 
 #include <cstdint>
