@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <numbers>
 
@@ -29,6 +30,8 @@ using Clock = std::chrono::steady_clock;
 constexpr double kFixedMixMinPorosity = 0.30, kFixedMixMaxPorosity = 0.50;
 constexpr double kGrownMinPorosity = 0.10;
 constexpr double kMinCoordination = 3.0, kMaxCoordination = 13.0;
+/// Relative tolerance of the grains' union mass properties (model/clump_shape.hpp).
+constexpr double kMassPropertiesTolerance = 3e-2;
 
 /// The shapes packed before overgrowth with clump_mix = "auto": rigid doublets and
 /// triplets (aspect ≈ 1.5) jam denser and with more contacts than spheres.
@@ -70,8 +73,9 @@ engine::GrainSpec grain_from_world(const std::vector<Vec3>& c, const std::vector
                                    double rho) {
   std::vector<model::MemberSphere> ms;
   for (std::size_t i = 0; i < c.size(); ++i) ms.push_back({c[i], r[i]});
-  // tolerance 1e-2: measured error 4e-4 (volume), 7e-4 (moments) on a 12-sphere clump, 0.7 ms
-  const auto mp = model::union_mass_properties(ms, 1e-2);
+  // tolerance 3e-2 (docs/specimen.md): measured error at most 6e-4 (volume), 7e-4 (centre of
+  // mass / size), 1.3e-3 (inertia) on 10-sphere grown clumps (tests/model/clump_shape_test)
+  const auto mp = model::union_mass_properties(ms, kMassPropertiesTolerance);
   engine::GrainSpec g;
   g.position = mp.centre_of_mass;
   Mat3 R = mp.principal_axes;
@@ -99,7 +103,30 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
     if (progress) progress(s);
   };
   if (!o.geometry) throw std::invalid_argument("build_specimen: no geometry");
-  if (o.threads > 0) omp_set_num_threads(o.threads);
+  // Threads: the results are the same bits with any number (per-sphere / per-grain slots,
+  // fixed-chunk sums), so the count only sets the speed. Fine-grained loops (FIRE: three
+  // parallel loops per iteration) are many times slower when the cores are already busy
+  // (spinning OpenMP threads; measured 12x at load 7 on 2 cores), so the builder uses at
+  // most the cores the 1-minute load average leaves idle, and at least one thread.
+  const int requested = o.threads > 0 ? o.threads : omp_get_max_threads();
+  const int previous_threads = omp_get_max_threads();
+  int threads = requested;
+  {
+    double load[1] = {0.0};
+    const int cores = omp_get_num_procs();
+    if (getloadavg(load, 1) == 1) {
+      const int idle = static_cast<int>(std::floor(cores - load[0] + 0.5));
+      threads = std::clamp(std::min(requested, idle), 1, requested);
+    }
+    say(fmt::format(
+        "  [{:6.1f} s] threads     {} of {} requested (load average {:.2f} on {} cores)", elapsed(),
+        threads, requested, load[0], cores));
+  }
+  omp_set_num_threads(threads);
+  struct RestoreThreads {
+    int n;
+    ~RestoreThreads() { omp_set_num_threads(n); }
+  } restore_threads{o.threads > 0 ? o.threads : previous_threads};
   const auto& geom = *o.geometry;
   std::vector<std::string> notes;
 
