@@ -169,8 +169,9 @@ std::uint32_t Simulation::add_bond(std::uint32_t sa, std::uint32_t sb, double si
   bond_sigma_c_.push_back(sigma_c);
   bond_tau_c_.push_back(tau_c);
   bond_state_.push_back({});
-  bond_out_.push_back(Vec3::Zero());
-  bond_out_.push_back(Vec3::Zero());
+  bond_slot_.push_back(static_cast<std::uint32_t>(bond_other_.size() / 2));
+  bond_other_.push_back(Vec3::Zero());
+  bond_other_.push_back(Vec3::Zero());
   bond_broke_.push_back(0);
   ++intact_bonds_;
   bond_csr_start_.clear();
@@ -328,7 +329,8 @@ void Simulation::rebuild_neighbours() {
   pair_a_.swap(new_a);
   pair_b_.swap(new_b);
   pair_shear_.swap(new_shear);
-  pair_out_.assign(2 * npairs, Vec3::Zero());
+  pair_other_.assign(2 * npairs, Vec3::Zero());
+  pair_slot_.clear();
   pair_fn_.assign(npairs, 0.0);
   // a carried shear history must be cleared if the pair is apart at the next step
   pair_live_.resize(npairs);
@@ -398,41 +400,48 @@ void Simulation::build_grain_interaction_index() {
   }
   const std::size_t ng = grain_count();
   // owner(k): grain owning interaction k (ascending in k); other(k): the other side's
-  // grain and its CSR entry
+  // grain. slot[k]: k's place in the other grain's list, where the owner leaves the other
+  // side's force and torque (the gather then reads them in sequence); outputs already
+  // there move with their interaction.
   auto build = [&](std::size_t n, auto&& owner, auto&& other, std::vector<std::uint32_t>& own_start,
-                   std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& items) {
+                   std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& slot,
+                   std::vector<Vec3>& out) {
+    std::vector<Vec3> kept(2 * n, Vec3::Zero());
+    if (slot.size() == n && out.size() == 2 * n) {
+      for (std::size_t k = 0; k < n; ++k) {
+        kept[2 * k] = out[2 * slot[k]];
+        kept[2 * k + 1] = out[2 * slot[k] + 1];
+      }
+    }
     own_start.assign(ng + 1, 0);
     start.assign(ng + 1, 0);
     for (std::size_t k = 0; k < n; ++k) {
       ++own_start[owner(k) + 1];
-      ++start[other(k).first + 1];
+      ++start[other(k) + 1];
     }
     for (std::size_t g = 0; g < ng; ++g) {
       own_start[g + 1] += own_start[g];
       start[g + 1] += start[g];
     }
-    items.assign(start[ng], 0);
+    slot.assign(n, 0);
+    out.assign(2 * n, Vec3::Zero());
     std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
     for (std::size_t k = 0; k < n; ++k) {
-      const auto [g, item] = other(k);
-      items[fill[g]++] = item;
+      const std::uint32_t e = fill[other(k)]++;
+      slot[k] = e;
+      out[2 * e] = kept[2 * k];
+      out[2 * e + 1] = kept[2 * k + 1];
     }
   };
   build(
       pair_a_.size(), [&](std::size_t k) { return sphere_grain_[pair_a_[k]]; },
-      [&](std::size_t k) {
-        return std::pair{sphere_grain_[pair_b_[k]], static_cast<std::uint32_t>(k)};
-      },
-      pair_owner_start_, pair_csr_start_, pair_csr_);
+      [&](std::size_t k) { return sphere_grain_[pair_b_[k]]; }, pair_owner_start_, pair_csr_start_,
+      pair_slot_, pair_other_);
   build(
       bond_a_.size(),
       [&](std::size_t k) { return sphere_grain_[std::min(bond_a_[k], bond_b_[k])]; },
-      [&](std::size_t k) {
-        const bool other_is_b = bond_a_[k] < bond_b_[k];
-        return std::pair{sphere_grain_[other_is_b ? bond_b_[k] : bond_a_[k]],
-                         static_cast<std::uint32_t>(k << 1 | (other_is_b ? 1u : 0u))};
-      },
-      bond_owner_start_, bond_csr_start_, bond_csr_);
+      [&](std::size_t k) { return sphere_grain_[std::max(bond_a_[k], bond_b_[k])]; },
+      bond_owner_start_, bond_csr_start_, bond_slot_, bond_other_);
   bond_broke_.assign(bond_a_.size(), 0);
 }
 
@@ -462,7 +471,7 @@ void Simulation::sort_bonds() {
     idx2[2 * k] = 2 * idx[k];
     idx2[2 * k + 1] = 2 * idx[k] + 1;
   }
-  permute(bond_out_, idx2);
+  permute(bond_slot_, idx);  // the outputs stay in their slots
   bond_csr_start_.clear();
 }
 
@@ -641,7 +650,7 @@ void Simulation::compute_forces() {
 
   // One pass over the grains: each grain computes the pairs and bonds it owns (those of
   // its spheres with the lower index), sums its own side at once and leaves the other
-  // side in pair_out_/bond_out_ for integrate() to gather (that grain has a higher
+  // side in pair_other_/bond_other_ for integrate() to gather (that grain has a higher
   // index, so in a serial run its entries are complete when it is reached).
   // kSingle: every grain is one sphere at its centre of mass (sphere index = grain
   // index), so bond lever arms lie along n and the grain arrays need no indirection.
@@ -661,8 +670,8 @@ void Simulation::compute_forces() {
         if (dist2 >= rsum * rsum) {
           if (pair_live_[k]) {
             pair_shear_[k].setZero();
-            pair_out_[2 * k].setZero();
-            pair_out_[2 * k + 1].setZero();
+            pair_other_[2 * pair_slot_[k]].setZero();
+            pair_other_[2 * pair_slot_[k] + 1].setZero();
             pair_fn_[k] = 0.0;
             pair_live_[k] = 0;
           }
@@ -692,8 +701,9 @@ void Simulation::compute_forces() {
         const auto r = physics::linear_contact_step(law, n, overlap, v, spin, dt, pair_shear_[k]);
         fg += r.force_on_a;
         tg += xa.cross(r.force_on_a);
-        pair_out_[2 * k] = r.force_on_a;
-        pair_out_[2 * k + 1] = -xb.cross(r.force_on_a);
+        const std::uint32_t e = pair_slot_[k];
+        pair_other_[2 * e] = -r.force_on_a;
+        pair_other_[2 * e + 1] = -xb.cross(r.force_on_a);
         pair_fn_[k] = r.normal_force;
         pair_live_[k] = 1;
         strain += r.strain_energy;
@@ -741,8 +751,8 @@ void Simulation::compute_forces() {
           // loop, in bond order); the state is kept until then for the crack record
           broke[k] = static_cast<std::uint8_t>(failure);
           any_broke = 1.0;
-          bond_out_[2 * k].setZero();
-          bond_out_[2 * k + 1].setZero();
+          bond_other_[2 * bond_slot_[k]].setZero();
+          bond_other_[2 * bond_slot_[k] + 1].setZero();
           continue;
         }
         const Vec3 f = physics::bond_force_on_a(st, n);
@@ -757,15 +767,17 @@ void Simulation::compute_forces() {
           ta = xa.cross(f) + m;
           tb = -xb.cross(f) - m;
         }
-        bond_out_[2 * k] = f;
+        const std::uint32_t e = bond_slot_[k];
         if (a < b) {
           fg += f;
           tg += ta;
-          bond_out_[2 * k + 1] = tb;
+          bond_other_[2 * e] = -f;
+          bond_other_[2 * e + 1] = tb;
         } else {
           fg -= f;
           tg += tb;
-          bond_out_[2 * k + 1] = ta;
+          bond_other_[2 * e] = f;
+          bond_other_[2 * e + 1] = ta;
         }
       }
       grain_force_[g] = fg;
@@ -930,17 +942,14 @@ void Simulation::integrate() {
       // grain_force_/grain_torque_ already), in CSR order
       Vec3 f = grain_force_[g];
       Vec3 t = grain_torque_[g];
+      // read in sequence: the owners left them in this grain's slots
       for (std::uint32_t e = pair_csr_start_[g]; e < pair_csr_start_[g + 1]; ++e) {
-        const std::uint32_t k = pair_csr_[e];
-        f -= pair_out_[2 * k];
-        t += pair_out_[2 * k + 1];
+        f += pair_other_[2 * e];
+        t += pair_other_[2 * e + 1];
       }
-      // branch-free: the side bit picks the sign of the force
       for (std::uint32_t e = bond_csr_start_[g]; e < bond_csr_start_[g + 1]; ++e) {
-        const std::uint32_t item = bond_csr_[e], k = item >> 1;
-        const double sign = 1.0 - 2.0 * static_cast<double>(item & 1u);
-        f += sign * bond_out_[2 * k];
-        t += bond_out_[2 * k + 1];
+        f += bond_other_[2 * e];
+        t += bond_other_[2 * e + 1];
       }
       grain_force_[g] = f;
       grain_torque_[g] = t;
@@ -1296,14 +1305,14 @@ void Simulation::bond_geometry(std::size_t i, Vec3& centre, Vec3& normal) const 
 std::vector<Simulation::ContactView> Simulation::contacts() const {
   std::vector<ContactView> out;
   for (std::size_t k = 0; k < pair_a_.size(); ++k) {
-    if (pair_fn_[k] <= 0.0 && pair_out_[2 * k].squaredNorm() == 0.0) continue;
+    if (pair_fn_[k] <= 0.0 && pair_force_on_a(k).squaredNorm() == 0.0) continue;
     const std::uint32_t a = pair_a_[k], b = pair_b_[k];
     const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
     const double dist = d.norm();
     const Vec3 n = d / dist;
     const double overlap = sphere_rad_[a] + sphere_rad_[b] - dist;
-    out.push_back({a, b, sphere_pos_[a] + (sphere_rad_[a] - 0.5 * overlap) * n, n, pair_out_[2 * k],
-                   overlap, pair_fn_[k]});
+    out.push_back({a, b, sphere_pos_[a] + (sphere_rad_[a] - 0.5 * overlap) * n, n,
+                   pair_force_on_a(k), overlap, pair_fn_[k]});
   }
   return out;
 }
@@ -1311,19 +1320,19 @@ std::vector<Simulation::ContactView> Simulation::contacts() const {
 void Simulation::for_each_interaction_force(
     const std::function<void(std::uint32_t, std::uint32_t, const Vec3&, const Vec3&)>& f) const {
   for (std::size_t k = 0; k < pair_a_.size(); ++k) {
-    if (pair_out_[2 * k].squaredNorm() == 0.0) continue;
+    if (pair_force_on_a(k).squaredNorm() == 0.0) continue;
     const std::uint32_t a = pair_a_[k], b = pair_b_[k];
     const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
     const double dist = d.norm();
     const double overlap = sphere_rad_[a] + sphere_rad_[b] - dist;
     const Vec3 c = sphere_pos_[a] + (sphere_rad_[a] - 0.5 * overlap) * (d / dist);
-    f(sphere_grain_[a], sphere_grain_[b], c, pair_out_[2 * k]);
+    f(sphere_grain_[a], sphere_grain_[b], c, pair_force_on_a(k));
   }
   for (std::size_t k = 0; k < bond_a_.size(); ++k) {
     if (!bond_intact_[k]) continue;
     Vec3 c, n;
     bond_geometry(k, c, n);
-    f(sphere_grain_[bond_a_[k]], sphere_grain_[bond_b_[k]], c, bond_out_[2 * k]);
+    f(sphere_grain_[bond_a_[k]], sphere_grain_[bond_b_[k]], c, bond_force_on_a(k));
   }
   for (const auto& wc : wall_contacts_) {
     if (!wc.touching) continue;
@@ -1342,13 +1351,13 @@ std::size_t Simulation::memory_bytes() const {
        bytes(grain_nsph_) + bytes(grain_id_) + bytes(grain_fixed_);
   b += bytes(sphere_pos_) + bytes(sphere_offset_) + bytes(sphere_ref_pos_) + bytes(sphere_rad_) +
        bytes(sphere_grain_);
-  b += bytes(pair_a_) + bytes(pair_b_) + bytes(pair_shear_) + bytes(pair_out_) + bytes(pair_fn_) +
-       bytes(pair_live_);
+  b += bytes(pair_a_) + bytes(pair_b_) + bytes(pair_shear_) + bytes(pair_other_) +
+       bytes(pair_slot_) + bytes(pair_fn_) + bytes(pair_live_);
   b += bytes(bond_a_) + bytes(bond_b_) + bytes(bond_intact_) + bytes(bond_sigma_c_) +
-       bytes(bond_tau_c_) + bytes(bond_state_) + bytes(bond_out_) + bytes(bond_id_) +
-       bytes(bond_broke_);
-  b += bytes(pair_owner_start_) + bytes(pair_csr_start_) + bytes(pair_csr_) +
-       bytes(bond_owner_start_) + bytes(bond_csr_start_) + bytes(bond_csr_) + bytes(wall_contacts_);
+       bytes(bond_tau_c_) + bytes(bond_state_) + bytes(bond_other_) + bytes(bond_slot_) +
+       bytes(bond_id_) + bytes(bond_broke_);
+  b += bytes(pair_owner_start_) + bytes(pair_csr_start_) + bytes(bond_owner_start_) +
+       bytes(bond_csr_start_) + bytes(wall_contacts_);
   b += bytes(cracks_) + bytes(chunk_scratch_);
   return b;
 }

@@ -262,8 +262,8 @@ class Simulation {
   // neighbour pairs (Verlet list, sorted by (a,b), a < b) with contact history
   std::vector<std::uint32_t> pair_a_, pair_b_;
   std::vector<Vec3> pair_shear_;
-  /// [2k] force on sphere a, [2k+1] torque on b's grain (a's side is summed in the loop)
-  std::vector<Vec3> pair_out_;
+  /// per slot (see pair_slot_): [2e] force on b's grain, [2e+1] torque on it
+  std::vector<Vec3> pair_other_;
   std::vector<double> pair_fn_;
   std::vector<std::uint8_t> pair_live_;  ///< outputs or shear history may be non-zero
   double skin_ = 0.0;
@@ -285,19 +285,25 @@ class Simulation {
   }
   double bond_ks(std::size_t k) const { return bond_kn(k) / material_.stiffness_ratio; }
   std::vector<physics::BondState> bond_state_;
-  /// [2k] force on sphere a, [2k+1] torque on the grain of the bond's higher sphere
-  /// (the owner, the grain of the lower sphere, sums its side in the bond loop)
-  std::vector<Vec3> bond_out_;
+  /// per slot (see bond_slot_): [2e] force on the grain of the bond's higher sphere
+  /// (the owner, the grain of the lower sphere, sums its own side in the bond loop),
+  /// [2e+1] torque on it
+  std::vector<Vec3> bond_other_;
   std::vector<std::uint8_t> bond_broke_;  ///< scratch: 1 tensile, 2 shear, this step (0 after)
   std::size_t intact_bonds_ = 0;
 
   // Per-grain interaction index. An interaction is owned by the grain of its lower sphere
   // (pairs: a; bonds sorted by min(a, b)), so each grain's owned pairs and bonds are one
-  // contiguous range ([g], [g+1]) of *_owner_start_; the other side is gathered through
-  // a CSR (pairs: entries are pair indices; bonds: bond index << 1 | 1 if the other
-  // side is sphere b).
-  std::vector<std::uint32_t> pair_owner_start_, pair_csr_start_, pair_csr_;
-  std::vector<std::uint32_t> bond_owner_start_, bond_csr_start_, bond_csr_;
+  // contiguous range ([g], [g+1]) of *_owner_start_. The other side's force and torque
+  // go to slot *_slot_[k] of *_other_; the slots of grain g are [*_csr_start_[g],
+  // *_csr_start_[g+1]) and are summed in that order.
+  std::vector<std::uint32_t> pair_owner_start_, pair_csr_start_, pair_slot_;
+  std::vector<std::uint32_t> bond_owner_start_, bond_csr_start_, bond_slot_;
+  Vec3 pair_force_on_a(std::size_t k) const { return -pair_other_[2 * pair_slot_[k]]; }
+  Vec3 bond_force_on_a(std::size_t k) const {
+    const Vec3& o = bond_other_[2 * bond_slot_[k]];
+    return bond_a_[k] < bond_b_[k] ? Vec3(-o) : o;
+  }
 
   // walls and their contact candidates (sphere, shear history)
   std::vector<model::PlaneWall> planes_;

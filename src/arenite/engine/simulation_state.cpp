@@ -150,8 +150,9 @@ template <class Archive>
 void Simulation::visit_state(Archive& ar) {
   // "ARNS" + layout: 1 had per-pair force and two torques; 2 keeps one side's force and
   // the other side's torque (the owner sums its side in the interaction loop); 3 drops
-  // the per-bond radius and stiffnesses (functions of the two spheres' radii)
-  constexpr std::uint32_t kMagic = 0x41524e53, kLayout = 3;
+  // the per-bond radius and stiffnesses (functions of the two spheres' radii); 4 keeps the
+  // other side's outputs in the order that grain sums them (slots)
+  constexpr std::uint32_t kMagic = 0x41524e53, kLayout = 4;
   std::uint32_t magic = kMagic, layout = kLayout;
   ar(magic);
   if (Archive::reading && magic != kMagic) {
@@ -196,7 +197,7 @@ void Simulation::visit_state(Archive& ar) {
   ar(pair_a_);
   ar(pair_b_);
   ar(pair_shear_);
-  ar(pair_out_);
+  ar(pair_other_);
   ar(pair_fn_);
   ar(pair_live_);
   ar(skin_);
@@ -210,14 +211,14 @@ void Simulation::visit_state(Archive& ar) {
   ar(bond_sigma_c_);
   ar(bond_tau_c_);
   visit_each(ar, bond_state_);
-  ar(bond_out_);
+  ar(bond_other_);
   ar(intact_bonds_);
   ar(pair_owner_start_);
   ar(pair_csr_start_);
-  ar(pair_csr_);
+  ar(pair_slot_);
   ar(bond_owner_start_);
   ar(bond_csr_start_);
-  ar(bond_csr_);
+  ar(bond_slot_);
   visit_each(ar, planes_);
   visit_each(ar, cylinders_);
   std::uint64_t nwc = wall_contacts_.size();
@@ -259,20 +260,21 @@ void Simulation::deserialize(const unsigned char* data, std::size_t size) {
   const std::size_t ng = grain_pos_.size(), ns = sphere_pos_.size(), nb = bond_a_.size(),
                     np = pair_a_.size();
   auto same = [](std::size_t a, std::size_t b) { return a == b; };
-  bool ok =
-      same(grain_vel_.size(), ng) && same(grain_angvel_.size(), ng) &&
-      same(grain_angmom_.size(), ng) && same(grain_q_.size(), ng) && same(grain_mass_.size(), ng) &&
-      same(grain_first_sphere_.size(), ng) && same(grain_nsph_.size(), ng) &&
-      same(grain_id_.size(), ng) && same(grain_fixed_.size(), ng) &&
-      same(grain_force_.size(), ng) && same(grain_torque_.size(), ng) &&
-      same(grain_fext_.size(), ng) && same(grain_inertia_.size(), ng) &&
-      same(grain_pos0_.size(), ng) && same(sphere_offset_.size(), ns) &&
-      same(sphere_ref_pos_.size(), ns) && same(sphere_rad_.size(), ns) &&
-      same(sphere_grain_.size(), ns) && same(pair_b_.size(), np) && same(pair_shear_.size(), np) &&
-      same(pair_out_.size(), 2 * np) && same(pair_live_.size(), np) && same(pair_fn_.size(), np) &&
-      same(bond_b_.size(), nb) && same(bond_id_.size(), nb) && same(bond_intact_.size(), nb) &&
-      same(bond_sigma_c_.size(), nb) && same(bond_tau_c_.size(), nb) &&
-      same(bond_state_.size(), nb) && same(bond_out_.size(), 2 * nb);
+  bool ok = same(grain_vel_.size(), ng) && same(grain_angvel_.size(), ng) &&
+            same(grain_angmom_.size(), ng) && same(grain_q_.size(), ng) &&
+            same(grain_mass_.size(), ng) && same(grain_first_sphere_.size(), ng) &&
+            same(grain_nsph_.size(), ng) && same(grain_id_.size(), ng) &&
+            same(grain_fixed_.size(), ng) && same(grain_force_.size(), ng) &&
+            same(grain_torque_.size(), ng) && same(grain_fext_.size(), ng) &&
+            same(grain_inertia_.size(), ng) && same(grain_pos0_.size(), ng) &&
+            same(sphere_offset_.size(), ns) && same(sphere_ref_pos_.size(), ns) &&
+            same(sphere_rad_.size(), ns) && same(sphere_grain_.size(), ns) &&
+            same(pair_b_.size(), np) && same(pair_shear_.size(), np) &&
+            same(pair_other_.size(), 2 * np) && same(pair_live_.size(), np) &&
+            same(pair_fn_.size(), np) && same(bond_b_.size(), nb) && same(bond_id_.size(), nb) &&
+            same(bond_intact_.size(), nb) && same(bond_sigma_c_.size(), nb) &&
+            same(bond_tau_c_.size(), nb) && same(bond_state_.size(), nb) &&
+            same(bond_other_.size(), 2 * nb) && same(bond_slot_.size(), nb);
   for (std::size_t i = 0; ok && i < ns; ++i) ok = sphere_grain_[i] < ng;
   for (std::size_t k = 0; ok && k < nb; ++k) ok = bond_a_[k] < ns && bond_b_[k] < ns;
   for (std::size_t k = 0; ok && k < np; ++k) ok = pair_a_[k] < ns && pair_b_[k] < ns;
@@ -280,14 +282,16 @@ void Simulation::deserialize(const unsigned char* data, std::size_t size) {
   for (const auto& c : wall_contacts_)
     ok = ok && c.sphere < ns && c.wall < planes_.size() + cylinders_.size();
   ok = ok && wall_motion_since_rebuild_.size() == planes_.size() + cylinders_.size();
-  auto csr_ok = [&](const std::vector<std::uint32_t>& start,
-                    const std::vector<std::uint32_t>& items, std::size_t n_items, unsigned shift) {
-    if (start.empty()) return items.empty();
-    if (start.size() != ng + 1 || start.back() != items.size()) return false;
+  // slots: one per interaction, inside the outputs; the per-grain slot ranges cover them
+  auto slots_ok = [&](const std::vector<std::uint32_t>& start,
+                      const std::vector<std::uint32_t>& slot, std::size_t n) {
+    if (slot.size() != n && !(slot.empty() && start.empty())) return false;
+    for (auto e : slot)
+      if (e >= n) return false;
+    if (start.empty()) return true;
+    if (start.size() != ng + 1 || start.front() != 0 || start.back() != n) return false;
     for (std::size_t g = 0; g < ng; ++g)
       if (start[g] > start[g + 1]) return false;
-    for (auto it : items)
-      if ((it >> shift) >= n_items) return false;
     return true;
   };
   // owned ranges: ascending, covering every interaction, each interaction owned by the
@@ -303,8 +307,8 @@ void Simulation::deserialize(const unsigned char* data, std::size_t size) {
     }
     return true;
   };
-  ok = ok && csr_ok(pair_csr_start_, pair_csr_, np, 0) &&
-       csr_ok(bond_csr_start_, bond_csr_, nb, 1) && owner_ok(pair_owner_start_, pair_a_, pair_b_) &&
+  ok = ok && slots_ok(pair_csr_start_, pair_slot_, np) &&
+       slots_ok(bond_csr_start_, bond_slot_, nb) && owner_ok(pair_owner_start_, pair_a_, pair_b_) &&
        owner_ok(bond_owner_start_, bond_a_, bond_b_) &&
        pair_owner_start_.empty() == pair_csr_start_.empty() &&
        bond_owner_start_.empty() == bond_csr_start_.empty();
