@@ -15,7 +15,8 @@ namespace {
 
 Vec3 linear_momentum(const engine::Simulation& s) {
   Vec3 p = Vec3::Zero();
-  for (std::size_t g = 0; g < s.grain_count(); ++g) p += s.inertial_mass(g) * s.grain_velocities()[g];
+  for (std::size_t g = 0; g < s.grain_count(); ++g)
+    p += s.inertial_mass(g) * s.grain_velocities()[g];
   return p;
 }
 
@@ -164,7 +165,66 @@ TEST(Determinism, OneAndTwoThreadsGiveBitwiseIdenticalStates) {
   EXPECT_GT(one[one.size() - 3], 0.0) << "the determinism run should break bonds";
   EXPECT_GT(one.back(), 1.0) << "the determinism run should rebuild (and re-sort) neighbours";
   std::size_t differing = 0;
-  for (std::size_t i = 0; i < one.size(); ++i) differing += std::memcmp(&one[i], &two[i], sizeof(double)) != 0;
+  for (std::size_t i = 0; i < one.size(); ++i)
+    differing += std::memcmp(&one[i], &two[i], sizeof(double)) != 0;
+  EXPECT_EQ(differing, 0u);
+}
+
+// Clumps take the engine's general path (lever arms, member spheres, contacts between
+// members of the same two grains): 10 x 10 x 6 three-sphere clumps, several grain chunks.
+std::vector<double> run_clump_pack(int threads) {
+  engine::EngineOptions opt;
+  opt.threads = threads;
+  opt.resort_every_rebuilds = 2;
+  model::Material mat;
+  engine::Simulation sim(mat, opt);
+  const int nx = 10, ny = 10, nz = 6;
+  std::vector<std::uint32_t> first;
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x) {
+        const auto g = sim.add_grain(asymmetric_clump(Vec3(2e-3 * x, 1e-3 * y, 1e-3 * z)));
+        first.push_back(sim.grain_first_sphere(g));
+      }
+  auto at = [&](int x, int y, int z) {
+    return first[static_cast<std::size_t>((z * ny + y) * nx + x)];
+  };
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x) {
+        if (x + 1 < nx) sim.add_bond(at(x, y, z) + 1, at(x + 1, y, z), 3e6, 3e6);
+        if (y + 1 < ny) sim.add_bond(at(x, y, z), at(x, y + 1, z), 3e6, 3e6);
+        if (z + 1 < nz) sim.add_bond(at(x, y, z) + 1, at(x, y, z + 1) + 1, 3e6, 3e6);
+      }
+  shake(sim, 0.02, 11);
+  model::PlaneWall top;
+  top.point = Vec3(0, 0, 1e-3 * (nz - 1) + 5.5e-4);
+  top.normal = -Vec3::UnitZ();
+  top.velocity = Vec3(0, 0, -2.0);
+  sim.add_plane_wall(top);
+  sim.run(1500);
+  std::vector<double> out;
+  for (std::size_t g = 0; g < sim.grain_count(); ++g) {
+    for (int k = 0; k < 3; ++k) out.push_back(sim.grain_positions()[g][k]);
+    for (int k = 0; k < 3; ++k) out.push_back(sim.grain_angular_velocities()[g][k]);
+    for (int k = 0; k < 4; ++k) out.push_back(sim.grain_orientations()[g].coeffs()[k]);
+  }
+  out.push_back(static_cast<double>(sim.contact_count()));
+  out.push_back(static_cast<double>(sim.cracks().size()));
+  out.push_back(sim.energy().local_damping);
+  out.push_back(static_cast<double>(sim.neighbour_rebuilds()));
+  return out;
+}
+
+TEST(Determinism, ClumpsGiveBitwiseIdenticalStatesOnOneAndTwoThreads) {
+  const auto one = run_clump_pack(1);
+  const auto two = run_clump_pack(2);
+  ASSERT_EQ(one.size(), two.size());
+  EXPECT_GT(one[one.size() - 4], 0.0) << "the clump run should have contacts";
+  EXPECT_GT(one.back(), 1.0) << "the clump run should rebuild (and re-sort) neighbours";
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < one.size(); ++i)
+    differing += std::memcmp(&one[i], &two[i], sizeof(double)) != 0;
   EXPECT_EQ(differing, 0u);
 }
 
