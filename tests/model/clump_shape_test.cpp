@@ -493,7 +493,7 @@ namespace {
 // members' summed radii, so the small members do not refine the whole union, and the error
 // at the builder's tolerance 3e-2 (sample/builder.cpp) stays below the documented
 // 2e-3 (volume, centre of mass over the size) and 3e-3 (inertia) — the reference is the
-// same quadrature at 1e-5 (error below 1e-5).
+// same quadrature at 1e-4 (error below 1e-4).
 TEST(UnionMassPropertiesOctree, GrownClumpsAtTheBuilderTolerance) {
   std::mt19937_64 rng(1234);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -506,7 +506,7 @@ TEST(UnionMassPropertiesOctree, GrownClumpsAtTheBuilderTolerance) {
           Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized();
       s.push_back({(1.0 + 0.8 * r) * std::sqrt(u(rng)) * e, r});
     }
-    const MassProperties ref = union_mass_properties(s, 1e-5);
+    const MassProperties ref = union_mass_properties(s, 1e-4);
     const MassProperties q = union_mass_properties(s, 3e-2);
     worst_v = std::max(worst_v, std::abs(q.volume / ref.volume - 1.0));
     worst_c =
@@ -514,7 +514,7 @@ TEST(UnionMassPropertiesOctree, GrownClumpsAtTheBuilderTolerance) {
     worst_i = std::max(worst_i, (q.inertia_per_density - ref.inertia_per_density).norm() /
                                     ref.inertia_per_density.norm());
     // more members never make the leaves finer than the largest member asks for alone
-    EXPECT_LE(octree_leaf_level(s, 3e-2), octree_leaf_level(s, 1e-5));
+    EXPECT_LE(octree_leaf_level(s, 3e-2), octree_leaf_level(s, 1e-4));
   }
   EXPECT_LT(worst_v, 2e-3);
   EXPECT_LT(worst_c, 2e-3);

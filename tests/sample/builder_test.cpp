@@ -163,6 +163,35 @@ TEST(Builder, SameSeedSameSpecimenOtherSeedOther) {
   EXPECT_NE(a.stats.porosity, c.stats.porosity);
 }
 
+// The whole build (jamming, overgrowth, mass properties, bonds) gives the same bits on one
+// and on two threads (the load rule is switched off so that two threads really run).
+TEST(Builder, SameSpecimenOnOneAndTwoThreads) {
+  const model::Material mat;
+  SampleOptions o = small(120, 13);
+  o.target_porosity = 0.30;
+  o.porosity_tolerance = 0.02;
+  o.threads_from_load = false;
+  o.threads = 1;
+  const Specimen a = build_specimen(o, mat);
+  o.threads = 2;
+  const Specimen b = build_specimen(o, mat);
+  ASSERT_EQ(a.grains.size(), b.grains.size());
+  for (std::size_t i = 0; i < a.grains.size(); ++i) {
+    ASSERT_EQ(a.grains[i].position, b.grains[i].position) << i;
+    ASSERT_EQ(a.grains[i].mass, b.grains[i].mass) << i;
+    ASSERT_EQ(a.grains[i].principal_inertia, b.grains[i].principal_inertia) << i;
+    ASSERT_EQ(a.grains[i].spheres.size(), b.grains[i].spheres.size()) << i;
+    for (std::size_t m = 0; m < a.grains[i].spheres.size(); ++m)
+      ASSERT_EQ(a.grains[i].spheres[m].offset, b.grains[i].spheres[m].offset) << i;
+  }
+  ASSERT_EQ(a.bonds.size(), b.bonds.size());
+  for (std::size_t i = 0; i < a.bonds.size(); ++i) {
+    EXPECT_EQ(a.bonds[i].sphere_a, b.bonds[i].sphere_a);
+    EXPECT_EQ(a.bonds[i].sphere_b, b.bonds[i].sphere_b);
+  }
+  EXPECT_EQ(a.stats.porosity, b.stats.porosity);
+}
+
 void expect_refusal(const SampleOptions& o, const std::string& fragment) {
   try {
     build_specimen(o, model::Material{});

@@ -114,7 +114,7 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
   {
     double load[1] = {0.0};
     const int cores = omp_get_num_procs();
-    if (getloadavg(load, 1) == 1) {
+    if (o.threads_from_load && getloadavg(load, 1) == 1) {
       const int idle = static_cast<int>(std::floor(cores - load[0] + 0.5));
       threads = std::clamp(std::min(requested, idle), 1, requested);
     }
