@@ -46,15 +46,11 @@ namespace arenite::cli {
 namespace fs = std::filesystem;
 namespace {
 
-/// Specimen resolutions (docs/lab-tests.md, "Resolution"): the coarse one for --quick and
-/// the default one.
-constexpr std::size_t kQuickGrains = 1500;
+/// Specimen resolutions (docs/lab-tests.md, "Specimen"): the coarse one for --quick (about
+/// 9 grains across the 38 mm diameter, the fewest at which the builder still reaches the
+/// whole-specimen porosity 0.22 with its defaults) and the default one.
+constexpr std::size_t kQuickGrains = 1000;
 constexpr std::size_t kFullGrains = 4000;
-/// The coarse specimen is about 11 grains across its 38 mm: the loose layer at the wall is
-/// a large part of its volume, so the overgrowth needs up to 24 spheres per grain, and the
-/// whole-specimen porosity is held to the issue's ±0.01 instead of the builder's ±0.005.
-constexpr int kQuickMaxSpheresPerGrain = 24;
-constexpr double kQuickPorosityTolerance = 0.01;
 
 struct ReproduceOptions {
   bool quick = false;
@@ -175,10 +171,6 @@ int run_reproduce(const ReproduceOptions& o) {
           "the study fixes the material, the tests and their K",
           kv));
   std::vector<std::string> sets = {fmt::format("sample.grains={}", grains)};
-  if (o.quick) {
-    sets.push_back(fmt::format("sample.max_spheres_per_grain={}", kQuickMaxSpheresPerGrain));
-    sets.push_back(fmt::format("sample.porosity_tolerance={}", kQuickPorosityTolerance));
-  }
   sets.insert(sets.end(), o.overrides.begin(), o.overrides.end());
   const auto built = lab_tests::parse_run_config_text(
       "[material]\n[sample]\npacking = \"random\"\n[test]\ntype = \"ucs\"\n",
@@ -376,7 +368,7 @@ void register_reproduce_command(CLI::App& app, CommandRunner& runner) {
   auto opts = std::make_shared<ReproduceOptions>();
   auto* sub = app.add_subcommand(
       "reproduce", "The paper's study: UCS and triaxial (5-20 MPa), K = 2.5 and K = 1");
-  sub->add_flag("--quick", opts->quick, "coarse specimen (1500 grains; the default is 4000)");
+  sub->add_flag("--quick", opts->quick, "coarse specimen (1000 grains; the default is 4000)");
   sub->add_option("--out", opts->out, "output directory")->required();
   sub->add_option("--jobs", opts->jobs, "runs at a time (separate processes, one thread each)")
       ->check(CLI::Range(1, 64));
