@@ -124,13 +124,11 @@ io::SectionSpec output_schema() {
   return s;
 }
 
-io::SectionSpec run_sample_schema() {
-  io::SectionSpec s;
-  s.name = "sample";
-  s.description =
-      "the specimen: the builder's random clumped packing (default) or the lattice development "
-      "cylinder";
-  s.keys = {
+namespace {
+
+/// The run's own [sample] keys: packing, grains, the cylinder, the seed, the V-notch block.
+std::vector<io::KeySpec> run_own_sample_keys() {
+  std::vector<io::KeySpec> keys = {
       io::string_key("packing", "random", {"random", "lattice"},
                      "random: the specimen builder (docs/specimen.md: jammed clumps grown to the "
                      "target porosity and "
@@ -142,19 +140,37 @@ io::SectionSpec run_sample_schema() {
       io::integer_key("seed", 42, 0, 9e18, "random seed"),
   };
   for (auto& k : vnotch_sample_keys())
-    s.keys.push_back(std::move(k));  // the V-notch block (vnotch_test.hpp)
-  // the builder's structure keys (targets, tolerances, clump growth), as `arenite sample` reads
-  // them; not its geometry keys: the test decides the shape (cylinder, or the block above for
-  // vnotch)
+    keys.push_back(std::move(k));  // the V-notch block (vnotch_test.hpp)
+  return keys;
+}
+
+/// The builder's structure keys (targets, tolerances, clump growth) as `arenite sample`
+/// reads them, minus those the run has itself and minus the builder's geometry keys (the
+/// test decides the shape): the keys that only the random packing uses.
+std::vector<io::KeySpec> builder_only_sample_keys(const std::vector<io::KeySpec>& own) {
   static const std::array<std::string_view, 3> builder_geometry_keys{"geometry", "width_mm",
                                                                      "thickness_mm"};
+  std::vector<io::KeySpec> keys;
   for (const auto& k : sample::sample_schema().keys) {
-    if (std::none_of(s.keys.begin(), s.keys.end(),
+    if (std::none_of(own.begin(), own.end(),
                      [&](const io::KeySpec& x) { return x.name == k.name; }) &&
         std::find(builder_geometry_keys.begin(), builder_geometry_keys.end(), k.name) ==
             builder_geometry_keys.end())
-      s.keys.push_back(k);
+      keys.push_back(k);
   }
+  return keys;
+}
+
+}  // namespace
+
+io::SectionSpec run_sample_schema() {
+  io::SectionSpec s;
+  s.name = "sample";
+  s.description =
+      "the specimen: the builder's random clumped packing (default) or the lattice development "
+      "cylinder";
+  s.keys = run_own_sample_keys();
+  for (auto& k : builder_only_sample_keys(s.keys)) s.keys.push_back(std::move(k));
   return s;
 }
 
@@ -280,10 +296,8 @@ RunInputs inputs_from_config(const io::Config& cfg, const fs::path& file, const 
           return sm.get_string(k.name) != *t;
         return true;  // no default: given means set
       };
-      for (const auto& k : sample::sample_schema().keys) {
-        if (k.name != "grains" && k.name != "seed" && k.name != "diameter_mm" &&
-            k.name != "height_mm" && k.name != "notch_angle_deg" && k.name != "notch_depth_mm" &&
-            k.name != "block_height_mm" && differs_from_default(k))
+      for (const auto& k : builder_only_sample_keys(run_own_sample_keys())) {
+        if (differs_from_default(k))
           throw InputError(fmt::format(
               "{}: sample.{} applies to the builder's random packing only, but sample.packing = "
               "\"lattice\" (remove the key or set packing = \"random\")",
