@@ -78,6 +78,7 @@ TEST_F(RunCli, SummaryHasEveryPromisedField) {
   for (const char* k : {"wall_s", "particle_steps_per_s", "threads"})
     EXPECT_TRUE(j["performance"].contains(k)) << k;
   EXPECT_GT(j["results"]["peak_axial_stress_mpa"].get<double>(), 10.0);
+  EXPECT_TRUE(j["results"]["peak_reached"].get<bool>());  // stopped at 70 % of the peak
   EXPECT_GT(j["specimen"]["grains"].get<int>(), 100);
   EXPECT_LT(j["numerics"]["inertial_number"].get<double>(), 1e-3);
   EXPECT_EQ(j["performance"]["threads"].get<int>(), 1);
@@ -165,6 +166,11 @@ progress = "off"
   EXPECT_GT(j["results"]["peak_axial_stress_mpa"].get<double>(), 10.0);
   EXPECT_EQ(j["results"]["stop_reason"].get<std::string>().find("axial strain"), 0u)
       << j["results"]["stop_reason"];
+  // ... while still hardening: no peak, and the summary says its "peak" is a lower bound
+  EXPECT_FALSE(j["results"]["peak_reached"].get<bool>());
+  bool noted = false;
+  for (const auto& n : j["notes"]) noted = noted || n.get<std::string>().find("no peak") == 0;
+  EXPECT_TRUE(noted) << j["notes"];
   std::stringstream ss;
   ss << std::ifstream(log).rdbuf();
   EXPECT_NE(ss.str().find("[sample] built: 400 grains"), std::string::npos) << ss.str();

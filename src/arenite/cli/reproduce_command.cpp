@@ -92,69 +92,6 @@ std::optional<double> opt(const nlohmann::json& j, const char* k) {
   return j[k].get<double>();
 }
 
-/// The paper's qualitative findings, checked on this study's numbers (docs/lab-tests.md).
-std::vector<std::string> reproduce_checks(const std::vector<report::ReproduceRun>& rows) {
-  std::vector<std::string> out;
-  const report::PaperValues paper;
-  const double ucs = paper.ucs_mpa, e = paper.youngs_modulus_gpa,
-               plane = paper.failure_plane_angle_deg;
-  auto find = [&](const std::string& name) -> const report::ReproduceRun* {
-    for (const auto& r : rows)
-      if (r.name == name && r.status == "ok") return &r;
-    return nullptr;
-  };
-  const auto* k25 = find("ucs_K2.5");
-  const auto* k1 = find("ucs_K1");
-  auto verdict = [](bool ok) { return ok ? "**yes**" : "**no**"; };
-  if (k25 && k1 && k25->peak_axial_stress_mpa && k1->peak_axial_stress_mpa) {
-    const double e25 = std::abs(*k25->peak_axial_stress_mpa - ucs),
-                 e1 = std::abs(*k1->peak_axial_stress_mpa - ucs);
-    out.push_back(fmt::format(
-        "K = 2.5 closer to the paper's UCS ({:g} MPa) than K = 1: {} ({:.1f} vs {:.1f} MPa away)",
-        ucs, verdict(e25 < e1), e25, e1));
-  }
-  if (k25 && k25->peak_axial_stress_mpa)
-    out.push_back(fmt::format("UCS (K = 2.5) within {:g} MPa ± 20 %: {} ({:.1f} MPa, {:+.1f} %)",
-                              ucs, verdict(std::abs(*k25->peak_axial_stress_mpa / ucs - 1) <= 0.2),
-                              *k25->peak_axial_stress_mpa,
-                              100 * (*k25->peak_axial_stress_mpa / ucs - 1)));
-  if (k25 && k25->youngs_modulus_gpa)
-    out.push_back(fmt::format("E (K = 2.5) within {:g} GPa ± 25 %: {} ({:.2f} GPa, {:+.1f} %)", e,
-                              verdict(std::abs(*k25->youngs_modulus_gpa / e - 1) <= 0.25),
-                              *k25->youngs_modulus_gpa, 100 * (*k25->youngs_modulus_gpa / e - 1)));
-  if (k25 && k25->failure_plane_angle_deg)
-    out.push_back(fmt::format("failure plane (K = 2.5) within {:g}° ± 15°: {} ({:.1f}°)", plane,
-                              verdict(std::abs(*k25->failure_plane_angle_deg - plane) <= 15.0),
-                              *k25->failure_plane_angle_deg));
-  if (k25)
-    out.push_back(fmt::format(
-        "dilation (volumetric strain reversal) before the peak in the UCS test (K = 2.5): {}{}",
-        verdict(k25->dilation_onset_stress_mpa.has_value()),
-        k25->dilation_onset_stress_mpa
-            ? fmt::format(" (onset at {:.1f} MPa)", *k25->dilation_onset_stress_mpa)
-            : std::string()));
-  for (const double k : {2.5, 1.0}) {
-    std::vector<double> q;
-    bool all = true;
-    for (const double s3 : {5.0, 10.0, 15.0, 20.0}) {
-      const auto* r = find(fmt::format("triaxial_{:g}MPa_K{:g}", s3, k));
-      if (r && r->peak_deviator_stress_mpa)
-        q.push_back(*r->peak_deviator_stress_mpa);
-      else
-        all = false;
-    }
-    if (!all) continue;
-    bool rising = true;
-    for (std::size_t i = 1; i < q.size(); ++i) rising = rising && q[i] > q[i - 1];
-    out.push_back(
-        fmt::format("triaxial peak deviator rises with σ3 (5 < 10 < 15 < 20 MPa), K = {:g}: {} "
-                    "({:.1f}, {:.1f}, "
-                    "{:.1f}, {:.1f} MPa)",
-                    k, verdict(rising), q[0], q[1], q[2], q[3]));
-  }
-  return out;
-}
-
 int run_reproduce(const ReproduceOptions& o) {
   if (o.jobs < 1) throw InputError("reproduce: --jobs must be >= 1");
   if (!o.lab_curve.empty())
@@ -258,6 +195,8 @@ int run_reproduce(const ReproduceOptions& o) {
       r.cracks_tensile = res["cracks_tensile"].get<long>();
       r.cracks_shear = res["cracks_shear"].get<long>();
       r.wall_s = s["performance"]["wall_s"].get<double>();
+      r.peak_reached = res.value("peak_reached", true);
+      r.stop_reason = res.value("stop_reason", std::string());
       curves.emplace(j.name, io::read_numeric_csv(j.dir / "curve.csv",
                                                   {"axial_strain", "axial_stress_mpa"}, 1));
     }
@@ -274,15 +213,23 @@ int run_reproduce(const ReproduceOptions& o) {
       spec.stats.porosity, spec.stats.coordination_number, spec.stats.bonds,
       spec.stats.radius_ratio, 2e3 * spec.stats.mean_grain_radius_m, spec.stats.seed);
   for (const auto& n : spec.stats.notes) ctx.notes.push_back("specimen: " + n);
-  ctx.checks = reproduce_checks(rows);
+  ctx.checks = report::check_paper_findings(rows, {});
   // Mohr–Coulomb per K
   for (const double k : {2.5, 1.0}) {
     std::vector<double> s3, s1;
+    std::string left_out;  // runs without a peak: their σ1 is a lower bound, not a strength
     for (const auto& r : rows)
       if (r.stiffness_ratio == k && r.peak_axial_stress_mpa) {
+        if (!r.peak_reached) {
+          left_out +=
+              fmt::format("{}{:g} MPa", left_out.empty() ? "" : ", ", r.confining_pressure_mpa);
+          continue;
+        }
         s3.push_back(r.confining_pressure_mpa * 1e6);
         s1.push_back(*r.peak_axial_stress_mpa * 1e6);
       }
+    const std::string excluded =
+        left_out.empty() ? std::string() : fmt::format("; left out, no peak: σ3 = {}", left_out);
     if (s3.size() >= 2) {
       const auto mc = lab::fit_mohr_coulomb(s3, s1);
       ctx.mohr_coulomb.push_back(
@@ -291,8 +238,13 @@ int run_reproduce(const ReproduceOptions& o) {
                     "K = {:g}: sigma_c = {:.1f} MPa, slope q = {:.3f}, friction angle {:.1f}°, "
                     "cohesion {:.1f} MPa, R² = {:.3f} ({} points)",
                     k, mc.uniaxial_strength_pa * 1e-6, mc.slope, mc.friction_angle_deg,
-                    mc.cohesion_pa * 1e-6, mc.r_squared, mc.n)
-              : fmt::format("K = {:g}: no Mohr–Coulomb friction angle: {}", k, mc.note));
+                    mc.cohesion_pa * 1e-6, mc.r_squared, mc.n) +
+                    excluded
+              : fmt::format("K = {:g}: no Mohr–Coulomb friction angle: {}{}", k, mc.note,
+                            excluded));
+    } else if (!excluded.empty()) {
+      ctx.mohr_coulomb.push_back(
+          fmt::format("K = {:g}: fewer than two peaks to fit{}", k, excluded));
     }
   }
   // figures

@@ -258,6 +258,15 @@ void run_compression_test(engine::Simulation& sim, CompressionTestState& st, con
   }
 }
 
+bool peak_reached(const CompressionTestState& st, const CompressionTestOptions& o) {
+  if (st.curve.empty() || st.peak_index + 1 >= st.curve.size()) return false;
+  const auto& peak = st.curve[st.peak_index];
+  const auto& last = st.curve.back();
+  if (last.deviator_stress_pa < o.stop_stress_fraction * peak.deviator_stress_pa) return true;
+  return o.post_peak_axial_strain > 0 &&
+         last.axial_strain - peak.axial_strain >= o.post_peak_axial_strain;
+}
+
 double inertial_number_at_peak(const CompressionTestState& st, double density_kg_m3) {
   if (st.curve.empty()) return 0.0;
   const auto& p = st.curve[st.peak_index];

@@ -119,6 +119,12 @@ bool advance_compression_test(engine::Simulation& sim, CompressionTestState& sta
 void run_compression_test(engine::Simulation& sim, CompressionTestState& state,
                           const CompressionTestOptions& options, const CompressionTestObserver& observer);
 
+/// Whether the recorded curve shows a peak: the deviator stress after it has fallen below
+/// `stop_stress_fraction` of it, or the axial strain has gone `post_peak_axial_strain` past
+/// it. A run stopped by `max_axial_strain` or `max_steps` while still hardening has no peak:
+/// its "peak" values are the last recorded ones, a lower bound of the strength.
+bool peak_reached(const CompressionTestState& state, const CompressionTestOptions& options);
+
 /// Inertial number at the peak of a finished test (mean stress at the peak).
 double inertial_number_at_peak(const CompressionTestState& state, double density_kg_m3);
 

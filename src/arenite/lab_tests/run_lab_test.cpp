@@ -753,6 +753,12 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
   }
   results["confining_pressure_mpa"] = in.test.confining_pressure_pa * 1e-6;
   results["stop_reason"] = st.stop_reason;
+  results["peak_reached"] = peak_reached(st, in.test);
+  if (!results["peak_reached"].get<bool>())
+    notes.push_back(fmt::format(
+        "no peak: the stress was still rising when the run stopped ({}); the peak values are "
+        "the last recorded ones, a lower bound of the strength, not a strength",
+        st.stop_reason));
   const auto& last = st.curve.back();
   results["cracks_tensile"] = last.cracks_tensile;
   results["cracks_shear"] = last.cracks_shear;

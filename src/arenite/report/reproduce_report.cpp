@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 namespace arenite::report {
 namespace {
 std::string val(const std::optional<double>& v, const char* f) {
@@ -14,7 +16,99 @@ std::string rel(const std::optional<double>& v, double paper) {
 std::string diff(const std::optional<double>& v, double paper) {
   return v ? fmt::format("{:+.1f}°", *v - paper) : "n/a";
 }
+std::string status_text(const ReproduceRun& r) {
+  if (r.status != "ok" || r.peak_reached) return r.status;
+  return fmt::format("**no peak** ({}): the peak columns are a lower bound", r.stop_reason);
+}
+const char* verdict(bool ok) {
+  return ok ? "**yes**" : "**no**";
+}
 }  // namespace
+
+std::vector<std::string> check_paper_findings(const std::vector<ReproduceRun>& rows,
+                                              const PaperValues& paper) {
+  std::vector<std::string> out;
+  const double ucs = paper.ucs_mpa, e = paper.youngs_modulus_gpa,
+               plane = paper.failure_plane_angle_deg;
+  // a run whose findings can be checked: it finished and its curve has a peak
+  auto find = [&](const std::string& name) -> const ReproduceRun* {
+    for (const auto& r : rows)
+      if (r.name == name && r.status == "ok" && r.peak_reached) return &r;
+    return nullptr;
+  };
+  auto why_missing = [&](const std::string& name) -> std::string {
+    for (const auto& r : rows)
+      if (r.name == name)
+        return r.status != "ok" ? fmt::format("{} {}", name, r.status)
+                                : fmt::format("{} has no peak ({})", name, r.stop_reason);
+    return name + " was not run";
+  };
+  const auto* k25 = find("ucs_K2.5");
+  const auto* k1 = find("ucs_K1");
+  if (k25 && k1 && k25->peak_axial_stress_mpa && k1->peak_axial_stress_mpa) {
+    const double e25 = std::abs(*k25->peak_axial_stress_mpa - ucs),
+                 e1 = std::abs(*k1->peak_axial_stress_mpa - ucs);
+    out.push_back(fmt::format(
+        "K = 2.5 closer to the paper's UCS ({:g} MPa) than K = 1: {} ({:.1f} vs {:.1f} MPa away)",
+        ucs, verdict(e25 < e1), e25, e1));
+  } else {
+    out.push_back(fmt::format("K = 2.5 closer to the paper's UCS than K = 1: not checked ({})",
+                              !k25 ? why_missing("ucs_K2.5") : why_missing("ucs_K1")));
+  }
+  if (!k25) {
+    out.push_back(fmt::format("UCS, E, failure plane and dilation (K = 2.5): not checked ({})",
+                              why_missing("ucs_K2.5")));
+  } else {
+    if (k25->peak_axial_stress_mpa)
+      out.push_back(
+          fmt::format("UCS (K = 2.5) within {:g} MPa ± 20 %: {} ({:.1f} MPa, {:+.1f} %)", ucs,
+                      verdict(std::abs(*k25->peak_axial_stress_mpa / ucs - 1) <= 0.2),
+                      *k25->peak_axial_stress_mpa, 100 * (*k25->peak_axial_stress_mpa / ucs - 1)));
+    if (k25->youngs_modulus_gpa)
+      out.push_back(fmt::format("E (K = 2.5) within {:g} GPa ± 25 %: {} ({:.2f} GPa, {:+.1f} %)", e,
+                                verdict(std::abs(*k25->youngs_modulus_gpa / e - 1) <= 0.25),
+                                *k25->youngs_modulus_gpa,
+                                100 * (*k25->youngs_modulus_gpa / e - 1)));
+    if (k25->failure_plane_angle_deg)
+      out.push_back(fmt::format("failure plane (K = 2.5) within {:g}° ± 15°: {} ({:.1f}°)", plane,
+                                verdict(std::abs(*k25->failure_plane_angle_deg - plane) <= 15.0),
+                                *k25->failure_plane_angle_deg));
+    out.push_back(fmt::format(
+        "dilation (volumetric strain reversal) before the peak in the UCS test (K = 2.5): {}{}",
+        verdict(k25->dilation_onset_stress_mpa.has_value()),
+        k25->dilation_onset_stress_mpa
+            ? fmt::format(" (onset at {:.1f} MPa)", *k25->dilation_onset_stress_mpa)
+            : std::string()));
+  }
+  for (const double k : {2.5, 1.0}) {
+    std::vector<double> q;
+    std::vector<std::string> missing;
+    for (const double s3 : {5.0, 10.0, 15.0, 20.0}) {
+      const auto name = fmt::format("triaxial_{:g}MPa_K{:g}", s3, k);
+      const auto* r = find(name);
+      if (r && r->peak_deviator_stress_mpa)
+        q.push_back(*r->peak_deviator_stress_mpa);
+      else
+        missing.push_back(why_missing(name));
+    }
+    if (!missing.empty()) {
+      std::string m;
+      for (const auto& x : missing) m += (m.empty() ? "" : "; ") + x;
+      out.push_back(fmt::format(
+          "triaxial peak deviator rises with σ3 (5 < 10 < 15 < 20 MPa), K = {:g}: not checked ({})",
+          k, m));
+      continue;
+    }
+    bool rising = true;
+    for (std::size_t i = 1; i < q.size(); ++i) rising = rising && q[i] > q[i - 1];
+    out.push_back(
+        fmt::format("triaxial peak deviator rises with σ3 (5 < 10 < 15 < 20 MPa), K = {:g}: {} "
+                    "({:.1f}, {:.1f}, "
+                    "{:.1f}, {:.1f} MPa)",
+                    k, verdict(rising), q[0], q[1], q[2], q[3]));
+  }
+  return out;
+}
 
 std::string format_reproduce_report(const std::vector<ReproduceRun>& runs, const PaperValues& paper,
                                     const ReproduceContext& c) {
@@ -48,7 +142,7 @@ std::string format_reproduce_report(const std::vector<ReproduceRun>& runs, const
         val(r.axial_strain_at_peak, "{:.4f}"), val(r.failure_plane_angle_deg, "{:.1f}"),
         diff(r.failure_plane_angle_deg, paper.failure_plane_angle_deg),
         val(r.dilation_onset_stress_mpa, "{:.1f}"), r.cracks_tensile, r.cracks_shear, r.wall_s,
-        r.status);
+        status_text(r));
   }
   o += "\n## Triaxial (Fig. 10)\n\nThe paper plots the deviator curves but gives no peak values in "
        "its text; the "
@@ -64,7 +158,7 @@ std::string format_reproduce_report(const std::vector<ReproduceRun>& runs, const
         val(r.peak_axial_stress_mpa, "{:.1f}"), val(r.youngs_modulus_gpa, "{:.2f}"),
         val(r.axial_strain_at_peak, "{:.4f}"), val(r.failure_plane_angle_deg, "{:.1f}"),
         diff(r.failure_plane_angle_deg, paper.failure_plane_angle_deg), r.cracks_tensile,
-        r.cracks_shear, r.wall_s, r.status);
+        r.cracks_shear, r.wall_s, status_text(r));
   }
   if (!c.mohr_coulomb.empty()) {
     o += "\n## Mohr–Coulomb envelope of the simulated peaks\n\n";

@@ -24,6 +24,10 @@ struct ReproduceRun {
   long cracks_tensile = 0, cracks_shear = 0;
   double wall_s = 0;
   std::string status;  ///< "ok" or the failure
+  /// false when the run stopped while still hardening (results.peak_reached): its "peak"
+  /// values are the last recorded ones, a lower bound, and no finding is checked on them
+  bool peak_reached = true;
+  std::string stop_reason;
 };
 
 struct PaperValues {
@@ -41,6 +45,15 @@ struct ReproduceContext {
   std::vector<std::string> mohr_coulomb;  ///< one line per K
   std::vector<std::string> checks;  ///< the paper's findings, each with yes/no and the numbers
 };
+
+/// The paper's qualitative findings checked on the runs (named ucs_K<k>,
+/// triaxial_<σ3>MPa_K<k>): UCS, E and failure plane of K = 2.5 within the bands,
+/// K = 2.5 closer to the paper's UCS than K = 1, dilation before the UCS peak, and the
+/// triaxial peak deviator rising with σ3 for each K. One line per finding, each with a
+/// bold yes/no and the numbers; runs that failed or have no peak are not used, and a
+/// finding that cannot be checked says why.
+std::vector<std::string> check_paper_findings(const std::vector<ReproduceRun>& runs,
+                                              const PaperValues& paper);
 
 std::string format_reproduce_report(const std::vector<ReproduceRun>& runs, const PaperValues& paper,
                                     const ReproduceContext& context);
