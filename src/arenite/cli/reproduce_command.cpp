@@ -15,6 +15,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -148,6 +149,14 @@ int run_reproduce(const ReproduceOptions& o) {
     io::write_file_atomic(out / "runs" / (j.name + ".toml"), cfg);
     queue.push_back(i);
   }
+  // longest first, so that no core idles at the end while one long run finishes: the
+  // triaxial runs take more steps the higher σ3 (the K = 1 ones the most: a smaller time
+  // step, and at 15-20 MPa they harden to the strain limit), the UCS runs the fewest
+  // (docs/lab-tests.md, the --quick run's wall times)
+  std::stable_sort(queue.begin(), queue.end(), [&](std::size_t a, std::size_t b) {
+    const auto key = [&](const Job& j) { return std::pair{-j.sigma3, j.k}; };
+    return key(jobs[a]) < key(jobs[b]);
+  });
   std::map<pid_t, std::size_t> running;
   while (!queue.empty() || !running.empty()) {
     while (!queue.empty() && static_cast<int>(running.size()) < o.jobs) {
