@@ -21,6 +21,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "arenite/engine/bond_kernel4.hpp"
 #include "arenite/engine/parallel.hpp"
 #include "arenite/io/errors.hpp"
 
@@ -143,6 +144,7 @@ std::uint32_t Simulation::add_grain(const GrainSpec& spec) {
     max_radius_ = std::max(max_radius_, s.radius);
   }
   rebuilds_ = 0;  // force a neighbour rebuild before the next step
+  kin_stale_ = true;
   pair_csr_start_.clear();
   bond_csr_start_.clear();
   dt_set_ = false;
@@ -207,6 +209,7 @@ void Simulation::set_domain(const Vec3& lo, const Vec3& hi) {
 
 void Simulation::set_grain_angular_velocity(std::size_t g, const Vec3& w) {
   grain_angvel_[g] = w;
+  kin_stale_ = true;
   const Mat3 R = grain_q_[g].toRotationMatrix();
   grain_angmom_[g] =
       R * (options_.density_scaling * grain_inertia_[g].cwiseProduct(R.transpose() * w));
@@ -529,6 +532,7 @@ void Simulation::resort_spatially() {
   permute(grain_id_, order);
   permute(grain_fixed_, order);
   grain_first_sphere_ = new_first;
+  kin_stale_ = true;
   permute(sphere_pos_, sphere_order);
   permute(sphere_offset_, sphere_order);
   permute(sphere_ref_pos_, sphere_order);
@@ -652,10 +656,8 @@ void Simulation::compute_forces() {
   // its spheres with the lower index), sums its own side at once and leaves the other
   // side in pair_other_/bond_other_ for integrate() to gather (that grain has a higher
   // index, so in a serial run its entries are complete when it is reached).
-  // kSingle: every grain is one sphere at its centre of mass (sphere index = grain
-  // index), so bond lever arms lie along n and the grain arrays need no indirection.
-  auto owned = [&]<bool kSingle>(std::size_t chunk, std::size_t begin, std::size_t end)
-      __attribute__((flatten)) {
+  // This is the general path (clumps); one-sphere grains take owned_single below.
+  auto owned = [&](std::size_t chunk, std::size_t begin, std::size_t end) __attribute__((flatten)) {
     double strain = 0.0, slip = 0.0, dash = 0.0, worst = 0.0, worst_k = 0.0, any_broke = 0.0;
     for (std::size_t g = begin; g < end; ++g) {
       Vec3 fg = grain_fext_[g] + grain_mass_[g] * gravity;
@@ -681,8 +683,8 @@ void Simulation::compute_forces() {
         const Vec3 n = d / dist;
         const double overlap = rsum - dist;
         const Vec3 c = sphere_pos_[a] + (ra - 0.5 * overlap) * n;
-        const std::uint32_t ga = kSingle ? a : sphere_grain_[a];
-        const std::uint32_t gb = kSingle ? b : sphere_grain_[b];
+        const std::uint32_t ga = sphere_grain_[a];
+        const std::uint32_t gb = sphere_grain_[b];
         const Vec3 xa = c - grain_pos_[ga], xb = c - grain_pos_[gb];
         const Vec3& wa = grain_angvel_[ga];
         const Vec3& wb = grain_angvel_[gb];
@@ -725,20 +727,14 @@ void Simulation::compute_forces() {
         const double ra = sphere_rad_[a], rb = sphere_rad_[b];
         const double overlap = ra + rb - dist;
         const double la = ra - 0.5 * overlap;  // centre of a → bond centre
-        const std::uint32_t ga = kSingle ? a : sphere_grain_[a];
-        const std::uint32_t gb = kSingle ? b : sphere_grain_[b];
+        const std::uint32_t ga = sphere_grain_[a];
+        const std::uint32_t gb = sphere_grain_[b];
         const Vec3& wa = grain_angvel_[ga];
         const Vec3& wb = grain_angvel_[gb];
-        Vec3 xa, xb, v;
-        if constexpr (kSingle) {
-          const double lb = dist - la;
-          v = grain_vel_[gb] - grain_vel_[ga] - (lb * wb + la * wa).cross(n);
-        } else {
-          const Vec3 c = sphere_pos_[a] + la * n;
-          xa = c - grain_pos_[ga];
-          xb = c - grain_pos_[gb];
-          v = (grain_vel_[gb] + wb.cross(xb)) - (grain_vel_[ga] + wa.cross(xa));
-        }
+        const Vec3 c = sphere_pos_[a] + la * n;
+        const Vec3 xa = c - grain_pos_[ga];
+        const Vec3 xb = c - grain_pos_[gb];
+        const Vec3 v = (grain_vel_[gb] + wb.cross(xb)) - (grain_vel_[ga] + wa.cross(xa));
         // radius and stiffnesses from the spheres' radii (as bond_radius(), bond_kn())
         const auto sec = physics::BondSection::of_radius(bond_lambda * std::min(ra, rb));
         const double kn = bond_modulus / (ra + rb);
@@ -757,16 +753,8 @@ void Simulation::compute_forces() {
         }
         const Vec3 f = physics::bond_force_on_a(st, n);
         const Vec3 m = physics::bond_moment_on_a(st, n);
-        Vec3 ta, tb;
-        if constexpr (kSingle) {
-          // xa = la n, xb = −lb n: xa × f = la (n × Fs), −xb × f = lb (n × Fs)
-          const Vec3 nxs = n.cross(st.shear_force);
-          ta = la * nxs + m;
-          tb = (dist - la) * nxs - m;
-        } else {
-          ta = xa.cross(f) + m;
-          tb = -xb.cross(f) - m;
-        }
+        const Vec3 ta = xa.cross(f) + m;
+        const Vec3 tb = -xb.cross(f) - m;
         const std::uint32_t e = bond_slot_[k];
         if (a < b) {
           fg += f;
@@ -791,12 +779,151 @@ void Simulation::compute_forces() {
     p[4] = worst_k;
     p[5] = any_broke;
   };
+  // The same pass for one-sphere grains (sphere index = grain index, the sphere at the
+  // centre of mass, so bond lever arms lie along n): the bonds go four at a time through
+  // simd4::bond_step4, the pairs one by one; both on raw pointers, so the compiler keeps
+  // them in registers (byte stores such as pair_live_ may alias anything and forced the
+  // vectors' data pointers to be reloaded for every interaction), and partner data comes
+  // from the packed kin_ mirror (position, radius, velocity, angular velocity).
+  struct SinglePass {
+    const GrainKin* __restrict kin;
+    const Vec3* __restrict fext;
+    const double* __restrict mass;
+    const std::uint8_t* __restrict fixed;
+    const std::uint32_t* __restrict pair_start, * __restrict pa, * __restrict pb, * __restrict pslot;
+    Vec3* __restrict pshear;
+    Vec3* __restrict pother;
+    double* __restrict pfn;
+    std::uint8_t* __restrict plive;
+    const std::uint32_t* __restrict bond_start;
+    const std::uint8_t* __restrict intact;
+    const std::uint8_t* __restrict broke;
+    Vec3* __restrict force;
+    Vec3* __restrict torque;
+  };
+  const SinglePass sp{kin_.data(),
+                      grain_fext_.data(),
+                      grain_mass_.data(),
+                      grain_fixed_.data(),
+                      pair_owner_start_.data(),
+                      pair_a_.data(),
+                      pair_b_.data(),
+                      pair_slot_.data(),
+                      pair_shear_.data(),
+                      pair_other_.data(),
+                      pair_fn_.data(),
+                      pair_live_.data(),
+                      bond_owner_start_.data(),
+                      bond_intact_.data(),
+                      bond_broke_.data(),
+                      grain_force_.data(),
+                      grain_torque_.data()};
+  const double mass_scale = options_.density_scaling;
+  const double inv_K = 1.0 / K;
+  const simd4::BondArrays bonds4{kin_.data(),        bond_a_.data(),      bond_b_.data(),
+                                 bond_slot_.data(),  bond_intact_.data(), bond_sigma_c_.data(),
+                                 bond_tau_c_.data(), bond_state_.data(),  bond_other_.data(),
+                                 bond_broke_.data()};
+  const simd4::BondConstants consts4{dt, bond_modulus, bond_lambda, inv_K};
+  auto owned_single = [sp, bonds4, consts4, dt, E, K, mu, beta, gravity, mass_scale, this](
+                          std::size_t chunk, std::size_t begin, std::size_t end) {
+    double strain = 0.0, slip = 0.0, dash = 0.0, worst = 0.0, worst_k = 0.0, any_broke = 0.0;
+    // the bonds of kBondBlock grains at a time, four by four (bond_kernel4.hpp); each
+    // grain then sums its pairs and its bonds' own sides in order
+    constexpr std::size_t kBondBlock = 16;
+    static thread_local std::vector<Vec3> own_buffer;
+    for (std::size_t g0 = begin; g0 < end; g0 += kBondBlock) {
+      const std::size_t g1 = std::min(end, g0 + kBondBlock);
+      const std::uint32_t K0 = sp.bond_start[g0], K1 = sp.bond_start[g1];
+      if (own_buffer.size() < 2 * static_cast<std::size_t>(K1 - K0) + 8)
+        own_buffer.resize(2 * static_cast<std::size_t>(K1 - K0) + 8);
+      Vec3* const own = own_buffer.data();
+      for (std::uint32_t k = K0; k < K1; k += 4) {
+        if (simd4::bond_step4(bonds4, consts4, k,
+                              static_cast<int>(std::min<std::uint32_t>(4, K1 - k)),
+                              own + 2 * (k - K0)))
+          any_broke = 1.0;
+      }
+      for (std::size_t g = g0; g < g1; ++g) {
+        Vec3 fg = sp.fext[g] + sp.mass[g] * gravity;
+        Vec3 tg = Vec3::Zero();
+        // contacts
+        for (std::uint32_t k = sp.pair_start[g]; k < sp.pair_start[g + 1]; ++k) {
+          const std::uint32_t a = sp.pa[k], b = sp.pb[k];
+          const GrainKin& A = sp.kin[a];
+          const GrainKin& B = sp.kin[b];
+          const Vec3 d = B.x - A.x;
+          const double ra = A.r, rb = B.r;
+          const double rsum = ra + rb;
+          const double dist2 = d.squaredNorm();
+          if (dist2 >= rsum * rsum) {
+            if (sp.plive[k]) {
+              sp.pshear[k].setZero();
+              sp.pother[2 * sp.pslot[k]].setZero();
+              sp.pother[2 * sp.pslot[k] + 1].setZero();
+              sp.pfn[k] = 0.0;
+              sp.plive[k] = 0;
+            }
+            continue;
+          }
+          const double dist = std::sqrt(dist2);
+          const Vec3 n = d / dist;
+          const double overlap = rsum - dist;
+          const Vec3 c = A.x + (ra - 0.5 * overlap) * n;
+          const Vec3 xa = c - A.x, xb = c - B.x;
+          const Vec3 v = (B.v + B.w.cross(xb)) - (A.v + A.w.cross(xa));
+          physics::LinearContact law;
+          law.kn = physics::contact_normal_stiffness(ra, rb, E);
+          law.ks = law.kn / K;
+          law.friction = mu;
+          if (beta > 0.0) {
+            const double ma = sp.fixed[a] ? 0.0 : sp.mass[a] * mass_scale;
+            const double mb = sp.fixed[b] ? 0.0 : sp.mass[b] * mass_scale;
+            const double meff = (ma > 0 && mb > 0) ? ma * mb / (ma + mb) : std::max(ma, mb);
+            law.damping = 2.0 * beta * std::sqrt(meff * law.kn);
+          }
+          const double spin = 0.5 * (A.w + B.w).dot(n);
+          const auto r = physics::linear_contact_step(law, n, overlap, v, spin, dt, sp.pshear[k]);
+          fg += r.force_on_a;
+          tg += xa.cross(r.force_on_a);
+          const std::uint32_t e = sp.pslot[k];
+          sp.pother[2 * e] = -r.force_on_a;
+          sp.pother[2 * e + 1] = -xb.cross(r.force_on_a);
+          sp.pfn[k] = r.normal_force;
+          sp.plive[k] = 1;
+          strain += r.strain_energy;
+          slip += r.slip_dissipation;
+          dash += r.dashpot_dissipation;
+          const double ratio = overlap / std::min(ra, rb);
+          if (ratio > worst) {
+            worst = ratio;
+            worst_k = static_cast<double>(k);
+          }
+        }
+        // parallel bonds: their own sides, computed above, in bond order
+        for (std::uint32_t k = sp.bond_start[g]; k < sp.bond_start[g + 1]; ++k) {
+          if (!sp.intact[k] || sp.broke[k]) continue;
+          fg += own[2 * (k - K0)];
+          tg += own[2 * (k - K0) + 1];
+        }
+        sp.force[g] = fg;
+        sp.torque[g] = tg;
+      }
+    }
+    double* p = &chunk_scratch_[chunk * W];
+    p[0] = strain;
+    p[1] = slip;
+    p[2] = dash;
+    p[3] = worst;
+    p[4] = worst_k;
+    p[5] = any_broke;
+  };
   const bool single = all_single_spheres_;
   parallel_chunks(ng, kGrainChunk, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
     if (single) {
-      owned.template operator()<true>(chunk, begin, end);
+      owned_single(chunk, begin, end);
     } else {
-      owned.template operator()<false>(chunk, begin, end);
+      owned(chunk, begin, end);
     }
   });
   double contact_strain = 0.0, friction = 0.0, dashpot = 0.0;
@@ -935,6 +1062,7 @@ void Simulation::integrate() {
   constexpr std::size_t W = 5;  // kinetic, damping, external work, max motion², nonfinite
   chunk_scratch_.assign(chunk_count(ng, kGrainChunk) * W, 0.0);
   const Vec3 gravity = options_.gravity;
+  const bool single = all_single_spheres_;
   parallel_chunks(ng, kGrainChunk, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
     double kin = 0.0, damp = 0.0, ext = 0.0, motion2 = 0.0, bad = 0.0;
     for (std::size_t g = begin; g < end; ++g) {
@@ -1023,6 +1151,12 @@ void Simulation::integrate() {
       if (ns == 1) {
         sphere_pos_[s0] = x;
         motion2 = std::max(motion2, (x - sphere_ref_pos_[s0]).squaredNorm());
+        if (single) {
+          GrainKin& kg = kin_[g];
+          kg.x = x;
+          kg.v = grain_vel_[g];
+          kg.w = grain_angvel_[g];
+        }
       } else {
         const Mat3 R = grain_q_[g].toRotationMatrix();
         for (std::uint32_t s = s0; s < s0 + ns; ++s) {
@@ -1164,6 +1298,7 @@ void Simulation::step() {
   if (options_.track_energy && !energy_started_) reset_energy_tracking();
   if (bond_csr_start_.empty()) build_grain_interaction_index();
   if (!dt_set_) update_timestep();
+  if (kin_stale_) refresh_kin();
   compute_forces();
   integrate();
   move_walls();
@@ -1173,6 +1308,17 @@ void Simulation::step() {
       steps_ % static_cast<std::uint64_t>(options_.check_every_steps) == 0) {
     check_stability();
   }
+}
+
+void Simulation::refresh_kin() {
+  kin_stale_ = false;
+  if (!all_single_spheres_) {
+    kin_.clear();
+    return;
+  }
+  kin_.resize(grain_count());
+  for (std::size_t g = 0; g < kin_.size(); ++g)
+    kin_[g] = {grain_pos_[g], sphere_rad_[g], grain_vel_[g], grain_angvel_[g]};
 }
 
 void Simulation::run(std::uint64_t steps) {

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "arenite/engine/grain_kin.hpp"
 #include "arenite/math/vec.hpp"
 #include "arenite/model/material.hpp"
 #include "arenite/model/walls.hpp"
@@ -134,7 +135,6 @@ class Simulation {
   // grains (index order changes on spatial re-sorts; `grain_id` is stable)
   const std::vector<Vec3>& grain_positions() const { return grain_pos_; }
   const std::vector<Vec3>& grain_velocities() const { return grain_vel_; }
-  std::vector<Vec3>& grain_velocities() { return grain_vel_; }
   const std::vector<Vec3>& grain_angular_velocities() const { return grain_angvel_; }
   const std::vector<Quat>& grain_orientations() const { return grain_q_; }
   const std::vector<double>& grain_masses() const { return grain_mass_; }
@@ -149,7 +149,10 @@ class Simulation {
   Vec3 grain_principal_inertia(std::size_t g) const { return grain_inertia_[g]; }
   /// External force on a grain (membranes, applied loads), kept until changed.
   std::vector<Vec3>& external_forces() { return grain_fext_; }
-  void set_grain_velocity(std::size_t g, const Vec3& v) { grain_vel_[g] = v; }
+  void set_grain_velocity(std::size_t g, const Vec3& v) {
+    grain_vel_[g] = v;
+    kin_stale_ = true;
+  }
   void set_grain_angular_velocity(std::size_t g, const Vec3& w);
   void set_grain_fixed(std::size_t g, bool fixed) { grain_fixed_[g] = fixed ? 1 : 0; }
 
@@ -258,6 +261,12 @@ class Simulation {
   std::vector<std::uint32_t> sphere_grain_;
   double min_radius_ = 0.0, max_radius_ = 0.0;
   bool all_single_spheres_ = true;  ///< fast paths: sphere index = grain index
+  /// One-sphere grains: what a partner's interaction reads, packed (a copy of
+  /// grain_pos_, sphere_rad_, grain_vel_, grain_angvel_; written by integrate(), rebuilt
+  /// before a step when anything else changed those arrays). Not part of the state.
+  std::vector<GrainKin> kin_;
+  bool kin_stale_ = true;
+  void refresh_kin();
 
   // neighbour pairs (Verlet list, sorted by (a,b), a < b) with contact history
   std::vector<std::uint32_t> pair_a_, pair_b_;

@@ -313,6 +313,7 @@ void Simulation::deserialize(const unsigned char* data, std::size_t size) {
        pair_owner_start_.empty() == pair_csr_start_.empty() &&
        bond_owner_start_.empty() == bond_csr_start_.empty();
   bond_broke_.assign(nb, 0);
+  kin_stale_ = true;
   if (!ok) throw InputError("engine state is inconsistent (array sizes or indices do not match)");
 }
 

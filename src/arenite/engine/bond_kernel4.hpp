@@ -1,0 +1,237 @@
+// engine/bond_kernel4.hpp — the parallel-bond step of one-sphere grains, four bonds at a
+// time.
+//
+// Promise: bond_step4 computes, for up to four bonds, exactly what the scalar law of
+// physics/parallel_bond_law.hpp describes (docs/physics.md §3: advance, failure test,
+// force and moments on both sides), with every lane doing the same operations in the
+// same order. A bond's result therefore does not depend on which lane or group it is
+// computed in, nor on the thread count. Lanes past `count` read a copy of the last bond
+// and store nothing. The vectors are GCC/Clang vector extensions: four doubles (one AVX
+// register with -march=native, two SSE2 registers otherwise).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
+
+#include "arenite/engine/grain_kin.hpp"
+#include "arenite/math/vec.hpp"
+#include "arenite/physics/parallel_bond_law.hpp"
+
+namespace arenite::engine::simd4 {
+
+typedef double v4d __attribute__((vector_size(32)));
+typedef long long v4i __attribute__((vector_size(32)));
+
+inline v4d load4(const double* p) {
+  v4d r;
+  std::memcpy(&r, p, sizeof r);
+  return r;
+}
+inline void store4(double* p, v4d v) {
+  std::memcpy(p, &v, sizeof v);
+}
+inline v4d splat(double x) {
+  return v4d{x, x, x, x};
+}
+inline v4d select(v4i m, v4d a, v4d b) {  // m ? a : b, lane-wise (m is 0 or −1)
+  return (v4d)(((v4i)a & m) | ((v4i)b & ~m));
+}
+inline v4d vsqrt(v4d x) {
+#if defined(__AVX__)
+  __m256d r = _mm256_sqrt_pd((__m256d)x);
+  return (v4d)r;
+#else
+  return v4d{std::sqrt(x[0]), std::sqrt(x[1]), std::sqrt(x[2]), std::sqrt(x[3])};
+#endif
+}
+inline v4d vabs(v4d x) {
+  return (v4d)((v4i)x & v4i{0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL,
+                            0x7fffffffffffffffLL});
+}
+
+/// Rows r0..r3 (four doubles each) → columns c0..c3.
+inline void transpose(v4d r0, v4d r1, v4d r2, v4d r3, v4d& c0, v4d& c1, v4d& c2, v4d& c3) {
+  const v4d t0 = __builtin_shufflevector(r0, r1, 0, 4, 2, 6);
+  const v4d t1 = __builtin_shufflevector(r0, r1, 1, 5, 3, 7);
+  const v4d t2 = __builtin_shufflevector(r2, r3, 0, 4, 2, 6);
+  const v4d t3 = __builtin_shufflevector(r2, r3, 1, 5, 3, 7);
+  c0 = __builtin_shufflevector(t0, t2, 0, 1, 4, 5);
+  c1 = __builtin_shufflevector(t1, t3, 0, 1, 4, 5);
+  c2 = __builtin_shufflevector(t0, t2, 2, 3, 6, 7);
+  c3 = __builtin_shufflevector(t1, t3, 2, 3, 6, 7);
+}
+
+struct V3 {
+  v4d x, y, z;
+};
+inline V3 operator+(const V3& a, const V3& b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+inline V3 operator-(const V3& a, const V3& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+inline V3 operator*(v4d s, const V3& a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+inline v4d dot(const V3& a, const V3& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+inline V3 cross(const V3& a, const V3& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+
+static_assert(sizeof(physics::BondState) == 8 * sizeof(double),
+              "BondState must be eight packed doubles");
+
+struct BondArrays {
+  const GrainKin* kin;
+  const std::uint32_t *a, *b, *slot;
+  const std::uint8_t* intact;
+  const double *sigma_c, *tau_c;
+  physics::BondState* state;
+  Vec3* other;          ///< [2 slot]: force on the non-owner grain, [2 slot + 1]: torque
+  std::uint8_t* broke;  ///< 1 tensile, 2 shear
+};
+
+struct BondConstants {
+  double dt, bond_modulus, bond_lambda, inv_stiffness_ratio;
+};
+
+/// Bonds k0 .. k0 + count − 1 (count 1..4). own[2 i], own[2 i + 1]: force and torque on
+/// the owner (the grain of the lower sphere) of bond k0 + i, written only for an intact
+/// bond that did not break. Returns whether a bond broke.
+inline bool bond_step4(const BondArrays& B, const BondConstants& C, std::uint32_t k0, int count,
+                       Vec3* own) {
+  std::uint32_t k[4];
+  for (int l = 0; l < 4; ++l) k[l] = k0 + static_cast<std::uint32_t>(l < count ? l : count - 1);
+  const GrainKin* ka[4];
+  const GrainKin* kb[4];
+  for (int l = 0; l < 4; ++l) {
+    ka[l] = &B.kin[B.a[k[l]]];
+    kb[l] = &B.kin[B.b[k[l]]];
+  }
+  // (x, r), (v, w0) and (v2, w0, w1, w2) of each side, transposed
+  V3 xa, xb, va, vb, wa, wb;
+  v4d ra, rb, junk;
+  transpose(load4(&ka[0]->x[0]), load4(&ka[1]->x[0]), load4(&ka[2]->x[0]), load4(&ka[3]->x[0]),
+            xa.x, xa.y, xa.z, ra);
+  transpose(load4(&kb[0]->x[0]), load4(&kb[1]->x[0]), load4(&kb[2]->x[0]), load4(&kb[3]->x[0]),
+            xb.x, xb.y, xb.z, rb);
+  transpose(load4(&ka[0]->v[0]), load4(&ka[1]->v[0]), load4(&ka[2]->v[0]), load4(&ka[3]->v[0]),
+            va.x, va.y, va.z, wa.x);
+  transpose(load4(&kb[0]->v[0]), load4(&kb[1]->v[0]), load4(&kb[2]->v[0]), load4(&kb[3]->v[0]),
+            vb.x, vb.y, vb.z, wb.x);
+  transpose(load4(&ka[0]->v[2]), load4(&ka[1]->v[2]), load4(&ka[2]->v[2]), load4(&ka[3]->v[2]),
+            junk, junk, wa.y, wa.z);
+  transpose(load4(&kb[0]->v[2]), load4(&kb[1]->v[2]), load4(&kb[2]->v[2]), load4(&kb[3]->v[2]),
+            junk, junk, wb.y, wb.z);
+  // bond state: (Fn, Fs) and (Mt, Mb)
+  V3 s, bm;
+  v4d fn, tw;
+  const double* st[4];
+  for (int l = 0; l < 4; ++l) st[l] = &B.state[k[l]].normal_force;
+  transpose(load4(st[0]), load4(st[1]), load4(st[2]), load4(st[3]), fn, s.x, s.y, s.z);
+  transpose(load4(st[0] + 4), load4(st[1] + 4), load4(st[2] + 4), load4(st[3] + 4), tw, bm.x, bm.y,
+            bm.z);
+  const v4d sigma_c{B.sigma_c[k[0]], B.sigma_c[k[1]], B.sigma_c[k[2]], B.sigma_c[k[3]]};
+  const v4d tau_c{B.tau_c[k[0]], B.tau_c[k[1]], B.tau_c[k[2]], B.tau_c[k[3]]};
+
+  // geometry: n from a to b, bond centre at la from a (lb from b)
+  const V3 d = xb - xa;
+  const v4d dist = vsqrt(dot(d, d));
+  const v4d rsum = ra + rb;
+  const v4d inv = 1.0 / (dist * rsum);  // one division for 1/dist and 1/(ra + rb)
+  const V3 n = (rsum * inv) * d;
+  const v4d overlap = rsum - dist;
+  const v4d la = ra - 0.5 * overlap;
+  const v4d lb = dist - la;
+  // velocity of b relative to a at the bond centre (xa = la n, xb = −lb n)
+  const V3 v = (vb - va) - cross(lb * wb + la * wa, n);
+  const V3 w_rel = wb - wa;
+  // section (BondSection::of_radius) and stiffnesses from the radii
+  const v4d rmin = select(rb < ra, rb, ra);
+  const v4d R = C.bond_lambda * rmin;
+  const v4d area = physics::kPi * R * R;
+  const v4d inertia = 0.25 * physics::kPi * R * R * R * R;
+  const v4d polar = 0.5 * physics::kPi * R * R * R * R;
+  const v4d kn = C.bond_modulus * (dist * inv);
+  const v4d ks = kn * C.inv_stiffness_ratio;
+  // parallel_bond_advance
+  const v4d twist = (0.5 * dot(wa + wb, n)) * C.dt;
+  s = s - dot(s, n) * n;
+  s = s + twist * cross(n, s);
+  bm = bm - dot(bm, n) * n;
+  bm = bm + twist * cross(n, bm);
+  const v4d vn = dot(v, n);
+  const v4d wn = dot(w_rel, n);
+  const v4d kn_dt = kn * C.dt, ks_dt = ks * C.dt;
+  fn = fn + kn_dt * area * vn;
+  s = s + (ks_dt * area) * (v - vn * n);
+  tw = tw + ks_dt * polar * wn;
+  bm = bm + (kn_dt * inertia) * (w_rel - wn * n);
+  // bond_failure
+  const v4d rhs_t = (sigma_c * area - fn) * inertia;
+  const v4d lhs_t = R * area;
+  const v4i tensile = (rhs_t <= 0.0) | (dot(bm, bm) * lhs_t * lhs_t >= rhs_t * rhs_t);
+  const v4d rhs_s = (tau_c * polar - vabs(tw) * R) * area;
+  const v4i sheared = (rhs_s <= 0.0) | (dot(s, s) * polar * polar >= rhs_s * rhs_s);
+  // forces and moments on a; torques about the grain centres
+  const V3 f = fn * n + s;
+  const V3 m = tw * n + bm;
+  const V3 nxs = cross(n, s);
+  const V3 ta = la * nxs + m;
+  const V3 tb = lb * nxs - m;
+
+  // back to one row per bond
+  v4d nst0[4], nst1[4];
+  transpose(fn, s.x, s.y, s.z, nst0[0], nst0[1], nst0[2], nst0[3]);
+  transpose(tw, bm.x, bm.y, bm.z, nst1[0], nst1[1], nst1[2], nst1[3]);
+  v4d fr[4];
+  transpose(f.x, f.y, f.z, ta.x, fr[0], fr[1], fr[2], fr[3]);  // (f, ta.x)
+  v4d tar[4], tbr[4];
+  transpose(ta.y, ta.z, tb.x, tb.y, tar[0], tar[1], tar[2], tar[3]);  // (ta.y, ta.z, tb.x, tb.y)
+  const v4d zero = splat(0.0);
+  transpose(tb.z, zero, zero, zero, tbr[0], tbr[1], tbr[2], tbr[3]);
+  bool any = false;
+  for (int l = 0; l < count; ++l) {
+    const std::uint32_t kk = k[l];
+    if (!B.intact[kk]) continue;
+    store4(&B.state[kk].normal_force, nst0[l]);
+    store4(&B.state[kk].normal_force + 4, nst1[l]);
+    const std::uint32_t e = B.slot[kk];
+    Vec3& of = B.other[2 * e];
+    Vec3& ot = B.other[2 * e + 1];
+    const int failure = tensile[l] ? 1 : (sheared[l] ? 2 : 0);
+    if (failure) {
+      // broken for good: it carries nothing from this step on (booked after the pass,
+      // in bond order); the state is kept until then for the crack record
+      B.broke[kk] = static_cast<std::uint8_t>(failure);
+      any = true;
+      of.setZero();
+      ot.setZero();
+      continue;
+    }
+    const Vec3 fl(fr[l][0], fr[l][1], fr[l][2]);
+    const Vec3 tal(fr[l][3], tar[l][0], tar[l][1]);
+    const Vec3 tbl(tar[l][2], tar[l][3], tbr[l][0]);
+    if (B.a[kk] < B.b[kk]) {  // the owner is a
+      own[2 * l] = fl;
+      own[2 * l + 1] = tal;
+      of = -fl;
+      ot = tbl;
+    } else {
+      own[2 * l] = -fl;
+      own[2 * l + 1] = tbl;
+      of = fl;
+      ot = tal;
+    }
+  }
+  return any;
+}
+
+}  // namespace arenite::engine::simd4
