@@ -88,10 +88,22 @@ TEST(Builder, ReachesReachableTargetsAndMeasurementsAgree) {
     const double gap = (c[b.sphere_a] - c[b.sphere_b]).norm() - r[b.sphere_a] - r[b.sphere_b];
     EXPECT_LE(gap, o.max_gap_fraction * rmax);
   }
-  EXPECT_NEAR(sp.stats.radius_ratio, rmax / rmin, 1e-12);
-  // packed spheres span radius_ratio; overgrowth members go down to half the smallest
-  EXPECT_LE(sp.stats.radius_ratio, o.radius_ratio / o.min_member_radius_fraction + 1e-9);
-  EXPECT_GT(sp.stats.radius_ratio, 1.5);
+  EXPECT_NEAR(sp.stats.sphere_radius_ratio, rmax / rmin, 1e-12);
+  // the packed grains' equivalent radii span radius_ratio, so their spheres span it times
+  // the doublet/triplet member radii (0.83995 / 0.76623); overgrowth members go down to
+  // min_member_radius_fraction of the smallest packed sphere
+  const double member_spread = 0.83995 / 0.76623;
+  EXPECT_NEAR(sp.stats.packed_sphere_radius_ratio, o.radius_ratio * member_spread, 0.02);
+  EXPECT_LE(sp.stats.sphere_radius_ratio,
+            sp.stats.packed_sphere_radius_ratio / o.min_member_radius_fraction + 1e-9);
+  // the grain radius ratio (equivalent-volume radii of the unions, from the masses)
+  double vlo = 1e300, vhi = 0.0;
+  for (const auto& g : sp.grains) {
+    const double v = g.mass / mat.grain_density_kg_m3;
+    vlo = std::min(vlo, v), vhi = std::max(vhi, v);
+  }
+  EXPECT_NEAR(sp.stats.radius_ratio, std::cbrt(vhi / vlo), 1e-12);
+  EXPECT_NEAR(sp.stats.radius_ratio, o.radius_ratio, 0.05);
   // no overlap between grains beyond the packing's zero-energy threshold (brute force)
   double worst = 0.0;
   for (std::size_t i = 0; i < c.size(); ++i)
@@ -113,6 +125,33 @@ TEST(Builder, ReachesReachableTargetsAndMeasurementsAgree) {
   mean /= static_cast<double>(sp.bonds.size());
   EXPECT_NEAR(mean, 0.0, 5.0 / std::sqrt(static_cast<double>(sp.bonds.size())));
   EXPECT_GT(sp.stats.upscaling_factor, 1.0);
+}
+
+// The default material and the builder's default targets (porosity 0.22, coordination 9,
+// grain radius ratio 1.66 from Table 1) on a small cylinder (1 000 grains, the size of
+// `reproduce --quick`): all three reached, the grain ratio within the documented ±0.05.
+// Without the proportional overgrowth and the equivalent-radius sizing the ratio was
+// 1.82 before growth (doublet vs triplet member radii) and ≈ 1.88 after it.
+TEST(Builder, DefaultMaterialReachesTheGrainRadiusRatio) {
+  const model::Material mat;
+  SampleOptions o;
+  const double s = std::cbrt(1000.0 / 20000.0);
+  o.geometry = std::make_shared<CylinderSpecimen>(CylinderDimensions{0.038 * s, 0.090 * s});
+  o.grains = 1000;
+  o.threads = 1;
+  o.radius_ratio = mat.radius_ratio;
+  ASSERT_DOUBLE_EQ(o.radius_ratio, 1.66);
+  const Specimen sp = build_specimen(o, mat);
+  EXPECT_NEAR(sp.stats.porosity, 0.22, 0.01);
+  EXPECT_NEAR(sp.stats.coordination_number, 9.0, 0.5);
+  std::vector<double> v;
+  for (const auto& g : sp.grains) v.push_back(g.mass / mat.grain_density_kg_m3);
+  EXPECT_NEAR(grain_radius_ratio(v), sp.stats.radius_ratio, 1e-12);
+  EXPECT_NEAR(sp.stats.radius_ratio, 1.66, 0.05);
+  // the spheres alone span far more: the ratio the paper gives is not theirs
+  EXPECT_GT(sp.stats.sphere_radius_ratio, 3.0);
+  EXPECT_NE(sp.summary_json().at("radius_ratio_quantity").get<std::string>().find("equivalent"),
+            std::string::npos);
 }
 
 TEST(Builder, SpecimenIsAtRestInTheEngine) {

@@ -28,6 +28,24 @@ TEST(Overgrowth, LensVolumeClosedForms) {
   EXPECT_NEAR(lens_volume(1.0, 0.5, 1.5 - 1e-9), 0.0, 1e-8);
 }
 
+TEST(Overgrowth, MemberAddedVolumeAgainstClosedForms) {
+  const Vec3 o = Vec3::Zero();
+  const double v1 = 4.0 / 3.0 * kPi;
+  EXPECT_NEAR(member_added_volume(o, 1.0, {}, {}), v1, 1e-12);                     // alone
+  EXPECT_NEAR(member_added_volume(o, 1.0, {Vec3(3, 0, 0)}, {1.0}), v1, 1e-12);     // apart
+  EXPECT_NEAR(member_added_volume(o, 0.5, {Vec3(0.2, 0, 0)}, {1.0}), 0.0, 1e-12);  // inside
+  // an equal sphere at d = r, along x and along y: V − 5π/12 (lens_volume)
+  const double half_lens = v1 - 5.0 * kPi / 12.0;
+  EXPECT_NEAR(member_added_volume(o, 1.0, {Vec3(1, 0, 0)}, {1.0}), half_lens, 0.01 * half_lens);
+  EXPECT_NEAR(member_added_volume(o, 1.0, {Vec3(0, 1, 0)}, {1.0}), half_lens, 0.01 * half_lens);
+  // two equal neighbours at d = r on opposite sides (their lenses do not meet): V − 2 lens
+  EXPECT_NEAR(member_added_volume(o, 1.0, {Vec3(1, 0, 0), Vec3(-1, 0, 0)}, {1.0, 1.0}),
+              v1 - 5.0 * kPi / 6.0, 0.01 * (v1 - 5.0 * kPi / 6.0));
+  // the same neighbour twice: the lens counts once (pairwise subtraction would count it twice)
+  EXPECT_NEAR(member_added_volume(o, 1.0, {Vec3(1, 0, 0), Vec3(1, 0, 0)}, {1.0, 1.0}), half_lens,
+              0.01 * half_lens);
+}
+
 GrainSpheres jammed(const SpecimenGeometry& geom, std::size_t n, std::uint64_t seed) {
   SeededRandom rng(seed);
   std::vector<RigidShape> s(n);
@@ -87,6 +105,45 @@ TEST(Overgrowth, FillsPoresToTheTargetWithoutNewOverlaps) {
           worst = std::max(worst, (w.radii[g][a] + w.radii[h][b] - d) / r_min);
         }
   EXPECT_LT(worst, 1e-9);
+}
+
+// Proportional growth: with each grain's volume before growth given, no grain grows beyond
+// (1 + f) times it (f the reported common cap, plus the one-member overshoot the choice
+// allows), so the equivalent-radius ratio of the grains stays near that of the cores.
+TEST(Overgrowth, VolumeCapsKeepTheGrainRadiusRatio) {
+  const CuboidSpecimen box(CuboidDimensions{0.018, 0.018, 0.018});
+  GrainSpheres w = jammed(box, 500, 3);
+  double r_min = 1e9, r_max = 0.0;
+  std::vector<double> v0;
+  for (const auto& v : w.radii) {
+    r_min = std::min(r_min, v[0]), r_max = std::max(r_max, v[0]);
+    v0.push_back(4.0 / 3.0 * kPi * v[0] * v[0] * v[0]);
+  }
+  OvergrowthOptions o;
+  o.target_porosity = 0.33;
+  o.min_member_radius_m = 0.5 * r_min;
+  o.max_spheres_per_grain = 8;
+  o.member_reach = 0.8;
+  o.seed = 5;
+  o.grain_volume_m3 = v0;
+  const OvergrowthResult res = grow_overgrowth(box, w, o);
+  EXPECT_TRUE(res.reached);
+  EXPECT_GT(res.growth_cap_fraction, 0.05);
+  // each grain's union volume, member by member (finer lines than the builder's)
+  double f_max = 0.0, vmin = 1e300, vmax = 0.0;
+  for (std::size_t g = 0; g < w.centres.size(); ++g) {
+    double v = v0[g];
+    for (std::size_t m = 1; m < w.centres[g].size(); ++m) {
+      const std::vector<Vec3> c(w.centres[g].begin(), w.centres[g].begin() + m);
+      const std::vector<double> r(w.radii[g].begin(), w.radii[g].begin() + m);
+      v += member_added_volume(w.centres[g][m], w.radii[g][m], c, r, 48);
+    }
+    f_max = std::max(f_max, v / v0[g] - 1.0);
+    vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+  }
+  EXPECT_LE(f_max, 1.05 * (1.0 + res.growth_cap_fraction) - 1.0);
+  const double ratio_before = r_max / r_min, ratio_after = std::cbrt(vmax / vmin);
+  EXPECT_NEAR(ratio_after, ratio_before, 0.03 * ratio_before);
 }
 
 TEST(Overgrowth, UnreachableTargetStopsUnreached) {

@@ -5,12 +5,12 @@
 #include "arenite/sample/specimen.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 #include "arenite/io/errors.hpp"
 #include "arenite/model/clump_shape.hpp"
@@ -21,8 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() /
-                     ("arenite_specimen_test_" + std::to_string(::getpid())) / name;
+  const fs::path p =
+      fs::temp_directory_path() / ("arenite_specimen_test_" + std::to_string(::getpid())) / name;
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
@@ -129,12 +129,49 @@ TEST(Specimen, SaveLoadRoundTripIsBitwise) {
   EXPECT_EQ(read_all(dir / "specimen.bin"), read_all(dir2 / "specimen.bin"));
   // the summary has the promised keys
   const auto j = nlohmann::json::parse(read_all(dir / "specimen.json"));
-  for (const char* k : {"grains", "spheres", "bonds", "porosity", "coordination_number",
-                        "radius_ratio", "build_wall_s", "upscaling_factor", "clump_mix",
-                        "grain_size_histogram", "seed"}) {
+  for (const char* k :
+       {"grains", "spheres", "bonds", "porosity", "coordination_number", "radius_ratio",
+        "radius_ratio_quantity", "sphere_radius_ratio", "build_wall_s", "upscaling_factor",
+        "clump_mix", "grain_size_histogram", "seed"}) {
     EXPECT_TRUE(j.contains(k)) << k;
   }
   EXPECT_EQ(j["grains"], 3);
+}
+
+// The paper's grain radius ratio on a hand-computable arrangement: a sphere of 0.9 mm, two
+// 1 mm spheres at 1 mm (union 8π/3 − 5π/12 = 9π/4 mm³, r_eq = (27/16)^(1/3) = 1.19055 mm)
+// and three pairwise touching 1 mm spheres (union 4π mm³, r_eq = 3^(1/3) = 1.44225 mm):
+// grain ratio 3^(1/3)/0.9 = 1.60250, where the spheres alone span 1/0.9 = 1.111.
+TEST(Specimen, GrainRadiusRatioOfAHandComputableArrangement) {
+  const double mm = 1e-3;
+  const std::vector<std::vector<model::MemberSphere>> grains = {
+      {{Vec3(0, 0, 0), 0.9 * mm}},
+      {{Vec3(0, 0, 0), mm}, {Vec3(mm, 0, 0), mm}},
+      {{Vec3(0, 0, 0), mm}, {Vec3(2 * mm, 0, 0), mm}, {Vec3(mm, std::sqrt(3.0) * mm, 0), mm}}};
+  std::vector<double> v;
+  for (const auto& g : grains) v.push_back(model::union_mass_properties(g, 1e-4).volume);
+  EXPECT_NEAR(v[0], 4.0 / 3.0 * M_PI * std::pow(0.9 * mm, 3), 1e-12 * v[0]);
+  EXPECT_NEAR(v[1], 9.0 * M_PI / 4.0 * mm * mm * mm, 1e-9 * v[1]);
+  EXPECT_NEAR(v[2], 4.0 * M_PI * mm * mm * mm, 1e-3 * v[2]);
+  EXPECT_NEAR(grain_radius_ratio(v), std::cbrt(3.0) / 0.9, 1e-3);
+  EXPECT_NEAR(grain_radius_ratio({v[0], v[1]}), std::cbrt(27.0 / 16.0) / 0.9, 1e-9);
+  EXPECT_DOUBLE_EQ(grain_radius_ratio({v[1]}), 1.0);
+  EXPECT_EQ(grain_radius_ratio({}), 0.0);
+  EXPECT_THROW(grain_radius_ratio({v[0], 0.0}), std::invalid_argument);
+  // specimen.json: radius_ratio is the stats' grain ratio, sphere_radius_ratio is over
+  // the member spheres (small_specimen: spheres 1 mm and 1.1 mm, the doublet's members
+  // 0.83995 mm; its grains' equivalent radii 1, 1, 1.1 mm)
+  Specimen sp = small_specimen();
+  std::vector<double> sv;
+  for (const auto& g : sp.grains) sv.push_back(g.mass / sp.material.grain_density_kg_m3);
+  EXPECT_NEAR(grain_radius_ratio(sv), 1.1, 1e-4);
+  sp.stats.radius_ratio = grain_radius_ratio(sv);
+  sp.stats.packed_sphere_radius_ratio = 1.25;
+  const auto j = sp.summary_json();
+  EXPECT_DOUBLE_EQ(j.at("radius_ratio").get<double>(), sp.stats.radius_ratio);
+  EXPECT_NEAR(j.at("sphere_radius_ratio").get<double>(), 1.1 / 0.83995, 1e-4);
+  EXPECT_DOUBLE_EQ(j.at("packed_sphere_radius_ratio").get<double>(), 1.25);
+  EXPECT_FALSE(small_specimen().summary_json().contains("packed_sphere_radius_ratio"));
 }
 
 TEST(Specimen, OtherGeometriesRoundTrip) {

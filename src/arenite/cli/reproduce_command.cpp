@@ -216,7 +216,7 @@ int run_reproduce(const ReproduceOptions& o) {
   ctx.specimen_description = fmt::format(
       "{} grains ({} spheres: random clumped packing of the {}, docs/specimen.md), porosity "
       "{:.3f}, "
-      "coordination number {:.2f}, {} bonds, sphere radius ratio {:.2f}, mean grain diameter "
+      "coordination number {:.2f}, {} bonds, grain radius ratio {:.2f}, mean grain diameter "
       "{:.2f} mm, seed {}",
       spec.stats.grains, spec.stats.spheres, spec.geometry ? spec.geometry->describe() : "specimen",
       spec.stats.porosity, spec.stats.coordination_number, spec.stats.bonds,

@@ -30,6 +30,10 @@ using Clock = std::chrono::steady_clock;
 constexpr double kFixedMixMinPorosity = 0.30, kFixedMixMaxPorosity = 0.50;
 constexpr double kGrownMinPorosity = 0.10;
 constexpr double kMinCoordination = 3.0, kMaxCoordination = 13.0;
+/// The grain radius ratio counts as reached within this (absolute; docs/specimen.md: the
+/// max/min of 20 000 grains moves by ~0.01 between seeds, and one grain of the smallest
+/// size that cannot grow at all lowers the minimum by (1 + f)^(1/3) ≈ 5 %).
+constexpr double kRadiusRatioTolerance = 0.05;
 /// Relative tolerance of the grains' union mass properties (model/clump_shape.hpp).
 constexpr double kMassPropertiesTolerance = 3e-2;
 
@@ -189,6 +193,7 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
   for (const auto& v : w.radii)
     for (double r : v) r_min = std::min(r_min, r), r_max = std::max(r_max, r);
   const double packed_ratio = r_max / r_min;
+  const double packed_grain_ratio = grain_radius_ratio(pack.grain_volume_m3);
 
   // ---- (2) cement overgrowth (auto), or check the fixed mix ----
   double phi_now = phi_packed;
@@ -214,6 +219,9 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
     go.min_member_radius_m = r_min * o.min_member_radius_fraction;
     go.max_spheres_per_grain = o.max_spheres_per_grain;
     go.member_reach = o.member_reach;
+    // proportional overgrowth: every grain grows to at most (1 + f) x its packed volume,
+    // one f for all, so the grains keep the packed grain radius ratio
+    go.grain_volume_m3 = pack.grain_volume_m3;
     double r_packed = 0.0;
     std::size_t n_packed = 0;
     for (const auto& v : w.radii)
@@ -228,9 +236,10 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
     phi_now = gr.porosity;
     notes.push_back(fmt::format(
         "cement overgrowth: {} member spheres (radius {:.3g}-{:.3g} mm) grown into the "
-        "pores in {} passes, leaving {:.3g} mm to other grains, porosity {:.4f} -> {:.4f}",
+        "pores in {} passes, leaving {:.3g} mm to other grains, each grain at most 1 + {:.4f} "
+        "times its packed volume, porosity {:.4f} -> {:.4f}",
         gr.members_added, go.min_member_radius_m * 1e3, r_max * 1e3, gr.passes,
-        go.clearance_m * 1e3, phi_packed, gr.porosity));
+        go.clearance_m * 1e3, gr.growth_cap_fraction, phi_packed, gr.porosity));
     if (phi_now > o.target_porosity + o.porosity_tolerance) {
       throw InputError(
           fmt::format("sample.target_porosity = {:.3f} cannot be reached with clump mix {} and "
@@ -377,11 +386,32 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
   st.porosity = fin.porosity;
   st.porosity_uncertainty = fin.standard_error;
   st.coordination_number = coordination_number(sp.bonds.size(), n);
-  st.radius_ratio = r_max / r_min;
-  notes.push_back(
-      fmt::format("radius ratio: packed spheres (the grain size distribution) {:.3f}; all spheres "
-                  "incl. overgrowth members {:.3f}",
-                  packed_ratio, st.radius_ratio));
+  {
+    std::vector<double> volumes(n);
+    for (std::size_t g = 0; g < n; ++g)
+      volumes[g] = sp.grains[g].mass / material.grain_density_kg_m3;
+    st.radius_ratio = grain_radius_ratio(volumes);
+    if (grow) {
+      // how evenly the overgrowth enlarged the grains: volume gained / packed volume
+      std::vector<double> fr(n);
+      for (std::size_t g = 0; g < n; ++g) fr[g] = volumes[g] / pack.grain_volume_m3[g] - 1.0;
+      std::sort(fr.begin(), fr.end());
+      notes.push_back(fmt::format(
+          "overgrowth per grain (volume gained / packed volume): min {:.3f}, 1 % {:.3f}, median "
+          "{:.3f}, 99 % {:.3f}, max {:.3f}",
+          fr.front(), fr[(n - 1) / 100], fr[(n - 1) / 2], fr[(n - 1) - (n - 1) / 100], fr.back()));
+    }
+  }
+  st.sphere_radius_ratio = r_max / r_min;
+  st.packed_sphere_radius_ratio = packed_ratio;
+  notes.push_back(fmt::format(
+      "radius ratio: grains (equivalent-volume radius of the clump unions) {:.3f}, target "
+      "sample.radius_ratio = {:.3f} ± {:.2f} {} (packed grains {:.3f}); spheres packed {:.3f}, all "
+      "spheres incl. overgrowth members {:.3f}",
+      st.radius_ratio, o.radius_ratio, kRadiusRatioTolerance,
+      std::fabs(st.radius_ratio - o.radius_ratio) <= kRadiusRatioTolerance ? "reached"
+                                                                           : "NOT reached",
+      packed_grain_ratio, packed_ratio, st.sphere_radius_ratio));
   double req = 0.0;
   for (const auto& g : sp.grains)
     req += std::cbrt(3.0 * g.mass / (4.0 * kPi * material.grain_density_kg_m3));
@@ -422,7 +452,10 @@ std::string specimen_report(const Specimen& sp) {
   out += fmt::format("  porosity {:.4f} ± {:.4f} (union of grains ∩ specimen)\n", s.porosity,
                      s.porosity_uncertainty);
   out += fmt::format("  coordination number {:.3f} (2 x bonds / grains)\n", s.coordination_number);
-  out += fmt::format("  radius ratio {:.3f} (largest / smallest sphere)\n", s.radius_ratio);
+  out += fmt::format(
+      "  radius ratio {:.3f} (grains: largest / smallest equivalent-volume radius); spheres "
+      "{:.3f} (all), {:.3f} (packed)\n",
+      s.radius_ratio, s.sphere_radius_ratio, s.packed_sphere_radius_ratio);
   out += "  clump mix:";
   for (const auto& [k, f] : s.clump_mix) out += fmt::format("  {} {:.3f}", k, f);
   out += "\n";

@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <stdexcept>
 
 #include "arenite/sample/size_distribution.hpp"
 #include "arenite/sample/structure.hpp"
@@ -78,7 +80,8 @@ double free_offset(const std::vector<Ahead>& ahead, double r, double cap, double
 }
 
 struct Candidate {
-  double gain = 0.0;  ///< added solid volume (0: none)
+  double gain = 0.0;   ///< added solid volume (0: none)
+  double score = 0.0;  ///< what the choice maximises: the gain, less any excess over the cap
   double r = 0.0;
   Vec3 c = Vec3::Zero();
 };
@@ -101,7 +104,14 @@ struct Grower {
     std::vector<Ahead> ahead;
   };
 
-  Candidate best(std::uint32_t g, std::uint64_t key, Scratch& sc) const {
+  /// `allowance`: the volume the grain may still add (its cap; infinity without caps). A
+  /// candidate scores its gain up to the allowance and loses 3× any excess, so the
+  /// choice fills the allowance and overshoots it by at most a third.
+  static double score_of(double gain, double allowance) {
+    return gain <= allowance ? gain : allowance - 3.0 * (gain - allowance);
+  }
+
+  Candidate best(std::uint32_t g, std::uint64_t key, Scratch& sc, double allowance) const {
     const Vec3 c0 = w.centres[g][0];
     const double R0 = w.radii[g][0];
     const double reach_g = (2.0 + o.member_reach) * R0 + o.clearance_m;
@@ -159,15 +169,19 @@ struct Grower {
         const Vec3 c = c0 + e * u;
         // a lower bound on the volume added to the grain's union: the member minus its
         // lenses with every existing member (inclusion–exclusion to first order)
+        // (the gain only falls as lenses are subtracted, and the score is at most
+        // min(gain, allowance): both bound the candidate from above)
         double gain = sphere_volume(rm) - lens_volume(R0, rm, e);
-        if (gain <= best.gain) continue;
-        for (std::size_t m = 1; m < w.centres[g].size() && gain > best.gain; ++m) {
+        if (std::min(gain, allowance) <= best.score) continue;
+        for (std::size_t m = 1; m < w.centres[g].size() && std::min(gain, allowance) > best.score;
+             ++m) {
           gain -= lens_volume(rm, w.radii[g][m], (c - w.centres[g][m]).norm());
         }
-        if (gain > best.gain) best = {gain, rm, c};
+        const double sc_gain = score_of(gain, allowance);
+        if (sc_gain > best.score) best = {gain, sc_gain, rm, c};
       }
     }
-    if (best.gain < 1e-3 * sphere_volume(R0)) return {};
+    if (best.score < 1e-3 * sphere_volume(R0)) return {};
     return best;
   }
 };
@@ -179,6 +193,46 @@ double lens_volume(double a, double b, double d) {
   if (d <= std::fabs(a - b)) return sphere_volume(std::min(a, b));
   const double t = a + b - d;
   return kPi * t * t * (d * d + 2.0 * d * (a + b) - 3.0 * (a - b) * (a - b)) / (12.0 * d);
+}
+
+double member_added_volume(const Vec3& c, double r, const std::vector<Vec3>& centres,
+                           const std::vector<double>& radii, int lines) {
+  // chords along x through a lines x lines midpoint grid over the member's (y, z) square:
+  // each line's uncovered length is exact (the member's chord minus the union of the
+  // others' chords); the sum over the lines, over the sum of the member's own chords on
+  // the same grid, is the uncovered fraction (the rim's quadrature error cancels)
+  const double h = 2.0 * r / lines;
+  double full = 0.0, open = 0.0;
+  std::vector<std::pair<double, double>> iv;
+  for (int i = 0; i < lines; ++i) {
+    const double y = c.y() - r + (i + 0.5) * h;
+    for (int j = 0; j < lines; ++j) {
+      const double z = c.z() - r + (j + 0.5) * h;
+      const double rho2 = r * r - (y - c.y()) * (y - c.y()) - (z - c.z()) * (z - c.z());
+      if (rho2 <= 0.0) continue;
+      const double half = std::sqrt(rho2);
+      const double a = c.x() - half, b = c.x() + half;
+      full += b - a;
+      iv.clear();
+      for (std::size_t m = 0; m < centres.size(); ++m) {
+        const double dy = y - centres[m].y(), dz = z - centres[m].z();
+        const double q = radii[m] * radii[m] - dy * dy - dz * dz;
+        if (q <= 0.0) continue;
+        const double hm = std::sqrt(q);
+        const double lo = std::max(a, centres[m].x() - hm), hi = std::min(b, centres[m].x() + hm);
+        if (hi > lo) iv.emplace_back(lo, hi);
+      }
+      std::sort(iv.begin(), iv.end());
+      double covered = 0.0, end = a;
+      for (const auto& [lo, hi] : iv) {
+        if (hi <= end) continue;
+        covered += hi - std::max(lo, end);
+        end = hi;
+      }
+      open += (b - a) - covered;
+    }
+  }
+  return full > 0.0 ? sphere_volume(r) * open / full : 0.0;
 }
 
 OvergrowthResult grow_overgrowth(const SpecimenGeometry& geom, GrainSpheres& w,
@@ -274,19 +328,60 @@ OvergrowthResult grow_overgrowth(const SpecimenGeometry& geom, GrainSpheres& w,
   std::vector<int> failures(n, 0);
   std::vector<Candidate> cand(n);
   std::vector<int> grown_in_pass(n, -1);
+  // proportional growth: volume of each grain before growth and now (the sum of the
+  // accepted gains, a lower bound), the common cap fraction f
+  const bool capped = !o.grain_volume_m3.empty();
+  if (capped && o.grain_volume_m3.size() != n) {
+    throw std::invalid_argument("grow_overgrowth: grain_volume_m3 must have one entry per grain");
+  }
+  std::vector<double> vol = o.grain_volume_m3;
+  double f_cap = 0.0;
+  auto can_grow = [&](std::uint32_t g) {
+    return static_cast<int>(w.centres[g].size()) < o.max_spheres_per_grain &&
+           failures[g] < o.retire_after_failures;
+  };
+  auto allowance = [&](std::uint32_t g) {
+    return capped ? (1.0 + f_cap) * o.grain_volume_m3[g] - vol[g]
+                  : std::numeric_limits<double>::infinity();
+  };
   const int max_passes = 4 * std::max(o.max_spheres_per_grain, 1);
   for (int pass = 0; pass < max_passes; ++pass) {
     if (phi.porosity <= o.target_porosity + o.stop_above_target) {
       res.reached = true;
       break;
     }
+    if (capped) {
+      // the water level: the smallest f ≥ the previous one at which the grains still able
+      // to grow may add the measured excess (φ − φ_target)·V before they count as full,
+      // by bisection
+      const double excess = (phi.porosity - o.target_porosity) * V;
+      auto room = [&](double f) {
+        double sum = 0.0;
+        for (std::uint32_t g = 0; g < n; ++g)
+          if (can_grow(g))
+            sum += std::max(0.0, (1.0 + f - o.full_fraction) * o.grain_volume_m3[g] - vol[g]);
+        return sum;
+      };
+      double lo = f_cap, hi = f_cap + 4.0;
+      if (room(lo) < excess) {
+        if (room(hi) < excess) {
+          lo = hi;
+        } else {
+          for (int it = 0; it < 60; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            (room(mid) < excess ? lo : hi) = mid;
+          }
+          lo = hi;
+        }
+      }
+      f_cap = lo;
+    }
     for (std::size_t i = n; i > 1; --i) std::swap(order[i - 1], order[rng.next_u64() % i]);
     const std::uint64_t pass_key =
         splitmix(o.seed * 0xA24BAED4963EE407ULL + static_cast<std::uint64_t>(pass) + 0x0C3E);
     auto key_of = [&](std::uint32_t g) { return splitmix(pass_key ^ (std::uint64_t{g} << 2)); };
     auto eligible = [&](std::uint32_t g) {
-      return static_cast<int>(w.centres[g].size()) < o.max_spheres_per_grain &&
-             failures[g] < o.retire_after_failures;
+      return can_grow(g) && (!capped || allowance(g) > o.full_fraction * o.grain_volume_m3[g]);
     };
     // (a) every eligible grain's best candidate against the state at the start of the pass,
     // in parallel (each grain reads the shared state and writes only its own slot)
@@ -296,7 +391,7 @@ OvergrowthResult grow_overgrowth(const SpecimenGeometry& geom, GrainSpheres& w,
 #pragma omp for schedule(dynamic, 64)
       for (std::size_t g = 0; g < n; ++g) {
         const auto gi = static_cast<std::uint32_t>(g);
-        cand[g] = eligible(gi) ? grower.best(gi, key_of(gi), sc) : Candidate{};
+        cand[g] = eligible(gi) ? grower.best(gi, key_of(gi), sc, allowance(gi)) : Candidate{};
       }
     }
     // (b) in the pass's random order: take a grain's candidate unless a neighbour grew a
@@ -322,29 +417,40 @@ OvergrowthResult grow_overgrowth(const SpecimenGeometry& geom, GrainSpheres& w,
           }
         }
       }
-      if (stale) c = grower.best(g, key_of(g), sc);
+      if (stale) c = grower.best(g, key_of(g), sc, allowance(g));
       if (c.gain <= 0.0) {
         ++failures[g];
         continue;
       }
       failures[g] = 0;
-      w.centres[g].push_back(c.c);
-      w.radii[g].push_back(c.r);
       extent[g] = std::max(extent[g], (c.c - w.centres[g][0]).norm() + c.r);
       grown_in_pass[g] = pass;
-      to_add -= c.gain;
+      // the volume the member really adds (the search's gain is a lower bound: it
+      // subtracts every pairwise lens, so triple overlaps count twice)
+      const double added =
+          capped ? member_added_volume(c.c, c.r, w.centres[g], w.radii[g], o.added_volume_lines)
+                 : c.gain;
+      w.centres[g].push_back(c.c);
+      w.radii[g].push_back(c.r);
+      if (capped) vol[g] += added;
+      to_add -= added;
       ++grown;
     }
     res.members_added += grown;
     res.passes = pass + 1;
     phi = measure();
-    say(fmt::format("  overgrowth pass {}: {} grains grew a member sphere, porosity {:.4f}",
-                    pass + 1, grown, phi.porosity));
+    say(capped
+            ? fmt::format("  overgrowth pass {}: {} grains grew a member sphere, porosity "
+                          "{:.4f}, grain volume cap 1 + {:.4f}",
+                          pass + 1, grown, phi.porosity, f_cap)
+            : fmt::format("  overgrowth pass {}: {} grains grew a member sphere, porosity {:.4f}",
+                          pass + 1, grown, phi.porosity));
     if (grown == 0) break;
   }
   if (phi.porosity <= o.target_porosity + o.stop_above_target) res.reached = true;
   res.porosity = phi.porosity;
   res.porosity_uncertainty = phi.standard_error;
+  res.growth_cap_fraction = f_cap;
   return res;
 }
 

@@ -8,7 +8,8 @@
 // the largest offset along one of `directions` randomly rotated directions at which it
 // comes no closer than `clearance_m` to any sphere of another grain and stays inside the
 // specimen; of those candidates the one adding most solid volume to the grain is taken
-// (the member minus its lenses with the grain's other members). Each pass first searches
+// (the member minus its lenses with the grain's other members; with per-grain volume
+// caps, the one that fills the grain's remaining allowance best). Each pass first searches
 // every grain's candidate in parallel against the state at the start of the pass, then
 // takes them in the pass's random order, searching again (serially) for a grain whose
 // neighbour grew within its reach earlier in the pass; a grain that found nothing in
@@ -52,6 +53,17 @@ struct OvergrowthOptions {
   /// a member's centre lies within core radius + member_reach × member radius of the core
   /// centre (0: inside the core; < 1 keeps the member overlapping the core)
   double member_reach = 0.0;
+  /// Proportional growth: per grain its volume before growth (same order as the grains;
+  /// empty: no cap). Every grain may then grow to at most (1 + f) times that volume, one
+  /// common f for all grains (the water level that lets the grains still able to grow
+  /// add the porosity excess), so that the overgrowth keeps the grains' size ratios
+  /// (equivalent radii scale by (1 + f)^(1/3)) instead of letting the grains with most
+  /// pore space around them grow most.
+  std::vector<double> grain_volume_m3;
+  /// a grain within this fraction of its volume cap counts as full (not tried again)
+  double full_fraction = 0.01;
+  /// lines across a member for the volume it adds to its grain (member_added_volume)
+  int added_volume_lines = 12;
   std::uint64_t seed = 1;
   /// line spacing of the per-pass porosity measurement: the mean radius of the spheres
   /// before growth over this (fixed for all passes)
@@ -66,10 +78,17 @@ struct OvergrowthResult {
   std::size_t members_added = 0;
   int passes = 0;
   bool reached = false;
+  double growth_cap_fraction = 0.0;  ///< the final common f (0 without grain_volume_m3)
 };
 
 OvergrowthResult grow_overgrowth(const SpecimenGeometry& geometry, GrainSpheres& grains,
                                  const OvergrowthOptions& options);
+
+/// Volume of the sphere (c, r) outside the spheres (centres, radii): exact chords along x
+/// through a lines × lines midpoint grid over the sphere's (y, z) square, the uncovered
+/// fraction of the chord sum times 4/3 π r³.
+double member_added_volume(const Vec3& c, double r, const std::vector<Vec3>& centres,
+                           const std::vector<double>& radii, int lines = 12);
 
 /// Volume of the lens shared by spheres of radii a and b at centre distance d (0 when
 /// apart, the smaller sphere when one contains the other).

@@ -53,11 +53,14 @@ PackingResult pack_grains(const SpecimenGeometry& geometry, const PackingOptions
     }
     for (std::size_t i = plan.size(); i > 1; --i) std::swap(plan[i - 1], plan[rng.next_u64() % i]);
   }
-  // member-sphere radius uniform in [1, ratio] (the jamming fixes the length scale)
+  // grain equivalent-volume radius uniform in [1, ratio] (the library templates have
+  // equivalent radius 1, so the scale is the equivalent radius; the jamming fixes the
+  // length scale). Sizing the member spheres instead (s = u / member radius) made the
+  // grain ratio 1.66 x 0.840/0.766 = 1.82 for doublets (member 0.840) and triplets (0.766).
   std::vector<RigidShape> shapes(plan.size());
   for (std::size_t i = 0; i < plan.size(); ++i) {
     const auto& t = *plan[i];
-    const double s = rng.uniform(1.0, o.radius_ratio) / t.spheres.front().radius;
+    const double s = rng.uniform(1.0, o.radius_ratio) / t.equivalent_radius;
     for (const auto& m : t.spheres) {
       shapes[i].offsets_m.push_back(m.centre * s);
       shapes[i].radii_m.push_back(m.radius * s);
@@ -80,7 +83,11 @@ PackingResult pack_grains(const SpecimenGeometry& geometry, const PackingOptions
   PackingResult res;  // in jam_grains' (spatial) order
   res.grains.centres = jp.centres;
   res.grains.radii = jp.radii;
-  for (const std::size_t i : jp.input_index) res.template_of_grain.push_back(plan[i]->name);
+  const double s3 = jp.scale * jp.scale * jp.scale;
+  for (const std::size_t i : jp.input_index) {
+    res.template_of_grain.push_back(plan[i]->name);
+    res.grain_volume_m3.push_back(shapes[i].volume_m3 * s3);
+  }
   res.mean_overlap_fraction = jp.mean_overlap_fraction;
   res.max_overlap_fraction = jp.max_overlap_fraction;
   res.nominal_solid_fraction = jp.nominal_solid_fraction;

@@ -2,8 +2,9 @@
 // clump mix, packed to the frictionless jamming point inside the specimen geometry.
 //
 // Promise: pack_grains() draws N grain shapes from the clump library in the requested
-// proportions (counts by largest remainder, shuffled by the seed), member-sphere radii
-// uniform in [r_min, ratio·r_min] (PFC's convention), uniformly random orientations,
+// proportions (counts by largest remainder, shuffled by the seed), grain equivalent-volume
+// radii (3V/4π)^(1/3) uniform in [r_min, ratio·r_min] (PFC's convention, applied to the
+// grains: the paper's "grain radius ratio"), uniformly random orientations,
 // and packs them with jam_grains() (sample/jamming.hpp: FIRE energy minimisation,
 // compression and bisection to the jamming point): the result is the densest
 // force-free state, grains at rest, contacts at vanishing gaps, the sphere size set by
@@ -30,7 +31,7 @@ struct ClumpMixEntry {
 struct PackingOptions {
   std::size_t grains = 20000;
   std::vector<ClumpMixEntry> clump_mix{{"sphere", 1.0}};
-  double radius_ratio = 1.66;  ///< largest / smallest member-sphere radius
+  double radius_ratio = 1.66;  ///< largest / smallest grain equivalent-volume radius
   std::uint64_t seed = 1;
   std::function<void(const std::string&)> progress;  ///< one line per stage
 };
@@ -38,7 +39,8 @@ struct PackingOptions {
 struct PackingResult {
   GrainSpheres grains;  ///< world frame, sphere 0 of each grain first
   std::vector<std::string> template_of_grain;
-  double porosity = 1.0;  ///< measured (union ∩ specimen)
+  std::vector<double> grain_volume_m3;  ///< per grain: union volume (template volume × scale³)
+  double porosity = 1.0;                ///< measured (union ∩ specimen)
   double porosity_uncertainty = 0.0;
   double mean_overlap_fraction = 0.0;   ///< mean δ/min(r) over overlapping pairs
   double max_overlap_fraction = 0.0;    ///< largest δ/min(r), pairs and boundary

@@ -74,8 +74,10 @@ io::SectionSpec sample_schema() {
                        "allowed |achieved - target| coordination number"));
   s.keys.push_back(num("seed", static_cast<double>(d.seed), 0, false, 9.2e18, false,
                        "random seed (placement, sizes, orientations, strengths)", true));
-  s.keys.push_back(num("radius_ratio", 1.66, 1, false, 10, false,
-                       "largest / smallest sphere radius (default: the material's)", false, false));
+  s.keys.push_back(num(
+      "radius_ratio", 1.66, 1, false, 10, false,
+      "grain radius ratio: largest / smallest equivalent-volume radius (default: the material's)",
+      false, false));
   s.keys.push_back(num("max_spheres_per_grain", d.max_spheres_per_grain, 1, false, 24, false,
                        "auto clump mix: most overlapping spheres a grain may grow to", true));
   s.keys.push_back(num("min_member_radius_fraction", d.min_member_radius_fraction, 0.2, false, 1,

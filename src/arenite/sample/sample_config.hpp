@@ -36,8 +36,9 @@ struct SampleOptions {
   std::vector<ClumpMixEntry> clump_mix{{"sphere", 1.0}};
   int max_spheres_per_grain = 16;
   /// Overgrowth member spheres are at least this fraction of the smallest packed sphere
-  /// (1: the sphere radius ratio stays the packing's radius_ratio, but then the porosity
-  /// bottoms out near 0.28; 0.5 reaches 0.22 with sphere radius ratio 2 x radius_ratio).
+  /// (1: no sphere smaller than the packed ones, but then the porosity bottoms out near
+  /// 0.28; 0.5 reaches 0.22 with the sphere radius ratio twice the packed spheres' 1.82).
+  /// The grain radius ratio (equivalent radii) is kept by the proportional overgrowth.
   double min_member_radius_fraction = 0.5;
   /// A member's centre lies within core radius + member_reach × its own radius of the
   /// grain's first sphere (< 1: it always overlaps that sphere).
@@ -46,6 +47,7 @@ struct SampleOptions {
   /// grains: members do not create touching contacts, so the bonds beyond the packing's
   /// own contacts come from the gap tolerance.
   double overgrowth_clearance_fraction = 0.01;
+  /// Grain radius ratio: largest / smallest equivalent-volume radius (Table 1: 1.66).
   double radius_ratio = 1.66;
   /// Largest gap (fraction of the mean sphere radius) across which a bond may form; the
   /// builder picks the tolerance ≤ this that hits the target coordination number.

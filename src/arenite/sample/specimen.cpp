@@ -9,6 +9,8 @@
 // InputError naming the file and the defect.
 #include "arenite/sample/specimen.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -16,8 +18,6 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 #include "arenite/io/atomic_file.hpp"
 #include "arenite/io/errors.hpp"
@@ -28,7 +28,9 @@ namespace arenite::sample {
 namespace {
 
 constexpr char kMagic[8] = {'A', 'R', 'N', 'S', 'P', 'E', 'C', '\0'};
-constexpr std::uint32_t kFormatVersion = 1;
+// version 2 adds sphere_radius_ratio and packed_sphere_radius_ratio to the stats and makes
+// radius_ratio the grain (equivalent-radius) ratio; version 1 files are still read.
+constexpr std::uint32_t kFormatVersion = 2;
 constexpr std::uint64_t kMaxCount = 1ULL << 32;  // sanity bound on element counts
 
 static_assert(std::endian::native == std::endian::little,
@@ -106,7 +108,8 @@ class Reader {
   }
   bool at_end() const { return pos_ == end_; }
   [[noreturn]] void fail(const std::string& what) const {
-    throw InputError(fmt::format("{}: not a valid specimen file: {} at payload byte {}", file_, what, pos_));
+    throw InputError(
+        fmt::format("{}: not a valid specimen file: {} at payload byte {}", file_, what, pos_));
   }
 
  private:
@@ -231,6 +234,14 @@ engine::Simulation Specimen::make_simulation(const model::Material& mat,
   return sim;
 }
 
+double grain_radius_ratio(const std::vector<double>& volumes_m3) {
+  if (volumes_m3.empty()) return 0.0;
+  const auto [lo, hi] = std::minmax_element(volumes_m3.begin(), volumes_m3.end());
+  if (!(*lo > 0.0)) throw std::invalid_argument("grain_radius_ratio: a grain without volume");
+  // (3V/4π)^(1/3) is monotone in V: the ratio of the radii is the cube root of the ratio
+  return std::cbrt(*hi / *lo);
+}
+
 nlohmann::json Specimen::summary_json() const {
   const auto& s = stats;
   nlohmann::json j;
@@ -245,6 +256,20 @@ nlohmann::json Specimen::summary_json() const {
   j["porosity_uncertainty"] = s.porosity_uncertainty;
   j["coordination_number"] = s.coordination_number;
   j["radius_ratio"] = s.radius_ratio;
+  j["radius_ratio_quantity"] =
+      "grain radius ratio: largest / smallest equivalent-volume radius (3V/4pi)^(1/3) of the "
+      "grains (clump unions)";
+  {
+    double lo = 0.0, hi = 0.0;
+    for (const auto& g : grains)
+      for (const auto& m : g.spheres) {
+        lo = lo > 0.0 ? std::min(lo, m.radius) : m.radius;
+        hi = std::max(hi, m.radius);
+      }
+    j["sphere_radius_ratio"] = lo > 0.0 ? hi / lo : s.sphere_radius_ratio;
+  }
+  if (s.packed_sphere_radius_ratio > 0.0)
+    j["packed_sphere_radius_ratio"] = s.packed_sphere_radius_ratio;
   j["mean_grain_radius_m"] = s.mean_grain_radius_m;
   j["upscaling_factor"] = s.upscaling_factor;
   j["build_wall_s"] = s.build_wall_s;
@@ -304,7 +329,8 @@ void save_specimen(const Specimen& sp, const std::filesystem::path& dir) {
   w.u64(s.spheres);
   w.u64(s.bonds);
   for (double v : {s.porosity, s.porosity_uncertainty, s.coordination_number, s.radius_ratio,
-                   s.mean_grain_radius_m, s.upscaling_factor, s.build_wall_s, s.relaxation_stress_pa}) {
+                   s.mean_grain_radius_m, s.upscaling_factor, s.build_wall_s,
+                   s.relaxation_stress_pa, s.sphere_radius_ratio, s.packed_sphere_radius_ratio}) {
     w.f64(v);
   }
   w.u64(s.seed);
@@ -335,7 +361,8 @@ Specimen load_specimen(const std::filesystem::path& dir) {
   const std::filesystem::path path = dir / "specimen.bin";
   const std::string name = path.string();
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open the specimen file (does it exist?)", name));
+  if (!in)
+    throw InputError(fmt::format("{}: cannot open the specimen file (does it exist?)", name));
   std::ostringstream buf;
   buf << in.rdbuf();
   const std::string data = buf.str();
@@ -350,16 +377,17 @@ Specimen load_specimen(const std::filesystem::path& dir) {
   std::uint64_t length = 0;
   std::memcpy(&version, data.data() + sizeof kMagic, sizeof version);
   std::memcpy(&length, data.data() + sizeof kMagic + sizeof version, sizeof length);
-  if (version != kFormatVersion) {
-    throw InputError(fmt::format("{}: specimen format version {} is not supported (this build reads "
-                                 "version {}); rebuild it with `arenite sample`",
-                                 name, version, kFormatVersion));
+  if (version != kFormatVersion && version != 1) {
+    throw InputError(
+        fmt::format("{}: specimen format version {} is not supported (this build reads "
+                    "versions 1 and {}); rebuild it with `arenite sample`",
+                    name, version, kFormatVersion));
   }
   if (length != data.size() - header - sizeof(std::uint64_t)) {
-    throw InputError(fmt::format("{}: truncated or padded specimen file (payload {} bytes declared, "
-                                 "{} present)",
-                                 name, length,
-                                 data.size() >= header + 8 ? data.size() - header - 8 : 0));
+    throw InputError(
+        fmt::format("{}: truncated or padded specimen file (payload {} bytes declared, "
+                    "{} present)",
+                    name, length, data.size() >= header + 8 ? data.size() - header - 8 : 0));
   }
   std::uint64_t stored_hash = 0;
   std::memcpy(&stored_hash, data.data() + header + length, sizeof stored_hash);
@@ -399,7 +427,8 @@ Specimen load_specimen(const std::filesystem::path& dir) {
   for (auto& b : sp.bonds) {
     b.sphere_a = r.u32();
     b.sphere_b = r.u32();
-    if (b.sphere_a >= total_spheres || b.sphere_b >= total_spheres) r.fail("a bond to a missing sphere");
+    if (b.sphere_a >= total_spheres || b.sphere_b >= total_spheres)
+      r.fail("a bond to a missing sphere");
     b.normal_strength_deviate = r.f64();
     b.shear_strength_deviate = r.f64();
   }
@@ -407,10 +436,24 @@ Specimen load_specimen(const std::filesystem::path& dir) {
   s.grains = r.u64();
   s.spheres = r.u64();
   s.bonds = r.u64();
-  for (double* v : {&s.porosity, &s.porosity_uncertainty, &s.coordination_number, &s.radius_ratio,
-                    &s.mean_grain_radius_m, &s.upscaling_factor, &s.build_wall_s,
-                    &s.relaxation_stress_pa}) {
+  for (double* v :
+       {&s.porosity, &s.porosity_uncertainty, &s.coordination_number, &s.radius_ratio,
+        &s.mean_grain_radius_m, &s.upscaling_factor, &s.build_wall_s, &s.relaxation_stress_pa}) {
     *v = r.f64();
+  }
+  if (version >= 2) {
+    s.sphere_radius_ratio = r.f64();
+    s.packed_sphere_radius_ratio = r.f64();
+  } else {
+    // version 1 stored the ratio over all spheres as radius_ratio: keep it under its name
+    // and give radius_ratio the grains' equivalent-radius ratio from their masses
+    s.sphere_radius_ratio = s.radius_ratio;
+    if (sp.material.grain_density_kg_m3 > 0.0) {
+      std::vector<double> v;
+      for (const auto& g : sp.grains) v.push_back(g.mass / sp.material.grain_density_kg_m3);
+      if (!v.empty() && *std::min_element(v.begin(), v.end()) > 0.0)
+        s.radius_ratio = grain_radius_ratio(v);
+    }
   }
   s.seed = r.u64();
   const std::uint64_t nm = r.count("clump mix entry");

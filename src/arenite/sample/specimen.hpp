@@ -9,7 +9,8 @@
 // with the material's mean and SD at that moment: σc = mean + SD·z (clipped to stay > 0).
 // save_specimen/load_specimen write and read DIR/specimen.bin (versioned, checksummed,
 // written atomically) and DIR/specimen.json (the summary: grains, spheres, bonds,
-// porosity, coordination_number, radius_ratio, build_wall_s, …); a corrupt, truncated or
+// porosity, coordination_number, radius_ratio (grain equivalent radius), sphere_radius_ratio,
+// build_wall_s, …); a corrupt, truncated or
 // foreign file is refused with InputError naming the file and what is wrong.
 #pragma once
 
@@ -17,10 +18,9 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "arenite/engine/simulation.hpp"
 #include "arenite/model/material.hpp"
@@ -36,17 +36,21 @@ struct SpecimenBond {
 
 struct SpecimenStats {
   std::size_t grains = 0, spheres = 0, bonds = 0;
-  double porosity = 0.0;               ///< 1 − V(union of grains ∩ specimen)/V(specimen)
-  double porosity_uncertainty = 0.0;   ///< of the measurement (1 SD)
-  double coordination_number = 0.0;    ///< 2·bonds/grains
-  double radius_ratio = 0.0;           ///< largest/smallest sphere radius
-  double mean_grain_radius_m = 0.0;    ///< equivalent-volume radius
-  double upscaling_factor = 0.0;       ///< model grain size / real grain size
+  double porosity = 0.0;              ///< 1 − V(union of grains ∩ specimen)/V(specimen)
+  double porosity_uncertainty = 0.0;  ///< of the measurement (1 SD)
+  double coordination_number = 0.0;   ///< 2·bonds/grains
+  /// The paper's grain radius ratio: largest / smallest grain equivalent-volume radius
+  /// (3V/4π)^(1/3) of the clump union (for single-sphere grains the sphere ratio).
+  double radius_ratio = 0.0;
+  double sphere_radius_ratio = 0.0;         ///< largest/smallest sphere, members included
+  double packed_sphere_radius_ratio = 0.0;  ///< over the spheres packed (0: not recorded)
+  double mean_grain_radius_m = 0.0;         ///< equivalent-volume radius
+  double upscaling_factor = 0.0;            ///< model grain size / real grain size
   double build_wall_s = 0.0;
-  double relaxation_stress_pa = 0.0;   ///< isotropic stress the packing was relaxed to
+  double relaxation_stress_pa = 0.0;  ///< isotropic stress the packing was relaxed to
   std::uint64_t seed = 0;
   std::map<std::string, double> clump_mix;  ///< template name → fraction of grains
-  std::vector<std::string> notes;            ///< what the builder decided and why
+  std::vector<std::string> notes;           ///< what the builder decided and why
 };
 
 struct Specimen {
@@ -63,6 +67,10 @@ struct Specimen {
   /// The summary written to specimen.json.
   nlohmann::json summary_json() const;
 };
+
+/// Largest / smallest equivalent-volume radius (3V/4π)^(1/3) over grains of volumes
+/// `volumes_m3` (all > 0; 0 for an empty list).
+double grain_radius_ratio(const std::vector<double>& volumes_m3);
 
 void save_specimen(const Specimen& specimen, const std::filesystem::path& dir);
 Specimen load_specimen(const std::filesystem::path& dir);
