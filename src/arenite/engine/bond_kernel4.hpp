@@ -187,49 +187,56 @@ inline bool bond_step4(const BondArrays& B, const BondConstants& C, std::uint32_
   const V3 ta = la * nxs + m;
   const V3 tb = lb * nxs - m;
 
-  // back to one row per bond
-  v4d nst0[4], nst1[4];
-  transpose(fn, s.x, s.y, s.z, nst0[0], nst0[1], nst0[2], nst0[3]);
-  transpose(tw, bm.x, bm.y, bm.z, nst1[0], nst1[1], nst1[2], nst1[3]);
-  v4d fr[4];
-  transpose(f.x, f.y, f.z, ta.x, fr[0], fr[1], fr[2], fr[3]);  // (f, ta.x)
-  v4d tar[4], tbr[4];
-  transpose(ta.y, ta.z, tb.x, tb.y, tar[0], tar[1], tar[2], tar[3]);  // (ta.y, ta.z, tb.x, tb.y)
+  // which side owns the bond, which lanes carry a result
+  v4i a_lower, intact, failed = tensile | sheared;
+  for (int l = 0; l < 4; ++l) {
+    a_lower[l] = B.a[k[l]] < B.b[k[l]] ? -1 : 0;
+    intact[l] = B.intact[k[l]] ? -1 : 0;
+  }
+  const v4i live = intact & ~failed;
   const v4d zero = splat(0.0);
-  transpose(tb.z, zero, zero, zero, tbr[0], tbr[1], tbr[2], tbr[3]);
-  bool any = false;
+  // a broken bond keeps its (zero) state; a bond that breaks now keeps this step's state
+  // for the crack record
+  fn = select(intact, fn, zero);
+  tw = select(intact, tw, zero);
+  s = {select(intact, s.x, zero), select(intact, s.y, zero), select(intact, s.z, zero)};
+  bm = {select(intact, bm.x, zero), select(intact, bm.y, zero), select(intact, bm.z, zero)};
+  // owner's side and the other side (zero unless the bond carries load this step)
+  const V3 mf{-f.x, -f.y, -f.z};
+  const V3 own_f{select(a_lower, f.x, mf.x), select(a_lower, f.y, mf.y),
+                 select(a_lower, f.z, mf.z)};
+  const V3 own_t{select(a_lower, ta.x, tb.x), select(a_lower, ta.y, tb.y),
+                 select(a_lower, ta.z, tb.z)};
+  const V3 oth_f{select(live, -own_f.x, zero), select(live, -own_f.y, zero),
+                 select(live, -own_f.z, zero)};
+  const V3 oth_t{select(live, select(a_lower, tb.x, ta.x), zero),
+                 select(live, select(a_lower, tb.y, ta.y), zero),
+                 select(live, select(a_lower, tb.z, ta.z), zero)};
+  // back to one row per bond
+  v4d st0[4], st1[4], of0[4], of1[4], ow0[4], ow1[4];
+  transpose(fn, s.x, s.y, s.z, st0[0], st0[1], st0[2], st0[3]);
+  transpose(tw, bm.x, bm.y, bm.z, st1[0], st1[1], st1[2], st1[3]);
+  transpose(oth_f.x, oth_f.y, oth_f.z, oth_t.x, of0[0], of0[1], of0[2], of0[3]);
+  transpose(oth_t.y, oth_t.z, zero, zero, of1[0], of1[1], of1[2], of1[3]);
+  transpose(own_f.x, own_f.y, own_f.z, own_t.x, ow0[0], ow0[1], ow0[2], ow0[3]);
+  transpose(own_t.y, own_t.z, zero, zero, ow1[0], ow1[1], ow1[2], ow1[3]);
   for (int l = 0; l < count; ++l) {
     const std::uint32_t kk = k[l];
-    if (!B.intact[kk]) continue;
-    store4(&B.state[kk].normal_force, nst0[l]);
-    store4(&B.state[kk].normal_force + 4, nst1[l]);
-    const std::uint32_t e = B.slot[kk];
-    Vec3& of = B.other[2 * e];
-    Vec3& ot = B.other[2 * e + 1];
-    const int failure = tensile[l] ? 1 : (sheared[l] ? 2 : 0);
-    if (failure) {
-      // broken for good: it carries nothing from this step on (booked after the pass,
-      // in bond order); the state is kept until then for the crack record
-      B.broke[kk] = static_cast<std::uint8_t>(failure);
-      any = true;
-      of.setZero();
-      ot.setZero();
-      continue;
-    }
-    const Vec3 fl(fr[l][0], fr[l][1], fr[l][2]);
-    const Vec3 tal(fr[l][3], tar[l][0], tar[l][1]);
-    const Vec3 tbl(tar[l][2], tar[l][3], tbr[l][0]);
-    if (B.a[kk] < B.b[kk]) {  // the owner is a
-      own[2 * l] = fl;
-      own[2 * l + 1] = tal;
-      of = -fl;
-      ot = tbl;
-    } else {
-      own[2 * l] = -fl;
-      own[2 * l + 1] = tbl;
-      of = fl;
-      ot = tal;
-    }
+    store4(&B.state[kk].normal_force, st0[l]);
+    store4(&B.state[kk].normal_force + 4, st1[l]);
+    double* o = &B.other[2 * B.slot[kk]][0];  // force, torque: six doubles
+    store4(o, of0[l]);
+    std::memcpy(o + 4, &of1[l], 2 * sizeof(double));
+    double* w = &own[2 * l][0];  // read only for a bond that carries load
+    store4(w, ow0[l]);
+    std::memcpy(w + 4, &ow1[l], 2 * sizeof(double));
+  }
+  // breaks (rare): booked after the pass, in bond order
+  bool any = false;
+  for (int l = 0; l < count; ++l) {
+    if (!(intact[l] & failed[l])) continue;
+    B.broke[k[l]] = static_cast<std::uint8_t>(tensile[l] ? 1 : 2);
+    any = true;
   }
   return any;
 }

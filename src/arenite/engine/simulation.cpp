@@ -1063,107 +1063,74 @@ void Simulation::integrate() {
   chunk_scratch_.assign(chunk_count(ng, kGrainChunk) * W, 0.0);
   const Vec3 gravity = options_.gravity;
   const bool single = all_single_spheres_;
-  parallel_chunks(ng, kGrainChunk, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+  // one-sphere grains: the same update on raw pointers (the byte loads and the stores
+  // through several vectors otherwise make the compiler reload every data pointer)
+  auto integrate_single = [&, dt, alpha, scale, gravity](std::size_t chunk, std::size_t begin,
+                                                         std::size_t end) {
+    const std::uint32_t* __restrict pcsr = pair_csr_start_.data();
+    const std::uint32_t* __restrict bcsr = bond_csr_start_.data();
+    const Vec3* __restrict pother = pair_other_.data();
+    const Vec3* __restrict bother = bond_other_.data();
+    Vec3* __restrict force = grain_force_.data();
+    Vec3* __restrict torque = grain_torque_.data();
+    const std::uint8_t* __restrict fixed = grain_fixed_.data();
+    const Vec3* __restrict fext = grain_fext_.data();
+    const double* __restrict mass = grain_mass_.data();
+    const Vec3* __restrict inertia = grain_inertia_.data();
+    Vec3* __restrict vel = grain_vel_.data();
+    Vec3* __restrict angvel = grain_angvel_.data();
+    Vec3* __restrict pos = grain_pos_.data();
+    Vec3* __restrict spos = sphere_pos_.data();
+    const Vec3* __restrict sref = sphere_ref_pos_.data();
+    GrainKin* __restrict kinm = kin_.data();
     double kin = 0.0, damp = 0.0, ext = 0.0, motion2 = 0.0, bad = 0.0;
     for (std::size_t g = begin; g < end; ++g) {
-      // the other sides of the grain's interactions (its own sides and the walls are in
-      // grain_force_/grain_torque_ already), in CSR order
-      Vec3 f = grain_force_[g];
-      Vec3 t = grain_torque_[g];
-      // read in sequence: the owners left them in this grain's slots
-      for (std::uint32_t e = pair_csr_start_[g]; e < pair_csr_start_[g + 1]; ++e) {
-        f += pair_other_[2 * e];
-        t += pair_other_[2 * e + 1];
+      Vec3 f = force[g];
+      Vec3 t = torque[g];
+      for (std::uint32_t e = pcsr[g]; e < pcsr[g + 1]; ++e) {
+        f += pother[2 * e];
+        t += pother[2 * e + 1];
       }
-      for (std::uint32_t e = bond_csr_start_[g]; e < bond_csr_start_[g + 1]; ++e) {
-        f += bond_other_[2 * e];
-        t += bond_other_[2 * e + 1];
+      for (std::uint32_t e = bcsr[g]; e < bcsr[g + 1]; ++e) {
+        f += bother[2 * e];
+        t += bother[2 * e + 1];
       }
-      grain_force_[g] = f;
-      grain_torque_[g] = t;
-      const std::uint32_t s0 = grain_first_sphere_[g], ns = grain_nsph_[g];
-      if (grain_fixed_[g]) {
-        // kinematic grain: moves with its prescribed velocities; the work it does on
-        // the others enters the boundary work
-        ext -= (f - grain_fext_[g] - grain_mass_[g] * gravity).dot(grain_vel_[g]) * dt +
-               t.dot(grain_angvel_[g]) * dt;
+      force[g] = f;
+      torque[g] = t;
+      Vec3 v = vel[g];
+      Vec3 w = angvel[g];
+      if (fixed[g]) {
+        ext -= (f - fext[g] - mass[g] * gravity).dot(v) * dt + t.dot(w) * dt;
       } else {
-        const double m = grain_mass_[g] * scale;
-        Vec3 v = grain_vel_[g];
+        const double m = mass[g] * scale;
         Vec3 fd;
         for (int k = 0; k < 3; ++k) fd[k] = -alpha * std::fabs(f[k]) * sgn(v[k]);
         const Vec3 v_new = v + (f + fd) * (dt / m);
         const Vec3 v_avg = 0.5 * (v + v_new);
         damp -= fd.dot(v_avg) * dt;
-        ext += (grain_fext_[g] + grain_mass_[g] * gravity).dot(v_avg) * dt;
-        grain_vel_[g] = v_new;
+        ext += (fext[g] + mass[g] * gravity).dot(v_avg) * dt;
+        v = v_new;
         kin += 0.5 * m * v_avg.squaredNorm();
-        if (ns == 1) {
-          const double I = grain_inertia_[g].x() * scale;
-          const Vec3 w = grain_angvel_[g];
-          Vec3 td;
-          for (int k = 0; k < 3; ++k) td[k] = -alpha * std::fabs(t[k]) * sgn(w[k]);
-          const Vec3 w_new = w + (t + td) * (dt / I);
-          const Vec3 w_avg = 0.5 * (w + w_new);
-          damp -= td.dot(w_avg) * dt;
-          grain_angvel_[g] = w_new;
-          kin += 0.5 * I * w_avg.squaredNorm();
-        } else {
-          const Vec3 w = grain_angvel_[g];
-          Vec3 td;
-          for (int k = 0; k < 3; ++k) td[k] = -alpha * std::fabs(t[k]) * sgn(w[k]);
-          const Vec3 tt = t + td;
-          const Vec3 L_old = grain_angmom_[g];
-          const Vec3 L_new = L_old + tt * dt;
-          const Vec3 L_mid = L_old + tt * (0.5 * dt);
-          const Vec3 Iinv = (grain_inertia_[g] * scale).cwiseInverse();
-          Quat q = grain_q_[g];
-          auto qdot = [](const Quat& qq, const Vec3& wb) {
-            const Quat p = qq * Quat(0.0, wb.x(), wb.y(), wb.z());
-            return Quat(0.5 * p.w(), 0.5 * p.x(), 0.5 * p.y(), 0.5 * p.z());
-          };
-          const Vec3 wb_t = Iinv.cwiseProduct(q.conjugate() * L_mid);
-          Quat qh = qdot(q, wb_t);
-          Quat q_half(q.w() + 0.5 * dt * qh.w(), q.x() + 0.5 * dt * qh.x(),
-                      q.y() + 0.5 * dt * qh.y(), q.z() + 0.5 * dt * qh.z());
-          q_half.normalize();
-          const Vec3 wb_half = Iinv.cwiseProduct(q_half.conjugate() * L_new);
-          const Quat qd = qdot(q_half, wb_half);
-          Quat q_new(q.w() + dt * qd.w(), q.x() + dt * qd.x(), q.y() + dt * qd.y(),
-                     q.z() + dt * qd.z());
-          q_new.normalize();
-          const Vec3 w_new = q_half * wb_half;
-          damp -= td.dot(0.5 * (w + w_new)) * dt;
-          grain_angmom_[g] = L_new;
-          grain_angvel_[g] = w_new;
-          grain_q_[g] = q_new;
-          kin += 0.5 * wb_t.dot(q.conjugate() * L_mid);  // at time t, like the strains
-        }
+        const double I = inertia[g].x() * scale;
+        Vec3 td;
+        for (int k = 0; k < 3; ++k) td[k] = -alpha * std::fabs(t[k]) * sgn(w[k]);
+        const Vec3 w_new = w + (t + td) * (dt / I);
+        const Vec3 w_avg = 0.5 * (w + w_new);
+        damp -= td.dot(w_avg) * dt;
+        w = w_new;
+        kin += 0.5 * I * w_avg.squaredNorm();
       }
-      grain_pos_[g] += grain_vel_[g] * dt;
-      if (grain_fixed_[g] && ns > 1 && grain_angvel_[g].squaredNorm() > 0.0) {
-        const Vec3 w = grain_angvel_[g] * dt;
-        const double angle = w.norm();
-        grain_q_[g] = (Quat(Eigen::AngleAxisd(angle, w / angle)) * grain_q_[g]).normalized();
-      }
-      const Vec3& x = grain_pos_[g];
-      if (!all_finite(x) || !all_finite(grain_vel_[g]) || !all_finite(grain_angvel_[g])) bad = 1.0;
-      if (ns == 1) {
-        sphere_pos_[s0] = x;
-        motion2 = std::max(motion2, (x - sphere_ref_pos_[s0]).squaredNorm());
-        if (single) {
-          GrainKin& kg = kin_[g];
-          kg.x = x;
-          kg.v = grain_vel_[g];
-          kg.w = grain_angvel_[g];
-        }
-      } else {
-        const Mat3 R = grain_q_[g].toRotationMatrix();
-        for (std::uint32_t s = s0; s < s0 + ns; ++s) {
-          sphere_pos_[s] = x + R * sphere_offset_[s];
-          motion2 = std::max(motion2, (sphere_pos_[s] - sphere_ref_pos_[s]).squaredNorm());
-        }
-      }
+      const Vec3 x = pos[g] + v * dt;
+      vel[g] = v;
+      angvel[g] = w;
+      pos[g] = x;
+      if (!all_finite(x) || !all_finite(v) || !all_finite(w)) bad = 1.0;
+      spos[g] = x;
+      motion2 = std::max(motion2, (x - sref[g]).squaredNorm());
+      GrainKin& kg = kinm[g];
+      kg.x = x;
+      kg.v = v;
+      kg.w = w;
     }
     double* p = &chunk_scratch_[chunk * W];
     p[0] = kin;
@@ -1171,7 +1138,114 @@ void Simulation::integrate() {
     p[2] = ext;
     p[3] = motion2;
     p[4] = bad;
-  });
+  };
+  if (single) {
+    parallel_chunks(ng, kGrainChunk, integrate_single);
+  } else
+    parallel_chunks(ng, kGrainChunk, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+      double kin = 0.0, damp = 0.0, ext = 0.0, motion2 = 0.0, bad = 0.0;
+      for (std::size_t g = begin; g < end; ++g) {
+        // the other sides of the grain's interactions (its own sides and the walls are in
+        // grain_force_/grain_torque_ already), in CSR order
+        Vec3 f = grain_force_[g];
+        Vec3 t = grain_torque_[g];
+        // read in sequence: the owners left them in this grain's slots
+        for (std::uint32_t e = pair_csr_start_[g]; e < pair_csr_start_[g + 1]; ++e) {
+          f += pair_other_[2 * e];
+          t += pair_other_[2 * e + 1];
+        }
+        for (std::uint32_t e = bond_csr_start_[g]; e < bond_csr_start_[g + 1]; ++e) {
+          f += bond_other_[2 * e];
+          t += bond_other_[2 * e + 1];
+        }
+        grain_force_[g] = f;
+        grain_torque_[g] = t;
+        const std::uint32_t s0 = grain_first_sphere_[g], ns = grain_nsph_[g];
+        if (grain_fixed_[g]) {
+          // kinematic grain: moves with its prescribed velocities; the work it does on
+          // the others enters the boundary work
+          ext -= (f - grain_fext_[g] - grain_mass_[g] * gravity).dot(grain_vel_[g]) * dt +
+                 t.dot(grain_angvel_[g]) * dt;
+        } else {
+          const double m = grain_mass_[g] * scale;
+          Vec3 v = grain_vel_[g];
+          Vec3 fd;
+          for (int k = 0; k < 3; ++k) fd[k] = -alpha * std::fabs(f[k]) * sgn(v[k]);
+          const Vec3 v_new = v + (f + fd) * (dt / m);
+          const Vec3 v_avg = 0.5 * (v + v_new);
+          damp -= fd.dot(v_avg) * dt;
+          ext += (grain_fext_[g] + grain_mass_[g] * gravity).dot(v_avg) * dt;
+          grain_vel_[g] = v_new;
+          kin += 0.5 * m * v_avg.squaredNorm();
+          if (ns == 1) {
+            const double I = grain_inertia_[g].x() * scale;
+            const Vec3 w = grain_angvel_[g];
+            Vec3 td;
+            for (int k = 0; k < 3; ++k) td[k] = -alpha * std::fabs(t[k]) * sgn(w[k]);
+            const Vec3 w_new = w + (t + td) * (dt / I);
+            const Vec3 w_avg = 0.5 * (w + w_new);
+            damp -= td.dot(w_avg) * dt;
+            grain_angvel_[g] = w_new;
+            kin += 0.5 * I * w_avg.squaredNorm();
+          } else {
+            const Vec3 w = grain_angvel_[g];
+            Vec3 td;
+            for (int k = 0; k < 3; ++k) td[k] = -alpha * std::fabs(t[k]) * sgn(w[k]);
+            const Vec3 tt = t + td;
+            const Vec3 L_old = grain_angmom_[g];
+            const Vec3 L_new = L_old + tt * dt;
+            const Vec3 L_mid = L_old + tt * (0.5 * dt);
+            const Vec3 Iinv = (grain_inertia_[g] * scale).cwiseInverse();
+            Quat q = grain_q_[g];
+            auto qdot = [](const Quat& qq, const Vec3& wb) {
+              const Quat p = qq * Quat(0.0, wb.x(), wb.y(), wb.z());
+              return Quat(0.5 * p.w(), 0.5 * p.x(), 0.5 * p.y(), 0.5 * p.z());
+            };
+            const Vec3 wb_t = Iinv.cwiseProduct(q.conjugate() * L_mid);
+            Quat qh = qdot(q, wb_t);
+            Quat q_half(q.w() + 0.5 * dt * qh.w(), q.x() + 0.5 * dt * qh.x(),
+                        q.y() + 0.5 * dt * qh.y(), q.z() + 0.5 * dt * qh.z());
+            q_half.normalize();
+            const Vec3 wb_half = Iinv.cwiseProduct(q_half.conjugate() * L_new);
+            const Quat qd = qdot(q_half, wb_half);
+            Quat q_new(q.w() + dt * qd.w(), q.x() + dt * qd.x(), q.y() + dt * qd.y(),
+                       q.z() + dt * qd.z());
+            q_new.normalize();
+            const Vec3 w_new = q_half * wb_half;
+            damp -= td.dot(0.5 * (w + w_new)) * dt;
+            grain_angmom_[g] = L_new;
+            grain_angvel_[g] = w_new;
+            grain_q_[g] = q_new;
+            kin += 0.5 * wb_t.dot(q.conjugate() * L_mid);  // at time t, like the strains
+          }
+        }
+        grain_pos_[g] += grain_vel_[g] * dt;
+        if (grain_fixed_[g] && ns > 1 && grain_angvel_[g].squaredNorm() > 0.0) {
+          const Vec3 w = grain_angvel_[g] * dt;
+          const double angle = w.norm();
+          grain_q_[g] = (Quat(Eigen::AngleAxisd(angle, w / angle)) * grain_q_[g]).normalized();
+        }
+        const Vec3& x = grain_pos_[g];
+        if (!all_finite(x) || !all_finite(grain_vel_[g]) || !all_finite(grain_angvel_[g]))
+          bad = 1.0;
+        if (ns == 1) {
+          sphere_pos_[s0] = x;
+          motion2 = std::max(motion2, (x - sphere_ref_pos_[s0]).squaredNorm());
+        } else {
+          const Mat3 R = grain_q_[g].toRotationMatrix();
+          for (std::uint32_t s = s0; s < s0 + ns; ++s) {
+            sphere_pos_[s] = x + R * sphere_offset_[s];
+            motion2 = std::max(motion2, (sphere_pos_[s] - sphere_ref_pos_[s]).squaredNorm());
+          }
+        }
+      }
+      double* p = &chunk_scratch_[chunk * W];
+      p[0] = kin;
+      p[1] = damp;
+      p[2] = ext;
+      p[3] = motion2;
+      p[4] = bad;
+    });
   double kin = 0.0, damp = 0.0, ext = 0.0, motion2 = 0.0, bad = 0.0;
   for (std::size_t c = 0; c * W < chunk_scratch_.size(); ++c) {
     const double* p = &chunk_scratch_[c * W];
