@@ -45,8 +45,10 @@ struct CompressionTestOptions {
   double confining_pressure_pa = 0.0;
   Confinement confinement = Confinement::Membrane;
   double axial_strain_rate_per_s = 0.0;  ///< 0 = automatic (see header)
-  double max_inertial_number = 1e-4;
-  double wave_transits_to_peak = 100.0;
+  /// 2e-4 and 50: twice the rate of 1e-4 and 100 moved the 1 000-grain UCS peak by +1.0 %
+  /// (K = 2.5) and +1.5 % (K = 1), E by +0.6 % (docs/lab-tests.md, "Loading rate")
+  double max_inertial_number = 2e-4;
+  double wave_transits_to_peak = 50.0;
   double stop_stress_fraction = 0.7;
   double peak_guard_fraction = 0.05;
   double max_axial_strain = 0.03;
