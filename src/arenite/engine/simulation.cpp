@@ -825,7 +825,8 @@ void Simulation::compute_forces() {
                                  bond_tau_c_.data(), bond_state_.data(),  bond_other_.data(),
                                  bond_broke_.data()};
   const simd4::BondConstants consts4{dt, bond_modulus, bond_lambda, inv_K};
-  auto owned_single = [sp, bonds4, consts4, dt, E, K, mu, beta, gravity, mass_scale, this](
+  const auto nbonds = static_cast<std::uint32_t>(bond_a_.size());
+  auto owned_single = [sp, bonds4, consts4, nbonds, dt, E, K, mu, beta, gravity, mass_scale, this](
                           std::size_t chunk, std::size_t begin, std::size_t end) {
     double strain = 0.0, slip = 0.0, dash = 0.0, worst = 0.0, worst_k = 0.0, any_broke = 0.0;
     // the bonds of kBondBlock grains at a time, four by four (bond_kernel4.hpp); each
@@ -839,6 +840,19 @@ void Simulation::compute_forces() {
         own_buffer.resize(2 * static_cast<std::size_t>(K1 - K0) + 8);
       Vec3* const own = own_buffer.data();
       for (std::uint32_t k = K0; k < K1; k += 4) {
+        // the partners and the slots of the bonds two groups ahead (at 200 000 grains
+        // they are cache misses)
+        for (std::uint32_t j = k + 8; j < std::min(k + 12, nbonds); ++j) {
+          const char* pa = reinterpret_cast<const char*>(&bonds4.kin[bonds4.a[j]]);
+          const char* pb = reinterpret_cast<const char*>(&bonds4.kin[bonds4.b[j]]);
+          __builtin_prefetch(pa);
+          __builtin_prefetch(pa + 64);
+          __builtin_prefetch(pb);
+          __builtin_prefetch(pb + 64);
+          const char* o = reinterpret_cast<const char*>(&bonds4.other[2 * bonds4.slot[j]]);
+          __builtin_prefetch(o, 1);
+          __builtin_prefetch(o + 47, 1);
+        }
         if (simd4::bond_step4(bonds4, consts4, k,
                               static_cast<int>(std::min<std::uint32_t>(4, K1 - k)),
                               own + 2 * (k - K0)))
