@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 #include <omp.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -98,6 +99,8 @@ int run_reproduce(const ReproduceOptions& o) {
   if (!o.lab_curve.empty())
     io::read_numeric_csv(o.lab_curve, {"axial_stress_mpa", "axial_strain", "lateral_strain"}, 3);
   const auto t0 = std::chrono::steady_clock::now();
+  double load_start = -1;  // the machine is shared: the report gives the load with the times
+  if (getloadavg(&load_start, 1) != 1) load_start = -1;
   const fs::path out = fs::absolute(o.out);
   fs::create_directories(out / "runs");
   const std::size_t grains = o.grains ? o.grains : (o.quick ? kQuickGrains : kFullGrains);
@@ -204,6 +207,7 @@ int run_reproduce(const ReproduceOptions& o) {
       r.cracks_tensile = res["cracks_tensile"].get<long>();
       r.cracks_shear = res["cracks_shear"].get<long>();
       r.wall_s = s["performance"]["wall_s"].get<double>();
+      r.cpu_s = s["performance"].value("cpu_s", 0.0);
       r.peak_reached = res.value("peak_reached", true);
       r.stop_reason = res.value("stop_reason", std::string());
       curves.emplace(j.name, io::read_numeric_csv(j.dir / "curve.csv",
@@ -316,6 +320,18 @@ int run_reproduce(const ReproduceOptions& o) {
     ctx.notes.push_back(std::string("figures skipped: ") + e.what());
   }
   ctx.total_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  {
+    struct rusage self_usage {
+    }, children{};
+    getrusage(RUSAGE_SELF, &self_usage);
+    getrusage(RUSAGE_CHILDREN, &children);
+    const auto secs = [](const timeval& t) { return t.tv_sec + 1e-6 * t.tv_usec; };
+    ctx.total_cpu_s = secs(self_usage.ru_utime) + secs(self_usage.ru_stime) +
+                      secs(children.ru_utime) + secs(children.ru_stime);
+    double load_end = -1;
+    if (getloadavg(&load_end, 1) != 1) load_end = -1;
+    ctx.load_average = fmt::format("{:.2f} → {:.2f}", load_start, load_end);
+  }
   io::write_file_atomic(out / "report.md", report::format_reproduce_report(rows, {}, ctx));
   fmt::print("arenite reproduce: report in {}\n", (out / "report.md").string());
   for (const auto& r : rows)

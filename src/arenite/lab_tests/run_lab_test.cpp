@@ -10,6 +10,8 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <sstream>
 
 #include "arenite/engine/engine_config.hpp"
@@ -964,8 +966,13 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
       {"density_scaling", eo.density_scaling},
       {"energy_closure_error",
        eo.track_energy ? nlohmann::json(sim.energy().closure_error()) : nlohmann::json()}};
+  double load_1min = -1.0;  // the machine's load when the run ended: wall_s means little without it
+  if (getloadavg(&load_1min, 1) != 1) load_1min = -1.0;
   summary["performance"] = {
       {"wall_s", wall_s},
+      {"cpu_s", static_cast<double>(std::clock()) / CLOCKS_PER_SEC},  // this process, all threads
+      {"load_average_1min_at_end",
+       load_1min >= 0 ? nlohmann::json(load_1min) : nlohmann::json()},
       {"stepping_wall_s", loop_s},
       {"particle_steps_per_s", loop_s > 0 ? static_cast<double>(sim.grain_count()) *
                                                 static_cast<double>(steps - steps_at_entry) / loop_s

@@ -116,9 +116,11 @@ std::string format_reproduce_report(const std::vector<ReproduceRun>& runs, const
   o += "# arenite reproduce — Antony, Olugbenga & Ozerkan, *Sensing, Measuring and Modelling the "
        "Mechanical "
        "Properties of Sandstone*\n\n";
-  o += fmt::format("Mode: {}. Specimen: {}. Total wall time {:.0f} s.\n\n",
-                   c.quick ? "--quick (coarse specimen)" : "full", c.specimen_description,
-                   c.total_wall_s);
+  o += fmt::format(
+      "Mode: {}. Specimen: {}. Total wall time {:.0f} s, CPU time {:.0f} s{}.\n\n",
+      c.quick ? "--quick (coarse specimen)" : "full", c.specimen_description, c.total_wall_s,
+      c.total_cpu_s,
+      c.load_average.empty() ? std::string() : fmt::format(" (load average {})", c.load_average));
   o += "Paper's values (UCS test, Fig. 9, Table 1): UCS ≈ " + fmt::format("{:g}", paper.ucs_mpa) +
        " MPa, E = " + fmt::format("{:g}", paper.youngs_modulus_gpa) + " GPa, failure plane ≈ " +
        fmt::format("{:g}", paper.failure_plane_angle_deg) +
@@ -130,35 +132,37 @@ std::string format_reproduce_report(const std::vector<ReproduceRun>& runs, const
   }
   o += "## UCS against the paper\n\n| run | K | UCS (MPa) | error | E (GPa) | error | ν | ε_a at "
        "peak | failure plane (°) | "
-       "error | dilation onset (MPa) | cracks T/S | wall (s) | status "
+       "error | dilation onset (MPa) | cracks T/S | wall / CPU (s) | status "
        "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : runs) {
     if (r.kind != "ucs") continue;
     o += fmt::format(
-        "| {} | {:g} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}/{} | {:.0f} | {} |\n",
+        "| {} | {:g} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}/{} | {:.0f} / {:.0f} | {} "
+        "|\n",
         r.name, r.stiffness_ratio, val(r.peak_axial_stress_mpa, "{:.1f}"),
         rel(r.peak_axial_stress_mpa, paper.ucs_mpa), val(r.youngs_modulus_gpa, "{:.2f}"),
         rel(r.youngs_modulus_gpa, paper.youngs_modulus_gpa), val(r.poisson_ratio, "{:.3f}"),
         val(r.axial_strain_at_peak, "{:.4f}"), val(r.failure_plane_angle_deg, "{:.1f}"),
         diff(r.failure_plane_angle_deg, paper.failure_plane_angle_deg),
         val(r.dilation_onset_stress_mpa, "{:.1f}"), r.cracks_tensile, r.cracks_shear, r.wall_s,
-        status_text(r));
+        r.cpu_s, status_text(r));
   }
   o += "\n## Triaxial (Fig. 10)\n\nThe paper plots the deviator curves but gives no peak values in "
        "its text; the "
        "table lists what was measured.\n\n| run | K | σ3 (MPa) | peak q (MPa) | peak σ1 (MPa) | E "
        "(GPa) | ε_a at peak | "
-       "failure plane (°) | error | cracks T/S | wall (s) | status "
+       "failure plane (°) | error | cracks T/S | wall / CPU (s) | status "
        "|\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : runs) {
     if (r.kind != "triaxial") continue;
     o += fmt::format(
-        "| {} | {:g} | {:g} | {} | {} | {} | {} | {} | {} | {}/{} | {:.0f} | {} |\n", r.name,
-        r.stiffness_ratio, r.confining_pressure_mpa, val(r.peak_deviator_stress_mpa, "{:.1f}"),
-        val(r.peak_axial_stress_mpa, "{:.1f}"), val(r.youngs_modulus_gpa, "{:.2f}"),
-        val(r.axial_strain_at_peak, "{:.4f}"), val(r.failure_plane_angle_deg, "{:.1f}"),
+        "| {} | {:g} | {:g} | {} | {} | {} | {} | {} | {} | {}/{} | {:.0f} / {:.0f} | {} |\n",
+        r.name, r.stiffness_ratio, r.confining_pressure_mpa,
+        val(r.peak_deviator_stress_mpa, "{:.1f}"), val(r.peak_axial_stress_mpa, "{:.1f}"),
+        val(r.youngs_modulus_gpa, "{:.2f}"), val(r.axial_strain_at_peak, "{:.4f}"),
+        val(r.failure_plane_angle_deg, "{:.1f}"),
         diff(r.failure_plane_angle_deg, paper.failure_plane_angle_deg), r.cracks_tensile,
-        r.cracks_shear, r.wall_s, status_text(r));
+        r.cracks_shear, r.wall_s, r.cpu_s, status_text(r));
   }
   if (!c.mohr_coulomb.empty()) {
     o += "\n## Mohr–Coulomb envelope of the simulated peaks\n\n";

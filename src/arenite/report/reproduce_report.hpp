@@ -23,6 +23,7 @@ struct ReproduceRun {
       poisson_ratio, axial_strain_at_peak, failure_plane_angle_deg, dilation_onset_stress_mpa;
   long cracks_tensile = 0, cracks_shear = 0;
   double wall_s = 0;
+  double cpu_s = 0;    ///< the run's process CPU time (performance.cpu_s)
   std::string status;  ///< "ok" or the failure
   /// false when the run stopped while still hardening (results.peak_reached): its "peak"
   /// values are the last recorded ones, a lower bound, and no finding is checked on them
@@ -40,6 +41,8 @@ struct ReproduceContext {
   std::string specimen_description;  ///< grains, porosity, coordination number, source
   bool quick = false;
   double total_wall_s = 0;
+  double total_cpu_s = 0;            ///< reproduce's own process and all its runs
+  std::string load_average;          ///< the machine's load at the start and at the end
   std::vector<std::string> figures;  ///< relative PNG paths
   std::vector<std::string> notes;
   std::vector<std::string> mohr_coulomb;  ///< one line per K
