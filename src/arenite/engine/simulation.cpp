@@ -21,6 +21,10 @@
 #include <numeric>
 #include <stdexcept>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 #include "arenite/engine/bond_kernel4.hpp"
 #include "arenite/engine/parallel.hpp"
 #include "arenite/io/errors.hpp"
@@ -53,6 +57,28 @@ std::uint64_t spread_bits(std::uint64_t x) {
   x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
   x = (x | x << 2) & 0x1249249249249249ULL;
   return x;
+}
+
+// Moves a large array into memory backed by transparent huge pages where the kernel
+// allows it (madvise mode): the random reads of partners and slots then miss the TLB
+// far less (at 200 000 grains the packed records are 16 MB, 4 000 small pages). Only the
+// place in memory changes, never a value.
+template <class T>
+void move_to_huge_pages(std::vector<T>& v) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const std::size_t bytes = v.size() * sizeof(T);
+  if (bytes < 2 * kHuge) return;
+  std::vector<T> fresh;
+  fresh.reserve(v.size());  // not touched yet: the first touch takes huge pages
+  const auto p = reinterpret_cast<std::uintptr_t>(fresh.data());
+  const std::uintptr_t lo = (p + kHuge - 1) & ~(kHuge - 1), hi = (p + bytes) & ~(kHuge - 1);
+  if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+  fresh.assign(v.begin(), v.end());
+  v.swap(fresh);
+#else
+  (void)v;
+#endif
 }
 
 template <class T>
@@ -145,6 +171,7 @@ std::uint32_t Simulation::add_grain(const GrainSpec& spec) {
   }
   rebuilds_ = 0;  // force a neighbour rebuild before the next step
   kin_stale_ = true;
+  huge_pages_ = false;
   pair_csr_start_.clear();
   bond_csr_start_.clear();
   dt_set_ = false;
@@ -176,6 +203,7 @@ std::uint32_t Simulation::add_bond(std::uint32_t sa, std::uint32_t sb, double si
   bond_other_.push_back(Vec3::Zero());
   bond_broke_.push_back(0);
   ++intact_bonds_;
+  huge_pages_ = false;
   bond_csr_start_.clear();
   dt_set_ = false;
   return static_cast<std::uint32_t>(bond_a_.size() - 1);
@@ -446,6 +474,12 @@ void Simulation::build_grain_interaction_index() {
       [&](std::size_t k) { return sphere_grain_[std::max(bond_a_[k], bond_b_[k])]; },
       bond_owner_start_, bond_csr_start_, bond_slot_, bond_other_);
   bond_broke_.assign(bond_a_.size(), 0);
+  if (!huge_pages_) {
+    huge_pages_ = true;
+    move_to_huge_pages(bond_other_);
+    move_to_huge_pages(bond_state_);
+    move_to_huge_pages(pair_other_);
+  }
 }
 
 void Simulation::sort_bonds() {
@@ -1404,7 +1438,10 @@ void Simulation::refresh_kin() {
     kin_.clear();
     return;
   }
-  kin_.resize(grain_count());
+  if (kin_.size() != grain_count()) {
+    kin_.resize(grain_count());
+    move_to_huge_pages(kin_);
+  }
   for (std::size_t g = 0; g < kin_.size(); ++g)
     kin_[g] = {grain_pos_[g], sphere_rad_[g], grain_vel_[g], grain_angvel_[g]};
 }

@@ -266,6 +266,7 @@ class Simulation {
   /// before a step when anything else changed those arrays). Not part of the state.
   std::vector<GrainKin> kin_;
   bool kin_stale_ = true;
+  bool huge_pages_ = false;  ///< the large interaction arrays were moved to huge pages
   void refresh_kin();
 
   // neighbour pairs (Verlet list, sorted by (a,b), a < b) with contact history

@@ -314,6 +314,7 @@ void Simulation::deserialize(const unsigned char* data, std::size_t size) {
        bond_owner_start_.empty() == bond_csr_start_.empty();
   bond_broke_.assign(nb, 0);
   kin_stale_ = true;
+  huge_pages_ = false;
   if (!ok) throw InputError("engine state is inconsistent (array sizes or indices do not match)");
 }
 
