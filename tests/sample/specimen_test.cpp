@@ -174,6 +174,42 @@ TEST(Specimen, GrainRadiusRatioOfAHandComputableArrangement) {
   EXPECT_FALSE(small_specimen().summary_json().contains("packed_sphere_radius_ratio"));
 }
 
+// A version-1 file (before the grain ratio: no sphere ratios in the stats, radius_ratio
+// over all spheres) is still read: its radius_ratio becomes sphere_radius_ratio and
+// radius_ratio is the grains' equivalent-radius ratio from their masses.
+TEST(Specimen, ReadsVersionOneFiles) {
+  Specimen sp = small_specimen();
+  sp.stats.radius_ratio = 1.5;  // what version 1 stored: the ratio over all spheres
+  const fs::path dir = scratch("version1");
+  save_specimen(sp, dir);
+  const std::string v2 = read_all(dir / "specimen.bin");
+  constexpr std::size_t header = 8 + 4 + 8;
+  std::uint64_t length = 0;
+  std::memcpy(&length, v2.data() + 12, 8);
+  std::string payload = v2.substr(header, length);
+  // after the two version-2 doubles: seed, clump mix (count, name + fraction), notes
+  std::size_t tail = 8 + 8 + 8;
+  for (const auto& [k, f] : sp.stats.clump_mix) tail += 8 + k.size() + 8;
+  for (const auto& n : sp.stats.notes) tail += 8 + n.size();
+  payload.erase(payload.size() - tail - 16, 16);
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : payload) h = (h ^ c) * 0x100000001b3ULL;
+  const std::uint32_t version = 1;
+  length = payload.size();
+  std::string v1 = v2.substr(0, 8);
+  v1.append(reinterpret_cast<const char*>(&version), 4);
+  v1.append(reinterpret_cast<const char*>(&length), 8);
+  v1 += payload;
+  v1.append(reinterpret_cast<const char*>(&h), 8);
+  write_all(dir / "specimen.bin", v1);
+  const Specimen back = load_specimen(dir);
+  EXPECT_DOUBLE_EQ(back.stats.sphere_radius_ratio, 1.5);
+  EXPECT_NEAR(back.stats.radius_ratio, 1.1, 1e-4);  // equivalent radii 1, 1, 1.1 mm
+  EXPECT_EQ(back.stats.packed_sphere_radius_ratio, 0.0);
+  EXPECT_EQ(back.grains.size(), sp.grains.size());
+  EXPECT_EQ(back.stats.notes, sp.stats.notes);
+}
+
 TEST(Specimen, OtherGeometriesRoundTrip) {
   for (int kind = 0; kind < 3; ++kind) {
     Specimen sp = small_specimen();

@@ -106,7 +106,8 @@ struct Grower {
 
   /// `allowance`: the volume the grain may still add (its cap; infinity without caps). A
   /// candidate scores its gain up to the allowance and loses 3× any excess, so the
-  /// choice fills the allowance and overshoots it by at most a third.
+  /// choice fills the allowance and overshoots it by at most a third — in terms of the
+  /// pairwise-lens lower bound `gain`; the member's true gain can be larger.
   static double score_of(double gain, double allowance) {
     return gain <= allowance ? gain : allowance - 3.0 * (gain - allowance);
   }
@@ -328,8 +329,8 @@ OvergrowthResult grow_overgrowth(const SpecimenGeometry& geom, GrainSpheres& w,
   std::vector<int> failures(n, 0);
   std::vector<Candidate> cand(n);
   std::vector<int> grown_in_pass(n, -1);
-  // proportional growth: volume of each grain before growth and now (the sum of the
-  // accepted gains, a lower bound), the common cap fraction f
+  // proportional growth: volume of each grain before growth and now (plus the volume
+  // each accepted member adds, member_added_volume), the common cap fraction f
   const bool capped = !o.grain_volume_m3.empty();
   if (capped && o.grain_volume_m3.size() != n) {
     throw std::invalid_argument("grow_overgrowth: grain_volume_m3 must have one entry per grain");
