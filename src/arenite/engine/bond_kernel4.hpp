@@ -22,6 +22,13 @@
 #include "arenite/math/vec.hpp"
 #include "arenite/physics/parallel_bond_law.hpp"
 
+// Without AVX, GCC notes that passing 32-byte vectors by value changes the ABI: these
+// are inline functions of this file only, never an interface.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
 namespace arenite::engine::simd4 {
 
 typedef double v4d __attribute__((vector_size(32)));
@@ -242,3 +249,7 @@ inline bool bond_step4(const BondArrays& B, const BondConstants& C, std::uint32_
 }
 
 }  // namespace arenite::engine::simd4
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
