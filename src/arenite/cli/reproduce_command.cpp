@@ -29,6 +29,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "arenite/cli/commands.hpp"
@@ -87,6 +88,34 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
     throw std::runtime_error(
         fmt::format("reproduce: cannot start {}: {}", args[0], std::strerror(err)));
   return pid;
+}
+
+/// How often reproduce prints where its running runs are.
+constexpr auto kProgressEvery = std::chrono::seconds(30);
+
+/// The last progress line a run wrote to its log (`[ucs] strain 0.8 %  stress ...`), without
+/// the label, or "starting" before the first one.
+std::string last_progress_line(const fs::path& log) {
+  std::ifstream in(log, std::ios::binary);
+  if (!in) return "starting";
+  in.seekg(0, std::ios::end);
+  const auto size = static_cast<std::streamoff>(in.tellg());
+  const std::streamoff tail = std::min<std::streamoff>(size, 4096);
+  in.seekg(size - tail);
+  std::string text(static_cast<std::size_t>(tail), '\0');
+  in.read(text.data(), tail);
+  std::string last;
+  std::size_t begin = 0;
+  while (begin < text.size()) {  // lines end in \n (a file) or \r (a terminal's rewrites)
+    std::size_t end = text.find_first_of("\r\n", begin);
+    if (end == std::string::npos) end = text.size();
+    const std::string line = text.substr(begin, end - begin);
+    if (line.size() > 2 && line[0] == '[') last = line;
+    begin = end + 1;
+  }
+  if (last.empty()) return "starting";
+  const auto close = last.find("] ");
+  return close == std::string::npos ? last : last.substr(close + 2);
 }
 
 std::optional<double> opt(const nlohmann::json& j, const char* k) {
@@ -161,6 +190,8 @@ int run_reproduce(const ReproduceOptions& o) {
     return key(jobs[a]) < key(jobs[b]);
   });
   std::map<pid_t, std::size_t> running;
+  std::size_t done = 0;
+  auto last_progress = std::chrono::steady_clock::now();
   while (!queue.empty() || !running.empty()) {
     while (!queue.empty() && static_cast<int>(running.size()) < o.jobs) {
       auto& j = jobs[queue.front()];
@@ -173,13 +204,31 @@ int run_reproduce(const ReproduceOptions& o) {
       queue.pop_front();
     }
     int status = 0;
-    const pid_t pid = waitpid(-1, &status, 0);
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
     if (pid < 0) break;
+    if (pid == 0) {  // still running: a progress line now and then
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_progress >= kProgressEvery) {
+        last_progress = now;
+        std::string line =
+            fmt::format("  [{:.1f} min] {}/{} runs done;",
+                        std::chrono::duration<double>(now - t0).count() / 60.0, done, jobs.size());
+        for (const auto& [p, idx] : running)
+          line += fmt::format(" {}: {};", jobs[idx].name,
+                              last_progress_line(out / "runs" / (jobs[idx].name + ".log")));
+        line.pop_back();
+        fmt::print("{}\n", line);
+        std::fflush(stdout);
+      }
+      continue;
+    }
     auto it = running.find(pid);
     if (it == running.end()) continue;
     auto& j = jobs[it->second];
     j.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-    fmt::print("  finished {} (exit {})\n", j.name, j.rc);
+    ++done;
+    fmt::print("  finished {} (exit {}), {}/{} done\n", j.name, j.rc, done, jobs.size());
     std::fflush(stdout);
     running.erase(it);
   }
