@@ -23,32 +23,37 @@
 #include "arenite/physics/parallel_bond_law.hpp"
 
 // Without AVX, GCC notes that passing 32-byte vectors by value changes the ABI: these
-// are inline functions of this file only, never an interface.
+// are inline functions of this file only, never an interface. GCC reports it where the
+// includer's translation unit ends, so the note stays off there too (this header is for
+// engine/simulation.cpp only).
 #if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"
 #endif
+
+// The helpers are always inlined: no out-of-line copy passes a vector by value.
+#define ARENITE_SIMD4_INLINE inline __attribute__((always_inline))
 
 namespace arenite::engine::simd4 {
 
 typedef double v4d __attribute__((vector_size(32)));
 typedef long long v4i __attribute__((vector_size(32)));
 
-inline v4d load4(const double* p) {
+ARENITE_SIMD4_INLINE v4d load4(const double* p) {
   v4d r;
   std::memcpy(&r, p, sizeof r);
   return r;
 }
-inline void store4(double* p, v4d v) {
+ARENITE_SIMD4_INLINE void store4(double* p, const v4d& v) {
   std::memcpy(p, &v, sizeof v);
 }
-inline v4d splat(double x) {
+ARENITE_SIMD4_INLINE v4d splat(double x) {
   return v4d{x, x, x, x};
 }
-inline v4d select(v4i m, v4d a, v4d b) {  // m ? a : b, lane-wise (m is 0 or −1)
+ARENITE_SIMD4_INLINE v4d select(const v4i& m, const v4d& a,
+                                const v4d& b) {  // m ? a : b, lane-wise (m is 0 or −1)
   return (v4d)(((v4i)a & m) | ((v4i)b & ~m));
 }
-inline v4d vsqrt(v4d x) {
+ARENITE_SIMD4_INLINE v4d vsqrt(const v4d& x) {
 #if defined(__AVX__)
   __m256d r = _mm256_sqrt_pd((__m256d)x);
   return (v4d)r;
@@ -56,13 +61,14 @@ inline v4d vsqrt(v4d x) {
   return v4d{std::sqrt(x[0]), std::sqrt(x[1]), std::sqrt(x[2]), std::sqrt(x[3])};
 #endif
 }
-inline v4d vabs(v4d x) {
+ARENITE_SIMD4_INLINE v4d vabs(const v4d& x) {
   return (v4d)((v4i)x & v4i{0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL,
                             0x7fffffffffffffffLL});
 }
 
 /// Rows r0..r3 (four doubles each) → columns c0..c3.
-inline void transpose(v4d r0, v4d r1, v4d r2, v4d r3, v4d& c0, v4d& c1, v4d& c2, v4d& c3) {
+ARENITE_SIMD4_INLINE void transpose(const v4d& r0, const v4d& r1, const v4d& r2, const v4d& r3,
+                                    v4d& c0, v4d& c1, v4d& c2, v4d& c3) {
   const v4d t0 = __builtin_shufflevector(r0, r1, 0, 4, 2, 6);
   const v4d t1 = __builtin_shufflevector(r0, r1, 1, 5, 3, 7);
   const v4d t2 = __builtin_shufflevector(r2, r3, 0, 4, 2, 6);
@@ -76,19 +82,19 @@ inline void transpose(v4d r0, v4d r1, v4d r2, v4d r3, v4d& c0, v4d& c1, v4d& c2,
 struct V3 {
   v4d x, y, z;
 };
-inline V3 operator+(const V3& a, const V3& b) {
+ARENITE_SIMD4_INLINE V3 operator+(const V3& a, const V3& b) {
   return {a.x + b.x, a.y + b.y, a.z + b.z};
 }
-inline V3 operator-(const V3& a, const V3& b) {
+ARENITE_SIMD4_INLINE V3 operator-(const V3& a, const V3& b) {
   return {a.x - b.x, a.y - b.y, a.z - b.z};
 }
-inline V3 operator*(v4d s, const V3& a) {
+ARENITE_SIMD4_INLINE V3 operator*(const v4d& s, const V3& a) {
   return {s * a.x, s * a.y, s * a.z};
 }
-inline v4d dot(const V3& a, const V3& b) {
+ARENITE_SIMD4_INLINE v4d dot(const V3& a, const V3& b) {
   return a.x * b.x + a.y * b.y + a.z * b.z;
 }
-inline V3 cross(const V3& a, const V3& b) {
+ARENITE_SIMD4_INLINE V3 cross(const V3& a, const V3& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 
@@ -249,7 +255,3 @@ inline bool bond_step4(const BondArrays& B, const BondConstants& C, std::uint32_
 }
 
 }  // namespace arenite::engine::simd4
-
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
