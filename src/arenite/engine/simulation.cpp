@@ -1629,7 +1629,7 @@ std::size_t Simulation::memory_bytes() const {
        bytes(bond_id_) + bytes(bond_broke_);
   b += bytes(pair_owner_start_) + bytes(pair_csr_start_) + bytes(bond_owner_start_) +
        bytes(bond_csr_start_) + bytes(wall_contacts_);
-  b += bytes(cracks_) + bytes(chunk_scratch_);
+  b += bytes(cracks_) + bytes(chunk_scratch_) + bytes(kin_);  // kin_: the packed mirror
   return b;
 }
 
