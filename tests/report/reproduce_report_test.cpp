@@ -81,13 +81,31 @@ TEST(PaperFindings, MissedFindingsSayNo) {
 TEST(PaperFindings, RunsWithoutAPeakAreNotStrengths) {
   const auto runs = study();
   const auto lines = check_paper_findings(runs, {});
-  // K = 1's 15 and 20 MPa runs hardened to the strain limit: the rise is not checked on them
-  EXPECT_THAT(lines, Contains(AllOf(HasSubstr("K = 1: not checked"),
-                                    HasSubstr("triaxial_15MPa_K1 has no peak"),
-                                    HasSubstr("triaxial_20MPa_K1 has no peak"))));
+  // K = 1's 15 and 20 MPa runs hardened to the strain limit: 10 → 15 MPa holds on the lower
+  // bound (350 > 210), 15 → 20 MPa cannot be decided (a bound before it)
+  EXPECT_THAT(lines, Contains(AllOf(HasSubstr("K = 1: undecided"),
+                                    HasSubstr("190.0, 210.0, ≥ 350.0, ≥ 410.0 MPa"))));
   EXPECT_THAT(lines, Not(Contains(AllOf(HasSubstr("rises with"), HasSubstr("K = 1: **")))));
+  // the UCS checks never use a run without a peak
+  auto no_peak_ucs = runs;
+  no_peak_ucs[0].peak_reached = false;
+  no_peak_ucs[0].stop_reason = "axial strain reached max_axial_strain = 0.03";
+  EXPECT_THAT(check_paper_findings(no_peak_ucs, {}),
+              Contains(AllOf(HasSubstr("not checked"), HasSubstr("ucs_K2.5 has no peak"))));
   const auto md = format_reproduce_report(runs, {}, {});
   EXPECT_THAT(md, HasSubstr("**no peak** (axial strain reached max_axial_strain = 0.03)"));
+}
+
+TEST(PaperFindings, ALowerBoundAboveAnExactPeakStillShowsTheRise) {
+  auto runs = study();
+  runs[5].peak_reached = false;  // K = 2.5, 20 MPa: ≥ 200 > 185 exact
+  runs[5].stop_reason = "axial strain reached max_axial_strain = 0.03";
+  EXPECT_THAT(check_paper_findings(runs, {}),
+              Contains(AllOf(HasSubstr("K = 2.5: **yes**"), HasSubstr("185.0, ≥ 200.0 MPa"))));
+  runs[5].peak_deviator_stress_mpa = 180;  // a bound below the exact 185 decides nothing
+  EXPECT_THAT(check_paper_findings(runs, {}), Contains(HasSubstr("K = 2.5: undecided")));
+  runs[5].peak_reached = true;  // an exact fall is a no
+  EXPECT_THAT(check_paper_findings(runs, {}), Contains(HasSubstr("K = 2.5: **no**")));
 }
 
 TEST(PaperFindings, AFailedUcsRunLeavesItsFindingsUnchecked) {

@@ -80,32 +80,61 @@ std::vector<std::string> check_paper_findings(const std::vector<ReproduceRun>& r
             ? fmt::format(" (onset at {:.1f} MPa)", *k25->dilation_onset_stress_mpa)
             : std::string()));
   }
+  // The rise with σ3, step by step. A run without a peak gives a lower bound of its
+  // strength: a step i-1 → i holds if q_i (exact or a lower bound) exceeds an exact q_{i-1};
+  // it cannot be decided when q_{i-1} is itself only a lower bound.
   for (const double k : {2.5, 1.0}) {
-    std::vector<double> q;
+    struct Q {
+      double value;
+      bool exact;
+    };
+    std::vector<Q> q;
     std::vector<std::string> missing;
     for (const double s3 : {5.0, 10.0, 15.0, 20.0}) {
       const auto name = fmt::format("triaxial_{:g}MPa_K{:g}", s3, k);
-      const auto* r = find(name);
+      const ReproduceRun* r = nullptr;
+      for (const auto& x : rows)
+        if (x.name == name && x.status == "ok") r = &x;
       if (r && r->peak_deviator_stress_mpa)
-        q.push_back(*r->peak_deviator_stress_mpa);
+        q.push_back({*r->peak_deviator_stress_mpa, r->peak_reached});
       else
         missing.push_back(why_missing(name));
     }
+    const std::string what =
+        fmt::format("triaxial peak deviator rises with σ3 (5 < 10 < 15 < 20 MPa), K = {:g}", k);
     if (!missing.empty()) {
       std::string m;
       for (const auto& x : missing) m += (m.empty() ? "" : "; ") + x;
-      out.push_back(fmt::format(
-          "triaxial peak deviator rises with σ3 (5 < 10 < 15 < 20 MPa), K = {:g}: not checked ({})",
-          k, m));
+      out.push_back(fmt::format("{}: not checked ({})", what, m));
       continue;
     }
-    bool rising = true;
-    for (std::size_t i = 1; i < q.size(); ++i) rising = rising && q[i] > q[i - 1];
-    out.push_back(
-        fmt::format("triaxial peak deviator rises with σ3 (5 < 10 < 15 < 20 MPa), K = {:g}: {} "
-                    "({:.1f}, {:.1f}, "
-                    "{:.1f}, {:.1f} MPa)",
-                    k, verdict(rising), q[0], q[1], q[2], q[3]));
+    bool falls = false, undecided = false;
+    for (std::size_t i = 1; i < q.size(); ++i) {
+      if (!q[i - 1].exact)
+        undecided = true;  // the strength before is only a lower bound
+      else if (q[i].value > q[i - 1].value)
+        continue;  // holds, whether q_i is exact or a lower bound
+      else if (q[i].exact)
+        falls = true;
+      else
+        undecided = true;  // a lower bound at or below q_{i-1} decides nothing
+    }
+    std::string values;
+    bool any_bound = false;
+    for (const auto& x : q) {
+      values += fmt::format("{}{}{:.1f}", values.empty() ? "" : ", ", x.exact ? "" : "≥ ", x.value);
+      any_bound = any_bound || !x.exact;
+    }
+    const std::string bounds =
+        any_bound ? "; ≥: no peak, the stress at the strain limit is a lower bound" : "";
+    if (falls)
+      out.push_back(fmt::format("{}: **no** ({} MPa{})", what, values, bounds));
+    else if (undecided)
+      out.push_back(fmt::format(
+          "{}: undecided ({} MPa{}: a step after a run without a peak cannot be decided)", what,
+          values, bounds));
+    else
+      out.push_back(fmt::format("{}: **yes** ({} MPa{})", what, values, bounds));
   }
   return out;
 }

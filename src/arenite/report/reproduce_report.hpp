@@ -53,8 +53,10 @@ struct ReproduceContext {
 /// triaxial_<σ3>MPa_K<k>): UCS, E and failure plane of K = 2.5 within the bands,
 /// K = 2.5 closer to the paper's UCS than K = 1, dilation before the UCS peak, and the
 /// triaxial peak deviator rising with σ3 for each K. One line per finding, each with a
-/// bold yes/no and the numbers; runs that failed or have no peak are not used, and a
-/// finding that cannot be checked says why.
+/// bold yes/no and the numbers; runs that failed or have no peak are not used as strengths
+/// (for the rise with σ3 a run without a peak is a lower bound: a step onto it holds when
+/// the bound exceeds the exact peak before it, otherwise it is "undecided"), and a finding
+/// that cannot be checked says why.
 std::vector<std::string> check_paper_findings(const std::vector<ReproduceRun>& runs,
                                               const PaperValues& paper);
 
