@@ -7,7 +7,9 @@
 // own outputs under DIR/runs/<name>/. The specimen is the builder's random clumped packing
 // of the paper's 38 x 90 mm cylinder (porosity 0.22, coordination 9; docs/specimen.md);
 // --quick uses a coarse one (kQuickGrains), the default kFullGrains; --set sample.KEY=V
-// passes builder keys, --specimen DIR reuses a saved specimen.
+// passes builder keys, --specimen DIR reuses a saved specimen. Runs start longest first;
+// a progress line every 30 s names each running run's state; the report gives wall and
+// CPU time with the machine's load.
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <omp.h>
