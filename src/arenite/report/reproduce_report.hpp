@@ -26,7 +26,8 @@ struct ReproduceRun {
   double cpu_s = 0;    ///< the run's process CPU time (performance.cpu_s)
   std::string status;  ///< "ok" or the failure
   /// false when the run stopped while still hardening (results.peak_reached): its "peak"
-  /// values are the last recorded ones, a lower bound, and no finding is checked on them
+  /// values are the last recorded ones, a lower bound: no finding uses them as a strength
+  /// (the rise with σ3 uses them as lower bounds, check_paper_findings)
   bool peak_reached = true;
   std::string stop_reason;
 };
