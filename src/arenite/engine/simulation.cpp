@@ -38,6 +38,35 @@ inline double sgn(double x) {
   return (x > 0.0) - (x < 0.0);
 }
 
+/// Local non-viscous damping force, −α·|F_k|·sgn(v_k) per component (docs/physics.md §4).
+inline Vec3 local_damping(const Vec3& f, const Vec3& v, double alpha) {
+  Vec3 fd;
+  for (int k = 0; k < 3; ++k) fd[k] = -alpha * std::fabs(f[k]) * sgn(v[k]);
+  return fd;
+}
+
+/// One central-difference velocity step of a scalar mass (or moment of inertia) m under
+/// the load f and its local damping (docs/physics.md §4): v_new, the mid-step velocity and
+/// the damping force, whose work is −damping·v_avg·dt.
+struct DampedStep {
+  Vec3 v_new, v_avg, damping;
+};
+inline DampedStep damped_step(const Vec3& v, const Vec3& f, double m, double dt, double alpha) {
+  const Vec3 fd = local_damping(f, v, alpha);
+  const Vec3 v_new = v + (f + fd) * (dt / m);
+  return {v_new, 0.5 * (v + v_new), fd};
+}
+
+/// Adds to (f, t) the other sides of grain g's interactions, which their owners left in
+/// g's slots `other[2e]` (force), `other[2e + 1]` (torque) for e in [csr[g], csr[g + 1]).
+inline void add_other_sides(const std::uint32_t* csr, const Vec3* other, std::size_t g, Vec3& f,
+                            Vec3& t) {
+  for (std::uint32_t e = csr[g]; e < csr[g + 1]; ++e) {
+    f += other[2 * e];
+    t += other[2 * e + 1];
+  }
+}
+
 std::string vec_str(const Vec3& v) {
   return fmt::format("({:.6g}, {:.6g}, {:.6g}) m", v.x(), v.y(), v.z());
 }
@@ -1135,14 +1164,8 @@ void Simulation::integrate() {
     for (std::size_t g = begin; g < end; ++g) {
       Vec3 f = force[g];
       Vec3 t = torque[g];
-      for (std::uint32_t e = pcsr[g]; e < pcsr[g + 1]; ++e) {
-        f += pother[2 * e];
-        t += pother[2 * e + 1];
-      }
-      for (std::uint32_t e = bcsr[g]; e < bcsr[g + 1]; ++e) {
-        f += bother[2 * e];
-        t += bother[2 * e + 1];
-      }
+      add_other_sides(pcsr, pother, g, f, t);
+      add_other_sides(bcsr, bother, g, f, t);
       force[g] = f;
       torque[g] = t;
       Vec3 v = vel[g];
@@ -1151,22 +1174,16 @@ void Simulation::integrate() {
         ext -= (f - fext[g] - mass[g] * gravity).dot(v) * dt + t.dot(w) * dt;
       } else {
         const double m = mass[g] * scale;
-        Vec3 fd;
-        for (int k = 0; k < 3; ++k) fd[k] = -alpha * std::fabs(f[k]) * sgn(v[k]);
-        const Vec3 v_new = v + (f + fd) * (dt / m);
-        const Vec3 v_avg = 0.5 * (v + v_new);
-        damp -= fd.dot(v_avg) * dt;
-        ext += (fext[g] + mass[g] * gravity).dot(v_avg) * dt;
-        v = v_new;
-        kin += 0.5 * m * v_avg.squaredNorm();
+        const DampedStep tr = damped_step(v, f, m, dt, alpha);
+        damp -= tr.damping.dot(tr.v_avg) * dt;
+        ext += (fext[g] + mass[g] * gravity).dot(tr.v_avg) * dt;
+        v = tr.v_new;
+        kin += 0.5 * m * tr.v_avg.squaredNorm();
         const double I = inertia[g].x() * scale;
-        Vec3 td;
-        for (int k = 0; k < 3; ++k) td[k] = -alpha * std::fabs(t[k]) * sgn(w[k]);
-        const Vec3 w_new = w + (t + td) * (dt / I);
-        const Vec3 w_avg = 0.5 * (w + w_new);
-        damp -= td.dot(w_avg) * dt;
-        w = w_new;
-        kin += 0.5 * I * w_avg.squaredNorm();
+        const DampedStep rot = damped_step(w, t, I, dt, alpha);
+        damp -= rot.damping.dot(rot.v_avg) * dt;
+        w = rot.v_new;
+        kin += 0.5 * I * rot.v_avg.squaredNorm();
       }
       const Vec3 x = pos[g] + v * dt;
       vel[g] = v;
@@ -1198,14 +1215,8 @@ void Simulation::integrate() {
         Vec3 f = grain_force_[g];
         Vec3 t = grain_torque_[g];
         // read in sequence: the owners left them in this grain's slots
-        for (std::uint32_t e = pair_csr_start_[g]; e < pair_csr_start_[g + 1]; ++e) {
-          f += pair_other_[2 * e];
-          t += pair_other_[2 * e + 1];
-        }
-        for (std::uint32_t e = bond_csr_start_[g]; e < bond_csr_start_[g + 1]; ++e) {
-          f += bond_other_[2 * e];
-          t += bond_other_[2 * e + 1];
-        }
+        add_other_sides(pair_csr_start_.data(), pair_other_.data(), g, f, t);
+        add_other_sides(bond_csr_start_.data(), bond_other_.data(), g, f, t);
         grain_force_[g] = f;
         grain_torque_[g] = t;
         const std::uint32_t s0 = grain_first_sphere_[g], ns = grain_nsph_[g];
@@ -1216,29 +1227,20 @@ void Simulation::integrate() {
                  t.dot(grain_angvel_[g]) * dt;
         } else {
           const double m = grain_mass_[g] * scale;
-          Vec3 v = grain_vel_[g];
-          Vec3 fd;
-          for (int k = 0; k < 3; ++k) fd[k] = -alpha * std::fabs(f[k]) * sgn(v[k]);
-          const Vec3 v_new = v + (f + fd) * (dt / m);
-          const Vec3 v_avg = 0.5 * (v + v_new);
-          damp -= fd.dot(v_avg) * dt;
-          ext += (grain_fext_[g] + grain_mass_[g] * gravity).dot(v_avg) * dt;
-          grain_vel_[g] = v_new;
-          kin += 0.5 * m * v_avg.squaredNorm();
+          const DampedStep tr = damped_step(grain_vel_[g], f, m, dt, alpha);
+          damp -= tr.damping.dot(tr.v_avg) * dt;
+          ext += (grain_fext_[g] + grain_mass_[g] * gravity).dot(tr.v_avg) * dt;
+          grain_vel_[g] = tr.v_new;
+          kin += 0.5 * m * tr.v_avg.squaredNorm();
           if (ns == 1) {
             const double I = grain_inertia_[g].x() * scale;
-            const Vec3 w = grain_angvel_[g];
-            Vec3 td;
-            for (int k = 0; k < 3; ++k) td[k] = -alpha * std::fabs(t[k]) * sgn(w[k]);
-            const Vec3 w_new = w + (t + td) * (dt / I);
-            const Vec3 w_avg = 0.5 * (w + w_new);
-            damp -= td.dot(w_avg) * dt;
-            grain_angvel_[g] = w_new;
-            kin += 0.5 * I * w_avg.squaredNorm();
+            const DampedStep rot = damped_step(grain_angvel_[g], t, I, dt, alpha);
+            damp -= rot.damping.dot(rot.v_avg) * dt;
+            grain_angvel_[g] = rot.v_new;
+            kin += 0.5 * I * rot.v_avg.squaredNorm();
           } else {
             const Vec3 w = grain_angvel_[g];
-            Vec3 td;
-            for (int k = 0; k < 3; ++k) td[k] = -alpha * std::fabs(t[k]) * sgn(w[k]);
+            const Vec3 td = local_damping(t, w, alpha);
             const Vec3 tt = t + td;
             const Vec3 L_old = grain_angmom_[g];
             const Vec3 L_new = L_old + tt * dt;
