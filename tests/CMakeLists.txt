@@ -16,6 +16,8 @@ foreach(dir ${ARENITE_TEST_DIRS})
         set(stage_lib arenite_core)
       endif()
       target_link_libraries(test_${stage} PRIVATE ${stage_lib} GTest::gtest_main GTest::gmock)
+      # tests/support/: helpers shared by the suites (no *_test.cpp there, so no suite)
+      target_include_directories(test_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
       target_compile_definitions(test_${stage} PRIVATE
         ARENITE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
         ARENITE_BINARY="$<TARGET_FILE:arenite>")

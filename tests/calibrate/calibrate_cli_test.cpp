@@ -13,26 +13,16 @@
 #include <sstream>
 #include <string>
 
+#include "support/cli_scratch.hpp"
+
 namespace {
 namespace fs = std::filesystem;
 
+using arenite::testing_support::read_text;
+using arenite::testing_support::run_shell;
+
 fs::path scratch() {
-  static const fs::path dir =
-      fs::temp_directory_path() / ("arenite_calibrate_tests_" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
-
-int run_shell(const std::string& cmd) {
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return arenite::testing_support::process_scratch_dir("arenite_calibrate_tests_");
 }
 
 const fs::path kExamples = fs::path(ARENITE_TEST_DATA_DIR) / ".." / "examples";
@@ -75,7 +65,7 @@ Outcome calibrate(const fs::path& calib, const fs::path& out, const std::string&
   const fs::path log = out.string() + ".log";
   const int rc = run_shell(std::string(ARENITE_BINARY) + " calibrate " + calib.string() +
                            " --out " + out.string() + " " + args + " > " + log.string() + " 2>&1");
-  return {rc, read(log)};
+  return {rc, read_text(log)};
 }
 
 const char* kTargets = R"(
@@ -203,15 +193,15 @@ tolerance = 0.04
   ASSERT_EQ(j["verification"].size(), 2u);
   for (const auto& v : j["verification"])
     EXPECT_TRUE(v["within_tolerance"].get<bool>()) << v.dump();
-  const std::string mat = read(out / "material.toml");
+  const std::string mat = read_text(out / "material.toml");
   EXPECT_NE(mat.find("contact_modulus_gpa = "), std::string::npos);
-  EXPECT_NE(read(out / "run-ucs.toml").find("file = \"material.toml\""), std::string::npos);
-  const std::string csv = read(out / "iterations.csv");
+  EXPECT_NE(read_text(out / "run-ucs.toml").find("file = \"material.toml\""), std::string::npos);
+  const std::string csv = read_text(out / "iterations.csv");
   EXPECT_EQ(csv.rfind("simulation,evaluation,role,test,modulus_scale,strength_scale", 0), 0u)
       << csv;
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'),
             static_cast<long>(j["simulations"].get<std::size_t>()) + 1);
-  EXPECT_NE(read(out / "report.md").find("status: converged"), std::string::npos);
+  EXPECT_NE(read_text(out / "report.md").find("status: converged"), std::string::npos);
   EXPECT_TRUE(fs::exists(out / "plots" / "convergence.png") || !j["notes"].empty());
 }
 
@@ -223,7 +213,8 @@ TEST(CalibrateCli, ARunThatStopsBeforeItsPeakIsReRunWithALargerStrainLimit) {
   std::ofstream(dir / "ucs_short.toml")
       << "[material]\nfile = \""
       << fs::absolute(kExamples / "materials" / "niger-delta-sandstone.toml").string()
-      << "\"\n[sample]\npacking = \"lattice\"\ngrains = 300\n[test]\ntype = \"ucs\"\nmax_axial_strain = 0.005\n";
+      << "\"\n[sample]\npacking = \"lattice\"\ngrains = 300\n[test]\ntype = "
+         "\"ucs\"\nmax_axial_strain = 0.005\n";
   const auto calib = write_calibration("rerun", R"(grains = 300
 max_simulations = 3
 verify = false

@@ -12,19 +12,15 @@
 #include <sstream>
 #include <string>
 
+#include "support/cli_scratch.hpp"
+
 namespace {
 namespace fs = std::filesystem;
 
-fs::path scratch() {
-  static const fs::path dir =
-      fs::temp_directory_path() / ("arenite_lab_tests_" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
+using arenite::testing_support::run_shell;
 
-int run_shell(const std::string& cmd) {
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+fs::path scratch() {
+  return arenite::testing_support::process_scratch_dir("arenite_lab_tests_");
 }
 
 fs::path write_config(const std::string& name, const std::string& text) {

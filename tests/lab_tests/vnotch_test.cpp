@@ -18,6 +18,7 @@
 #include "arenite/lab_tests/lattice_block.hpp"
 #include "arenite/lab_tests/lattice_cylinder.hpp"
 #include "arenite/lab_tests/run_lab_test.hpp"
+#include "support/cli_scratch.hpp"
 
 namespace fs = std::filesystem;
 namespace al = arenite::lab_tests;
@@ -25,10 +26,7 @@ namespace al = arenite::lab_tests;
 namespace {
 
 fs::path scratch() {
-  static const fs::path dir =
-      fs::temp_directory_path() / ("arenite_vnotch_tests_" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  return dir;
+  return arenite::testing_support::process_scratch_dir("arenite_vnotch_tests_");
 }
 
 fs::path write_config(const std::string& name, const std::string& text) {
