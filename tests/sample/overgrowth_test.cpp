@@ -61,18 +61,31 @@ GrainSpheres jammed(const SpecimenGeometry& geom, std::size_t n, std::uint64_t s
   return GrainSpheres{p.centres, p.radii};
 }
 
+double smallest_core_radius(const GrainSpheres& w) {
+  double r_min = 1e9;
+  for (const auto& v : w.radii) r_min = std::min(r_min, v[0]);
+  return r_min;
+}
+
+/// Growth down to the porosity target with members of 0.5–1 × the smallest core radius
+/// r_min, centres within the core radius + 0.8 × their own.
+OvergrowthOptions growth_options(double r_min, double target_porosity, int max_spheres_per_grain,
+                                 std::uint64_t seed) {
+  OvergrowthOptions o;
+  o.target_porosity = target_porosity;
+  o.min_member_radius_m = 0.5 * r_min;
+  o.max_spheres_per_grain = max_spheres_per_grain;
+  o.member_reach = 0.8;
+  o.seed = seed;
+  return o;
+}
+
 TEST(Overgrowth, FillsPoresToTheTargetWithoutNewOverlaps) {
   const CuboidSpecimen box(CuboidDimensions{0.018, 0.018, 0.018});
   GrainSpheres w = jammed(box, 500, 3);
-  double r_min = 1e9;
-  for (const auto& v : w.radii) r_min = std::min(r_min, v[0]);
+  const double r_min = smallest_core_radius(w);
   const GrainSpheres before = w;
-  OvergrowthOptions o;
-  o.target_porosity = 0.33;
-  o.min_member_radius_m = 0.5 * r_min;
-  o.max_spheres_per_grain = 8;
-  o.member_reach = 0.8;
-  o.seed = 5;
+  const OvergrowthOptions o = growth_options(r_min, 0.33, 8, 5);
   const OvergrowthResult res = grow_overgrowth(box, w, o);
   EXPECT_GT(res.porosity_start, 0.38);
   EXPECT_TRUE(res.reached);
@@ -119,12 +132,7 @@ TEST(Overgrowth, VolumeCapsKeepTheGrainRadiusRatio) {
     r_min = std::min(r_min, v[0]), r_max = std::max(r_max, v[0]);
     v0.push_back(4.0 / 3.0 * kPi * v[0] * v[0] * v[0]);
   }
-  OvergrowthOptions o;
-  o.target_porosity = 0.33;
-  o.min_member_radius_m = 0.5 * r_min;
-  o.max_spheres_per_grain = 8;
-  o.member_reach = 0.8;
-  o.seed = 5;
+  OvergrowthOptions o = growth_options(r_min, 0.33, 8, 5);
   o.grain_volume_m3 = v0;
   const OvergrowthResult res = grow_overgrowth(box, w, o);
   EXPECT_TRUE(res.reached);
@@ -165,15 +173,9 @@ TEST(Overgrowth, UnreachableTargetStopsUnreached) {
 TEST(Overgrowth, SameSeedSameBitsWithAnyThreadCountOtherSeedOther) {
   const CuboidSpecimen box(CuboidDimensions{0.012, 0.012, 0.012});
   const GrainSpheres start = jammed(box, 150, 4);
-  double r_min = 1e9;
-  for (const auto& v : start.radii) r_min = std::min(r_min, v[0]);
-  OvergrowthOptions o;
-  o.target_porosity = 0.30;
-  o.min_member_radius_m = 0.5 * r_min;
-  o.max_spheres_per_grain = 6;
-  o.member_reach = 0.8;
+  const double r_min = smallest_core_radius(start);
+  OvergrowthOptions o = growth_options(r_min, 0.30, 6, 9);
   o.clearance_m = 0.01 * r_min;
-  o.seed = 9;
   const int threads = omp_get_max_threads();
   GrainSpheres a = start, b = start, c = start;
   omp_set_num_threads(1);
@@ -204,14 +206,7 @@ TEST(Overgrowth, SameSeedSameBitsWithAnyThreadCountOtherSeedOther) {
 TEST(Overgrowth, MoreCandidatesNeedFewerMembers) {
   const CuboidSpecimen box(CuboidDimensions{0.012, 0.012, 0.012});
   const GrainSpheres start = jammed(box, 150, 6);
-  double r_min = 1e9;
-  for (const auto& v : start.radii) r_min = std::min(r_min, v[0]);
-  OvergrowthOptions o;
-  o.target_porosity = 0.30;
-  o.min_member_radius_m = 0.5 * r_min;
-  o.max_spheres_per_grain = 12;
-  o.member_reach = 0.8;
-  o.seed = 3;
+  OvergrowthOptions o = growth_options(smallest_core_radius(start), 0.30, 12, 3);
   GrainSpheres few = start, many = start;
   o.directions = 16;
   o.candidate_radii = 3;
