@@ -563,21 +563,31 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
           st.consolidation_steps, steps_per_s);
     } else {
       const auto& p = st.curve.back();
+      // Time left: an estimate (before the peak: a peak near 1.6 σ̄c/E or 1.3 × the strain
+      // so far, then the post-peak strain) and, while the stress still rises, the bound
+      // set by max_axial_strain (a hardening triaxial runs to it).
       const double peak_strain = st.curve[st.peak_index].axial_strain;
-      const double end_strain = std::min(
-          in.test.max_axial_strain,
-          st.stop_rule_armed && p.deviator_stress_pa < st.peak_deviator_pa
-              ? peak_strain + (in.test.post_peak_axial_strain > 0 ? in.test.post_peak_axial_strain
-                                                                  : 0.3 * peak_strain)
-              : std::max(1.6 * strain_ref, 1.3 * p.axial_strain));
-      const double steps_left =
-          std::max(0.0, end_strain - p.axial_strain) / (st.strain_rate_per_s * s.timestep());
+      const bool past_peak = st.stop_rule_armed && p.deviator_stress_pa < st.peak_deviator_pa;
+      const double post = in.test.post_peak_axial_strain;
+      const double expected_peak_strain =
+          past_peak ? peak_strain : std::max(1.6 * strain_ref, 1.3 * p.axial_strain);
+      const double end_strain =
+          std::min(in.test.max_axial_strain,
+                   expected_peak_strain + (post > 0 ? post : 0.3 * expected_peak_strain));
+      const double strain_per_s =
+          steps_per_s > 0 ? steps_per_s * st.strain_rate_per_s * s.timestep() : 0.0;
+      auto time_to = [&](double strain) {
+        return strain_per_s > 0 ? std::max(0.0, strain - p.axial_strain) / strain_per_s : -1.0;
+      };
+      std::string left = "~" + format_duration(time_to(end_strain)) + " left";
+      if (!past_peak && in.test.max_axial_strain > 1.2 * end_strain)
+        left += " (at most " + format_duration(time_to(in.test.max_axial_strain)) + ")";
       line = fmt::format(
           "[{}] strain {:.3f} %  stress {:.1f} MPa (peak {:.1f})  cracks {}T/{}S  {:.3g} steps/s  "
-          "~{} left",
+          "{}",
           label, 100 * p.axial_strain, p.axial_stress_pa * 1e-6,
           (st.peak_deviator_pa + p.confining_stress_pa) * 1e-6, p.cracks_tensile, p.cracks_shear,
-          steps_per_s, format_duration(steps_per_s > 0 ? steps_left / steps_per_s : -1));
+          steps_per_s, left);
     }
     std::fprintf(stderr, tty ? "\r%-110s" : "%s\n", line.c_str());
     std::fflush(stderr);
@@ -971,8 +981,7 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
   summary["performance"] = {
       {"wall_s", wall_s},
       {"cpu_s", static_cast<double>(std::clock()) / CLOCKS_PER_SEC},  // this process, all threads
-      {"load_average_1min_at_end",
-       load_1min >= 0 ? nlohmann::json(load_1min) : nlohmann::json()},
+      {"load_average_1min_at_end", load_1min >= 0 ? nlohmann::json(load_1min) : nlohmann::json()},
       {"stepping_wall_s", loop_s},
       {"particle_steps_per_s", loop_s > 0 ? static_cast<double>(sim.grain_count()) *
                                                 static_cast<double>(steps - steps_at_entry) / loop_s
