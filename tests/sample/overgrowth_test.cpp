@@ -67,8 +67,8 @@ double smallest_core_radius(const GrainSpheres& w) {
   return r_min;
 }
 
-/// Growth down to the porosity target with members of 0.5–1 × the smallest core radius
-/// r_min, centres within the core radius + 0.8 × their own.
+/// Growth down to the porosity target with members from 0.5 × the smallest core radius
+/// r_min up to the grain's own core, centres within the core radius + 0.8 × their own.
 OvergrowthOptions growth_options(double r_min, double target_porosity, int max_spheres_per_grain,
                                  std::uint64_t seed) {
   OvergrowthOptions o;
