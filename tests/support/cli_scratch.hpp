@@ -11,28 +11,34 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <system_error>
 
 namespace arenite::testing_support {
 
-/// `<temp>/<prefix><pid>`, created on first use.
+/// `<temp>/<prefix><pid>`, created on first use; one folder per prefix (two suites of one
+/// test executable keep their own).
 inline std::filesystem::path process_scratch_dir(const std::string& prefix) {
-  struct Scratch {
-    std::filesystem::path dir;
-    ~Scratch() {
+  struct Scratches {
+    std::map<std::string, std::filesystem::path> dirs;
+    ~Scratches() {
       // runs at exit, before GoogleTest's own singleton goes (it was made first)
-      if (::testing::UnitTest::GetInstance()->Passed()) {
+      if (!::testing::UnitTest::GetInstance()->Passed()) return;
+      for (const auto& [name, dir] : dirs) {
         std::error_code ec;
         std::filesystem::remove_all(dir, ec);
       }
     }
   };
-  static const Scratch scratch{std::filesystem::temp_directory_path() /
-                               (prefix + std::to_string(::getpid()))};
-  std::filesystem::create_directories(scratch.dir);
-  return scratch.dir;
+  static Scratches scratches;
+  const auto& dir = scratches.dirs
+                        .try_emplace(prefix, std::filesystem::temp_directory_path() /
+                                                 (prefix + std::to_string(::getpid())))
+                        .first->second;
+  std::filesystem::create_directories(dir);
+  return dir;
 }
 
 /// The exit status of `sh -c cmd`, or −1 if it did not exit normally.
