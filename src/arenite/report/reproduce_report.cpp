@@ -30,10 +30,11 @@ std::vector<std::string> check_paper_findings(const std::vector<ReproduceRun>& r
   std::vector<std::string> out;
   const double ucs = paper.ucs_mpa, e = paper.youngs_modulus_gpa,
                plane = paper.failure_plane_angle_deg;
-  // a run whose findings can be checked: it finished and its curve has a peak
-  auto find = [&](const std::string& name) -> const ReproduceRun* {
+  // a run whose findings can be checked: it finished and (unless `need_peak` is false, for
+  // a lower bound) its curve has a peak
+  auto find = [&](const std::string& name, bool need_peak = true) -> const ReproduceRun* {
     for (const auto& r : rows)
-      if (r.name == name && r.status == "ok" && r.peak_reached) return &r;
+      if (r.name == name && r.status == "ok" && (r.peak_reached || !need_peak)) return &r;
     return nullptr;
   };
   auto why_missing = [&](const std::string& name) -> std::string {
@@ -92,9 +93,7 @@ std::vector<std::string> check_paper_findings(const std::vector<ReproduceRun>& r
     std::vector<std::string> missing;
     for (const double s3 : {5.0, 10.0, 15.0, 20.0}) {
       const auto name = fmt::format("triaxial_{:g}MPa_K{:g}", s3, k);
-      const ReproduceRun* r = nullptr;
-      for (const auto& x : rows)
-        if (x.name == name && x.status == "ok") r = &x;
+      const auto* r = find(name, /*need_peak=*/false);
       if (r && r->peak_deviator_stress_mpa)
         q.push_back({*r->peak_deviator_stress_mpa, r->peak_reached});
       else
@@ -127,14 +126,12 @@ std::vector<std::string> check_paper_findings(const std::vector<ReproduceRun>& r
     }
     const std::string bounds =
         any_bound ? "; ≥: no peak, the stress at the strain limit is a lower bound" : "";
-    if (falls)
-      out.push_back(fmt::format("{}: **no** ({} MPa{})", what, values, bounds));
-    else if (undecided)
+    if (undecided && !falls)
       out.push_back(fmt::format(
           "{}: undecided ({} MPa{}: a step after a run without a peak cannot be decided)", what,
           values, bounds));
     else
-      out.push_back(fmt::format("{}: **yes** ({} MPa{})", what, values, bounds));
+      out.push_back(fmt::format("{}: {} ({} MPa{})", what, verdict(!falls), values, bounds));
   }
   return out;
 }
