@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
 #include "support/cli_scratch.hpp"
@@ -167,9 +166,8 @@ progress = "off"
   bool noted = false;
   for (const auto& n : j["notes"]) noted = noted || n.get<std::string>().find("no peak") == 0;
   EXPECT_TRUE(noted) << j["notes"];
-  std::stringstream ss;
-  ss << std::ifstream(log).rdbuf();
-  EXPECT_NE(ss.str().find("[sample] built: 400 grains"), std::string::npos) << ss.str();
+  const std::string log_text = arenite::testing_support::read_text(log);
+  EXPECT_NE(log_text.find("[sample] built: 400 grains"), std::string::npos) << log_text;
   // the builder's keys are refused with the lattice, and an unreachable target before any output
   const fs::path bad = scratch() / "random_bad";
   EXPECT_EQ(run_shell(std::string(ARENITE_BINARY) + " run " + cfg.string() + " --out " +
