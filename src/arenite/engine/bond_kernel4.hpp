@@ -105,14 +105,14 @@ struct BondArrays {
   const GrainKin* kin;
   const std::uint32_t *a, *b, *slot;
   const std::uint8_t* intact;
-  const double *sigma_c, *tau_c;
+  const double *sigma_c, *tau_c, *radius;
   physics::BondState* state;
   Vec3* other;          ///< [2 slot]: force on the non-owner grain, [2 slot + 1]: torque
   std::uint8_t* broke;  ///< 1 tensile, 2 shear
 };
 
 struct BondConstants {
-  double dt, bond_modulus, bond_lambda, inv_stiffness_ratio;
+  double dt, bond_modulus, inv_stiffness_ratio;
 };
 
 /// Bonds k0 .. k0 + count − 1 (count 1..4). own[2 i], own[2 i + 1]: force and torque on
@@ -153,6 +153,7 @@ inline bool bond_step4(const BondArrays& B, const BondConstants& C, std::uint32_
             bm.z);
   const v4d sigma_c{B.sigma_c[k[0]], B.sigma_c[k[1]], B.sigma_c[k[2]], B.sigma_c[k[3]]};
   const v4d tau_c{B.tau_c[k[0]], B.tau_c[k[1]], B.tau_c[k[2]], B.tau_c[k[3]]};
+  const v4d R{B.radius[k[0]], B.radius[k[1]], B.radius[k[2]], B.radius[k[3]]};
 
   // geometry: n from a to b, bond centre at la from a (lb from b)
   const V3 d = xb - xa;
@@ -167,8 +168,6 @@ inline bool bond_step4(const BondArrays& B, const BondConstants& C, std::uint32_
   const V3 v = (vb - va) - cross(lb * wb + la * wa, n);
   const V3 w_rel = wb - wa;
   // section (BondSection::of_radius) and stiffnesses from the radii
-  const v4d rmin = select(rb < ra, rb, ra);
-  const v4d R = C.bond_lambda * rmin;
   const v4d area = physics::kPi * R * R;
   const v4d inertia = 0.25 * physics::kPi * R * R * R * R;
   const v4d polar = 0.5 * physics::kPi * R * R * R * R;

@@ -207,8 +207,8 @@ std::uint32_t Simulation::add_grain(const GrainSpec& spec) {
   return g;
 }
 
-std::uint32_t Simulation::add_bond(std::uint32_t sa, std::uint32_t sb, double sigma_c,
-                                   double tau_c) {
+std::uint32_t Simulation::add_bond(std::uint32_t sa, std::uint32_t sb, double sigma_c, double tau_c,
+                                   double radius_m) {
   if (sa >= sphere_count() || sb >= sphere_count()) {
     throw std::invalid_argument(fmt::format("bond between spheres {} and {}: only {} spheres exist",
                                             sa, sb, sphere_count()));
@@ -220,12 +220,19 @@ std::uint32_t Simulation::add_bond(std::uint32_t sa, std::uint32_t sb, double si
     throw std::invalid_argument(
         fmt::format("bond strengths must be finite and > 0 (got {} / {} Pa)", sigma_c, tau_c));
   }
+  if (!(std::isfinite(radius_m) && radius_m >= 0.0)) {
+    throw std::invalid_argument(
+        fmt::format("bond radius must be finite and >= 0 (got {} m)", radius_m));
+  }
   bond_id_.push_back(static_cast<std::uint32_t>(bond_a_.size()));
   bond_a_.push_back(sa);
   bond_b_.push_back(sb);
   bond_intact_.push_back(1);
   bond_sigma_c_.push_back(sigma_c);
   bond_tau_c_.push_back(tau_c);
+  bond_radius_.push_back(radius_m > 0.0 ? radius_m
+                                        : material_.bond_radius_multiplier *
+                                              std::min(sphere_rad_[sa], sphere_rad_[sb]));
   bond_state_.push_back({});
   bond_slot_.push_back(static_cast<std::uint32_t>(bond_other_.size() / 2));
   bond_other_.push_back(Vec3::Zero());
@@ -236,6 +243,34 @@ std::uint32_t Simulation::add_bond(std::uint32_t sa, std::uint32_t sb, double si
   bond_csr_start_.clear();
   dt_set_ = false;
   return static_cast<std::uint32_t>(bond_a_.size() - 1);
+}
+
+std::size_t Simulation::adopt_overlaps_as_reference() {
+  rebuild_neighbours();
+  std::size_t adopted = 0;
+  for (std::size_t k = 0; k < pair_a_.size(); ++k) {
+    const std::uint32_t a = pair_a_[k], b = pair_b_[k];
+    const double overlap =
+        sphere_rad_[a] + sphere_rad_[b] - (sphere_pos_[b] - sphere_pos_[a]).norm();
+    pair_ref_overlap_[k] = overlap > 0.0 ? overlap : 0.0;
+    if (overlap > 0.0) {
+      pair_live_[k] = 1;
+      ++adopted;
+    }
+  }
+  return adopted;
+}
+
+std::size_t Simulation::remove_all_bonds() {
+  const std::size_t removed = intact_bonds_;
+  if (options_.track_energy && energy_started_) energy_.bond_breakage += bond_strain_energy();
+  for (std::size_t k = 0; k < bond_a_.size(); ++k) {
+    bond_intact_[k] = 0;
+    bond_state_[k] = {};
+  }
+  for (auto& o : bond_other_) o.setZero();
+  intact_bonds_ = 0;
+  return removed;
 }
 
 std::size_t Simulation::add_plane_wall(const model::PlaneWall& wall) {
@@ -372,8 +407,9 @@ void Simulation::rebuild_neighbours() {
       std::sort(new_b.begin() + count[i], new_b.begin() + count[i + 1]);
     }
   });
-  // carry the shear history of pairs that survive (both lists sorted by (a, b))
+  // carry the shear history and δ⁰ of pairs that survive (both lists sorted by (a, b))
   std::vector<Vec3> new_shear(npairs, Vec3::Zero());
+  std::vector<double> new_ref(npairs, 0.0);
   {
     std::size_t o = 0;
     for (std::size_t k = 0; k < npairs && o < pair_a_.size(); ++k) {
@@ -383,18 +419,21 @@ void Simulation::rebuild_neighbours() {
       }
       if (o < pair_a_.size() && pair_a_[o] == new_a[k] && pair_b_[o] == new_b[k]) {
         new_shear[k] = pair_shear_[o];
+        new_ref[k] = pair_ref_overlap_[o];
       }
     }
   }
   pair_a_.swap(new_a);
   pair_b_.swap(new_b);
   pair_shear_.swap(new_shear);
+  pair_ref_overlap_.swap(new_ref);
   pair_other_.assign(2 * npairs, Vec3::Zero());
   pair_slot_.clear();
   pair_fn_.assign(npairs, 0.0);
-  // a carried shear history must be cleared if the pair is apart at the next step
+  // a carried shear history or δ⁰ must be cleared if the pair is apart at the next step
   pair_live_.resize(npairs);
-  for (std::size_t k = 0; k < npairs; ++k) pair_live_[k] = pair_shear_[k].squaredNorm() > 0.0;
+  for (std::size_t k = 0; k < npairs; ++k)
+    pair_live_[k] = pair_shear_[k].squaredNorm() > 0.0 || pair_ref_overlap_[k] > 0.0;
 
   // wall candidates, sorted by (wall, sphere), history carried over
   std::vector<WallContact> walls;
@@ -531,6 +570,7 @@ void Simulation::sort_bonds() {
   permute(bond_intact_, idx);
   permute(bond_sigma_c_, idx);
   permute(bond_tau_c_, idx);
+  permute(bond_radius_, idx);
   permute(bond_state_, idx);
   std::vector<std::uint32_t> idx2(2 * nb);
   for (std::size_t k = 0; k < nb; ++k) {
@@ -623,6 +663,7 @@ void Simulation::resort_spatially() {
   permute(pair_a_, idx);
   permute(pair_b_, idx);
   permute(pair_shear_, idx);
+  permute(pair_ref_overlap_, idx);
   for (auto& c : wall_contacts_) c.sphere = old_to_new_sphere[c.sphere];
   std::sort(wall_contacts_.begin(), wall_contacts_.end(),
             [](const WallContact& x, const WallContact& y) {
@@ -707,7 +748,6 @@ void Simulation::compute_forces() {
   const double beta = material_.contact_damping_ratio;
   const bool energy = options_.track_energy;
   const double bond_modulus = material_.bond_modulus_pa;
-  const double bond_lambda = material_.bond_radius_multiplier;
   const std::size_t ng = grain_count();
   const Vec3 gravity = options_.gravity;
   // contact strain, friction, dashpot, max overlap ratio, its pair, a bond broke
@@ -733,8 +773,10 @@ void Simulation::compute_forces() {
         const double rsum = ra + rb;
         const double dist2 = d.squaredNorm();
         if (dist2 >= rsum * rsum) {
+          // apart: the pair forgets its history and its δ⁰
           if (pair_live_[k]) {
             pair_shear_[k].setZero();
+            pair_ref_overlap_[k] = 0.0;
             pair_other_[2 * pair_slot_[k]].setZero();
             pair_other_[2 * pair_slot_[k] + 1].setZero();
             pair_fn_[k] = 0.0;
@@ -743,8 +785,18 @@ void Simulation::compute_forces() {
           continue;
         }
         const double dist = std::sqrt(dist2);
-        const Vec3 n = d / dist;
         const double overlap = rsum - dist;
+        // the law acts on δ − δ⁰ (docs/physics.md §2.1): a pair overlapping by no more than
+        // its reference overlap carries nothing, but keeps δ⁰
+        const double law_overlap = overlap - pair_ref_overlap_[k];
+        if (law_overlap <= 0.0) {
+          pair_shear_[k].setZero();
+          pair_other_[2 * pair_slot_[k]].setZero();
+          pair_other_[2 * pair_slot_[k] + 1].setZero();
+          pair_fn_[k] = 0.0;
+          continue;
+        }
+        const Vec3 n = d / dist;
         const Vec3 c = sphere_pos_[a] + (ra - 0.5 * overlap) * n;
         const std::uint32_t ga = sphere_grain_[a];
         const std::uint32_t gb = sphere_grain_[b];
@@ -763,7 +815,8 @@ void Simulation::compute_forces() {
           law.damping = 2.0 * beta * std::sqrt(meff * law.kn);
         }
         const double spin = 0.5 * (wa + wb).dot(n);
-        const auto r = physics::linear_contact_step(law, n, overlap, v, spin, dt, pair_shear_[k]);
+        const auto r =
+            physics::linear_contact_step(law, n, law_overlap, v, spin, dt, pair_shear_[k]);
         fg += r.force_on_a;
         tg += xa.cross(r.force_on_a);
         const std::uint32_t e = pair_slot_[k];
@@ -774,7 +827,7 @@ void Simulation::compute_forces() {
         strain += r.strain_energy;
         slip += r.slip_dissipation;
         dash += r.dashpot_dissipation;
-        const double ratio = overlap / std::min(ra, rb);
+        const double ratio = law_overlap / std::min(ra, rb);
         if (ratio > worst) {
           worst = ratio;
           worst_k = static_cast<double>(k);
@@ -798,8 +851,8 @@ void Simulation::compute_forces() {
         const Vec3 xa = c - grain_pos_[ga];
         const Vec3 xb = c - grain_pos_[gb];
         const Vec3 v = (grain_vel_[gb] + wb.cross(xb)) - (grain_vel_[ga] + wa.cross(xa));
-        // radius and stiffnesses from the spheres' radii (as bond_radius(), bond_kn())
-        const auto sec = physics::BondSection::of_radius(bond_lambda * std::min(ra, rb));
+        // stiffnesses from the spheres' radii (as bond_kn())
+        const auto sec = physics::BondSection::of_radius(bond_radius_[k]);
         const double kn = bond_modulus / (ra + rb);
         auto& st = bond_state_[k];
         physics::parallel_bond_advance(sec, kn, kn / K, n, v, wb - wa, 0.5 * (wa + wb).dot(n), dt,
@@ -855,6 +908,7 @@ void Simulation::compute_forces() {
     const std::uint8_t* __restrict fixed;
     const std::uint32_t* __restrict pair_start, * __restrict pa, * __restrict pb, * __restrict pslot;
     Vec3* __restrict pshear;
+    double* __restrict pref;
     Vec3* __restrict pother;
     double* __restrict pfn;
     std::uint8_t* __restrict plive;
@@ -873,6 +927,7 @@ void Simulation::compute_forces() {
                       pair_b_.data(),
                       pair_slot_.data(),
                       pair_shear_.data(),
+                      pair_ref_overlap_.data(),
                       pair_other_.data(),
                       pair_fn_.data(),
                       pair_live_.data(),
@@ -885,9 +940,9 @@ void Simulation::compute_forces() {
   const double inv_K = 1.0 / K;
   const simd4::BondArrays bonds4{kin_.data(),        bond_a_.data(),      bond_b_.data(),
                                  bond_slot_.data(),  bond_intact_.data(), bond_sigma_c_.data(),
-                                 bond_tau_c_.data(), bond_state_.data(),  bond_other_.data(),
-                                 bond_broke_.data()};
-  const simd4::BondConstants consts4{dt, bond_modulus, bond_lambda, inv_K};
+                                 bond_tau_c_.data(), bond_radius_.data(), bond_state_.data(),
+                                 bond_other_.data(), bond_broke_.data()};
+  const simd4::BondConstants consts4{dt, bond_modulus, inv_K};
   const auto nbonds = static_cast<std::uint32_t>(bond_a_.size());
   auto owned_single = [sp, bonds4, consts4, nbonds, dt, E, K, mu, beta, gravity, mass_scale, this](
                           std::size_t chunk, std::size_t begin, std::size_t end) {
@@ -936,6 +991,7 @@ void Simulation::compute_forces() {
           if (dist2 >= rsum * rsum) {
             if (sp.plive[k]) {
               sp.pshear[k].setZero();
+              sp.pref[k] = 0.0;
               sp.pother[2 * sp.pslot[k]].setZero();
               sp.pother[2 * sp.pslot[k] + 1].setZero();
               sp.pfn[k] = 0.0;
@@ -944,8 +1000,16 @@ void Simulation::compute_forces() {
             continue;
           }
           const double dist = std::sqrt(dist2);
-          const Vec3 n = d / dist;
           const double overlap = rsum - dist;
+          const double law_overlap = overlap - sp.pref[k];  // δ − δ⁰, as the clump path
+          if (law_overlap <= 0.0) {
+            sp.pshear[k].setZero();
+            sp.pother[2 * sp.pslot[k]].setZero();
+            sp.pother[2 * sp.pslot[k] + 1].setZero();
+            sp.pfn[k] = 0.0;
+            continue;
+          }
+          const Vec3 n = d / dist;
           const Vec3 c = A.x + (ra - 0.5 * overlap) * n;
           const Vec3 xa = c - A.x, xb = c - B.x;
           const Vec3 v = (B.v + B.w.cross(xb)) - (A.v + A.w.cross(xa));
@@ -960,7 +1024,8 @@ void Simulation::compute_forces() {
             law.damping = 2.0 * beta * std::sqrt(meff * law.kn);
           }
           const double spin = 0.5 * (A.w + B.w).dot(n);
-          const auto r = physics::linear_contact_step(law, n, overlap, v, spin, dt, sp.pshear[k]);
+          const auto r =
+              physics::linear_contact_step(law, n, law_overlap, v, spin, dt, sp.pshear[k]);
           fg += r.force_on_a;
           tg += xa.cross(r.force_on_a);
           const std::uint32_t e = sp.pslot[k];
@@ -971,7 +1036,7 @@ void Simulation::compute_forces() {
           strain += r.strain_energy;
           slip += r.slip_dissipation;
           dash += r.dashpot_dissipation;
-          const double ratio = overlap / std::min(ra, rb);
+          const double ratio = law_overlap / std::min(ra, rb);
           if (ratio > worst) {
             worst = ratio;
             worst_k = static_cast<double>(k);
@@ -1485,8 +1550,8 @@ const EnergyBudget& Simulation::refresh_energy() {
   double contact = 0.0;
   for (std::size_t k = 0; k < pair_a_.size(); ++k) {
     const std::uint32_t a = pair_a_[k], b = pair_b_[k];
-    const double overlap =
-        sphere_rad_[a] + sphere_rad_[b] - (sphere_pos_[b] - sphere_pos_[a]).norm();
+    const double overlap = sphere_rad_[a] + sphere_rad_[b] -
+                           (sphere_pos_[b] - sphere_pos_[a]).norm() - pair_ref_overlap_[k];
     if (overlap <= 0.0) continue;
     const double kn = physics::contact_normal_stiffness(sphere_rad_[a], sphere_rad_[b],
                                                         material_.contact_modulus_pa);
@@ -1585,7 +1650,8 @@ std::vector<Simulation::ContactView> Simulation::contacts() const {
     const Vec3 n = d / dist;
     const double overlap = sphere_rad_[a] + sphere_rad_[b] - dist;
     out.push_back({a, b, sphere_pos_[a] + (sphere_rad_[a] - 0.5 * overlap) * n, n,
-                   pair_force_on_a(k), overlap, pair_fn_[k]});
+                   pair_force_on_a(k), overlap - pair_ref_overlap_[k], pair_fn_[k],
+                   pair_ref_overlap_[k]});
   }
   return out;
 }
@@ -1624,11 +1690,11 @@ std::size_t Simulation::memory_bytes() const {
        bytes(grain_nsph_) + bytes(grain_id_) + bytes(grain_fixed_);
   b += bytes(sphere_pos_) + bytes(sphere_offset_) + bytes(sphere_ref_pos_) + bytes(sphere_rad_) +
        bytes(sphere_grain_);
-  b += bytes(pair_a_) + bytes(pair_b_) + bytes(pair_shear_) + bytes(pair_other_) +
-       bytes(pair_slot_) + bytes(pair_fn_) + bytes(pair_live_);
+  b += bytes(pair_a_) + bytes(pair_b_) + bytes(pair_shear_) + bytes(pair_ref_overlap_) +
+       bytes(pair_other_) + bytes(pair_slot_) + bytes(pair_fn_) + bytes(pair_live_);
   b += bytes(bond_a_) + bytes(bond_b_) + bytes(bond_intact_) + bytes(bond_sigma_c_) +
-       bytes(bond_tau_c_) + bytes(bond_state_) + bytes(bond_other_) + bytes(bond_slot_) +
-       bytes(bond_id_) + bytes(bond_broke_);
+       bytes(bond_tau_c_) + bytes(bond_radius_) + bytes(bond_state_) + bytes(bond_other_) +
+       bytes(bond_slot_) + bytes(bond_id_) + bytes(bond_broke_);
   b += bytes(pair_owner_start_) + bytes(pair_csr_start_) + bytes(bond_owner_start_) +
        bytes(bond_csr_start_) + bytes(wall_contacts_);
   b += bytes(cracks_) + bytes(chunk_scratch_) + bytes(kin_);  // kin_: the packed mirror

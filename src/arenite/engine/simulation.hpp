@@ -102,9 +102,20 @@ class Simulation {
   /// for a non-positive mass, radius or inertia, or non-finite values.
   std::uint32_t add_grain(const GrainSpec& spec);
   /// Bonds sphere `sa` to sphere `sb` (global sphere indices, different grains) with the
-  /// given strengths (Pa). The bond radius is λ̄·min(Ra,Rb). Returns the bond index.
+  /// given strengths (Pa). The bond radius is `radius_m` when > 0, else λ̄·min(Ra,Rb)
+  /// (docs/physics.md §3). Returns the bond index.
   std::uint32_t add_bond(std::uint32_t sphere_a, std::uint32_t sphere_b, double normal_strength_pa,
-                         double shear_strength_pa);
+                         double shear_strength_pa, double radius_m = 0.0);
+  /// Reference overlaps (docs/physics.md §2.1; PFC's reference gap, YADE JCFpm's initD):
+  /// every sphere pair of two different grains that overlaps now keeps that overlap δ⁰,
+  /// and its contact law acts on δ − δ⁰, so the assembly is force-free as it stands. A
+  /// pair forgets δ⁰ when its spheres separate (δ < 0); contacts made later start from
+  /// δ⁰ = 0. Call after the grains are added; returns the number of pairs given a δ⁰.
+  std::size_t adopt_overlaps_as_reference();
+  /// Removes every intact bond without a crack event (the uncemented-skeleton check): the
+  /// bonds carry nothing from the next step on; their strain energy is booked as released
+  /// (EnergyBudget::bond_breakage) so the budget still closes. Returns how many were intact.
+  std::size_t remove_all_bonds();
   std::size_t add_plane_wall(const model::PlaneWall& wall);
   std::size_t add_cylinder_wall(const model::CylinderWall& wall);
   /// Domain outside which a grain counts as escaped (default: none).
@@ -178,7 +189,9 @@ class Simulation {
   struct ContactView {
     std::uint32_t sphere_a, sphere_b;
     Vec3 point, normal, force_on_a;  ///< normal from a to b
-    double overlap_m, normal_force_n;
+    double overlap_m;                ///< the overlap the law acts on, δ − δ⁰
+    double normal_force_n;
+    double reference_overlap_m;  ///< δ⁰ (0 unless the pair overlapped when adopted)
   };
   /// Every touching sphere pair with its current force (ordered by sphere pair).
   std::vector<ContactView> contacts() const;
@@ -272,10 +285,13 @@ class Simulation {
   // neighbour pairs (Verlet list, sorted by (a,b), a < b) with contact history
   std::vector<std::uint32_t> pair_a_, pair_b_;
   std::vector<Vec3> pair_shear_;
+  /// δ⁰ of each pair (adopt_overlaps_as_reference); 0 for pairs that met later or separated
+  std::vector<double> pair_ref_overlap_;
   /// per slot (see pair_slot_): [2e] force on b's grain, [2e+1] torque on it
   std::vector<Vec3> pair_other_;
   std::vector<double> pair_fn_;
-  std::vector<std::uint8_t> pair_live_;  ///< outputs or shear history may be non-zero
+  /// outputs, shear history or δ⁰ may be non-zero
+  std::vector<std::uint8_t> pair_live_;
   double skin_ = 0.0;
   std::uint64_t rebuilds_ = 0;
   Vec3 domain_lo_ = Vec3::Constant(-1e300), domain_hi_ = Vec3::Constant(1e300);
@@ -284,12 +300,11 @@ class Simulation {
   std::vector<std::uint32_t> bond_id_, bond_a_, bond_b_;
   std::vector<std::uint8_t> bond_intact_;
   std::vector<double> bond_sigma_c_, bond_tau_c_;
-  // A bond's radius and stiffnesses follow from its spheres' radii and the material
-  // (docs/physics.md §3); not stored, which saves 24 B per bond in the step.
-  double bond_radius(std::size_t k) const {
-    return material_.bond_radius_multiplier *
-           std::min(sphere_rad_[bond_a_[k]], sphere_rad_[bond_b_[k]]);
-  }
+  /// R̄ of each bond: λ̄·min(Ra, Rb) or the radius the builder gave (add_bond)
+  std::vector<double> bond_radius_;
+  // A bond's stiffnesses follow from its spheres' radii and the material
+  // (docs/physics.md §3); not stored, which saves 16 B per bond in the step.
+  double bond_radius(std::size_t k) const { return bond_radius_[k]; }
   double bond_kn(std::size_t k) const {
     return material_.bond_modulus_pa / (sphere_rad_[bond_a_[k]] + sphere_rad_[bond_b_[k]]);
   }

@@ -151,8 +151,9 @@ void Simulation::visit_state(Archive& ar) {
   // "ARNS" + layout: 1 had per-pair force and two torques; 2 keeps one side's force and
   // the other side's torque (the owner sums its side in the interaction loop); 3 drops
   // the per-bond radius and stiffnesses (functions of the two spheres' radii); 4 keeps the
-  // other side's outputs in the order that grain sums them (slots)
-  constexpr std::uint32_t kMagic = 0x41524e53, kLayout = 4;
+  // other side's outputs in the order that grain sums them (slots); 5 adds each pair's
+  // reference overlap δ⁰ and each bond's radius
+  constexpr std::uint32_t kMagic = 0x41524e53, kLayout = 5;
   std::uint32_t magic = kMagic, layout = kLayout;
   ar(magic);
   if (Archive::reading && magic != kMagic) {
@@ -197,6 +198,7 @@ void Simulation::visit_state(Archive& ar) {
   ar(pair_a_);
   ar(pair_b_);
   ar(pair_shear_);
+  ar(pair_ref_overlap_);
   ar(pair_other_);
   ar(pair_fn_);
   ar(pair_live_);
@@ -210,6 +212,7 @@ void Simulation::visit_state(Archive& ar) {
   ar(bond_intact_);
   ar(bond_sigma_c_);
   ar(bond_tau_c_);
+  ar(bond_radius_);
   visit_each(ar, bond_state_);
   ar(bond_other_);
   ar(intact_bonds_);
@@ -270,6 +273,7 @@ void Simulation::deserialize(const unsigned char* data, std::size_t size) {
             same(sphere_offset_.size(), ns) && same(sphere_ref_pos_.size(), ns) &&
             same(sphere_rad_.size(), ns) && same(sphere_grain_.size(), ns) &&
             same(pair_b_.size(), np) && same(pair_shear_.size(), np) &&
+            same(pair_ref_overlap_.size(), np) && same(bond_radius_.size(), nb) &&
             same(pair_other_.size(), 2 * np) && same(pair_live_.size(), np) &&
             same(pair_fn_.size(), np) && same(bond_b_.size(), nb) && same(bond_id_.size(), nb) &&
             same(bond_intact_.size(), nb) && same(bond_sigma_c_.size(), nb) &&
