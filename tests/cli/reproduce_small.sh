@@ -20,7 +20,7 @@ grep -q "only sample.\* keys" "$work/bad.log" || fail "no reason given: $(cat "$
 
 out=$work/study
 "$bin" reproduce --grains 150 --set sample.diameter_mm=12 --set sample.height_mm=24 \
-  --set sample.target_porosity=0.28 --set sample.max_gap_fraction=0.2 --out "$out" \
+  --set sample.target_porosity=0.28 --set sample.target_coordination_number=7 --out "$out" \
   >"$work/log" 2>&1
 rc=$?
 [ $rc -eq 0 ] || { tail -30 "$work/log"; fail "reproduce exited $rc"; }

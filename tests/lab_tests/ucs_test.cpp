@@ -27,24 +27,27 @@ Outcome small_test(double rate_factor, TestKind kind = TestKind::Ucs, double sig
   const auto spec = make_lattice_cylinder(lo, mat);
   engine::EngineOptions eo;
   eo.threads = 1;
-  auto sim = instantiate_specimen(spec, mat, eo);
+  auto sim = spec.make_simulation(mat, eo);
   CompressionTestOptions o;
   o.kind = kind;
   o.confining_pressure_pa = sigma3;
   o.post_peak_axial_strain = 0.002;
   if (rate_factor != 1.0) {
     // the automatic rate, scaled
-    auto probe_sim = instantiate_specimen(spec, mat, eo);
+    auto probe_sim = spec.make_simulation(mat, eo);
     const auto probe = start_compression_test(probe_sim, o, spec.stats.porosity);
     o.axial_strain_rate_per_s = rate_factor * probe.strain_rate_per_s;
   }
   auto st = start_compression_test(sim, o, spec.stats.porosity);
   run_compression_test(sim, st, o, {});
   Outcome out{st, measure::reduce_curve(st.curve, sigma3)};
-  std::printf("%s s3=%.0f MPa rate %.3g /s (I_ref %.2g): peak q %.2f MPa at %.5f, E %.2f GPa, nu %.3f, %zu pts, %s\n",
-              to_string(kind), sigma3 * 1e-6, st.strain_rate_per_s, st.inertial_number_reference,
-              out.isrm.peak_deviator_stress_pa * 1e-6, out.isrm.axial_strain_at_peak,
-              out.isrm.tangent_youngs_modulus_pa * 1e-9, out.isrm.poisson_ratio, st.curve.size(), st.stop_reason.c_str());
+  std::printf(
+      "%s s3=%.0f MPa rate %.3g /s (I_ref %.2g): peak q %.2f MPa at %.5f, E %.2f GPa, nu %.3f, %zu "
+      "pts, %s\n",
+      to_string(kind), sigma3 * 1e-6, st.strain_rate_per_s, st.inertial_number_reference,
+      out.isrm.peak_deviator_stress_pa * 1e-6, out.isrm.axial_strain_at_peak,
+      out.isrm.tangent_youngs_modulus_pa * 1e-9, out.isrm.poisson_ratio, st.curve.size(),
+      st.stop_reason.c_str());
   return out;
 }
 
@@ -65,9 +68,11 @@ TEST(Ucs, ReachesPeakAndStopsOnPostPeakRule) {
 TEST(Ucs, HalvingTheRateChangesPeakAndModulusByLessThanThreePercent) {
   const auto a = small_test(1.0);
   const auto b = small_test(0.5);
-  EXPECT_NEAR(b.state.strain_rate_per_s, 0.5 * a.state.strain_rate_per_s, 1e-12 * a.state.strain_rate_per_s);
+  EXPECT_NEAR(b.state.strain_rate_per_s, 0.5 * a.state.strain_rate_per_s,
+              1e-12 * a.state.strain_rate_per_s);
   const double dpeak = std::fabs(b.isrm.peak_axial_stress_pa / a.isrm.peak_axial_stress_pa - 1);
-  const double dmod = std::fabs(b.isrm.tangent_youngs_modulus_pa / a.isrm.tangent_youngs_modulus_pa - 1);
+  const double dmod =
+      std::fabs(b.isrm.tangent_youngs_modulus_pa / a.isrm.tangent_youngs_modulus_pa - 1);
   std::printf("half rate: peak changes %.2f %%, tangent E %.2f %%\n", 100 * dpeak, 100 * dmod);
   EXPECT_LT(dpeak, 0.03);
   EXPECT_LT(dmod, 0.03);
@@ -84,7 +89,8 @@ TEST(Triaxial, MembraneHoldsSigma3AndPeakAxialStressRisesWithConfinement) {
   EXPECT_GT(hi.isrm.peak_axial_stress_pa, lo.isrm.peak_axial_stress_pa);
   // σ3 held by the membrane during loading
   EXPECT_DOUBLE_EQ(hi.state.curve.back().confining_stress_pa, 20e6);
-  EXPECT_NEAR(hi.state.membrane.total_radial_force_n / hi.state.membrane.lateral_area_m2, 20e6, 1.0);
+  EXPECT_NEAR(hi.state.membrane.total_radial_force_n / hi.state.membrane.lateral_area_m2, 20e6,
+              1.0);
 }
 
 TEST(LatticeCylinder, DeterministicStructure) {
@@ -98,7 +104,8 @@ TEST(LatticeCylinder, DeterministicStructure) {
   EXPECT_NEAR(a.stats.coordination_number, 9.0, 0.1);
   EXPECT_GT(a.stats.porosity, 0.2);
   EXPECT_LT(a.stats.porosity, 0.7);
-  for (std::size_t i = 0; i < a.grains.size(); ++i) EXPECT_EQ(a.grains[i].position, b.grains[i].position);
+  for (std::size_t i = 0; i < a.grains.size(); ++i)
+    EXPECT_EQ(a.grains[i].position, b.grains[i].position);
 }
 
 }  // namespace

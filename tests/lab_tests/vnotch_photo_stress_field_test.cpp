@@ -185,7 +185,7 @@ TEST(LatticeBlockUniaxial, RetardationMatchesHandWithinTwoPercent) {
               0.12 * 900);  // a lattice count is coarse
   arenite::engine::EngineOptions eo;
   eo.threads = 1;
-  auto sim = al::instantiate_specimen(spec, m, eo);
+  auto sim = spec.make_simulation(m, eo);
   double zlo = 1e300, zhi = -1e300, yface = 1e300;
   for (std::size_t s = 0; s < sim.sphere_count(); ++s) {
     zlo = std::min(zlo, sim.sphere_positions()[s].z() - sim.sphere_radii()[s]);

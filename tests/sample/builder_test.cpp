@@ -23,8 +23,10 @@
 namespace arenite::sample {
 namespace {
 
+/// The overgrowth builder on a small cylinder (the overlap default: cementation_test.cpp).
 SampleOptions small(std::size_t grains, std::uint64_t seed) {
   SampleOptions o;
+  o.cementation = Cementation::Overgrowth;
   const double s = std::cbrt(static_cast<double>(grains) / 20000.0);
   o.geometry = std::make_shared<CylinderSpecimen>(CylinderDimensions{0.038 * s, 0.090 * s});
   o.grains = grains;
@@ -129,12 +131,14 @@ TEST(Builder, ReachesReachableTargetsAndMeasurementsAgree) {
 
 // The default material and the builder's default targets (porosity 0.22, coordination 9,
 // grain radius ratio 1.66 from Table 1) on a small cylinder (1 000 grains, the size of
-// `reproduce --quick`): all three reached, the grain ratio within the documented ±0.05.
-// Without the proportional overgrowth and the equivalent-radius sizing the ratio was
-// 1.82 before growth (doublet vs triplet member radii) and ≈ 1.88 after it.
+// `reproduce --quick`), by overgrowth: all three reached, the grain ratio within the
+// documented ±0.05. Without the proportional overgrowth and the equivalent-radius sizing
+// the ratio was 1.82 before growth (doublet vs triplet member radii) and ≈ 1.88 after it.
 TEST(Builder, DefaultMaterialReachesTheGrainRadiusRatio) {
   const model::Material mat;
   SampleOptions o;
+  o.cementation = Cementation::Overgrowth;
+  o.coordination_tolerance = 0.25;
   const double s = std::cbrt(1000.0 / 20000.0);
   o.geometry = std::make_shared<CylinderSpecimen>(CylinderDimensions{0.038 * s, 0.090 * s});
   o.grains = 1000;
@@ -299,9 +303,11 @@ void expect_cli_refusal(const std::string& overrides, const std::vector<std::str
 
 TEST(SampleCli, UnreachableTargetsExitTwoAndWriteNothing) {
   expect_cli_refusal(
-      "--set sample.clump_mix=table --set sample.clump_mix.sphere=1 --set "
-      "sample.target_porosity=0.05",
+      "--set sample.cementation=overgrowth --set sample.clump_mix=table --set "
+      "sample.clump_mix.sphere=1 --set sample.target_porosity=0.05",
       {"sample.target_porosity = 0.050", "reachable", "0.300 to 0.500"});
+  expect_cli_refusal("--set sample.target_porosity=0.05",
+                     {"sample.target_porosity = 0.050", "overlap", "0.100 to 0.500"});
   expect_cli_refusal("--set sample.target_coordination_number=14",
                      {"sample.target_coordination_number = 14.00", "reachable: 3 to 13"});
 }

@@ -174,6 +174,42 @@ TEST(Specimen, GrainRadiusRatioOfAHandComputableArrangement) {
   EXPECT_FALSE(small_specimen().summary_json().contains("packed_sphere_radius_ratio"));
 }
 
+/// The payload of `sp` saved by this build, taken back to format version 2 (before each
+/// bond's radius and the cementation record and skeleton check) or 1 (before the sphere
+/// ratios as well), with its header and checksum.
+std::string older_version_file(const Specimen& sp, const fs::path& dir, std::uint32_t version) {
+  save_specimen(sp, dir);
+  const std::string v3 = read_all(dir / "specimen.bin");
+  constexpr std::size_t header = 8 + 4 + 8;
+  std::uint64_t length = 0;
+  std::memcpy(&length, v3.data() + 12, 8);
+  std::string payload = v3.substr(header, length);
+  // version 3's trailing block: cementation (method, flag, pairs, rule, 9 doubles) and the
+  // skeleton check (flag, grains, flag, 5 doubles)
+  const auto& c = sp.stats.cementation;
+  const std::size_t v3_tail =
+      8 + c.method.size() + 4 + 8 + 8 + c.bond_radius.size() + 9 * 8 + 4 + 8 + 4 + 5 * 8;
+  payload.erase(payload.size() - v3_tail);
+  // the stats before it: counts, 10 doubles, seed, clump mix, notes
+  std::size_t after_doubles = 8 + 8 + 8;  // seed, mix count, note count
+  for (const auto& [k, f] : sp.stats.clump_mix) after_doubles += 8 + k.size() + 8;
+  for (const auto& n : sp.stats.notes) after_doubles += 8 + n.size();
+  const std::size_t stats = 3 * 8 + 10 * 8 + after_doubles;
+  // each bond's radius: the last 8 of its 32 bytes
+  const std::size_t bonds_start = payload.size() - stats - 32 * sp.bonds.size();
+  for (std::size_t i = sp.bonds.size(); i-- > 0;) payload.erase(bonds_start + 32 * i + 24, 8);
+  if (version == 1) payload.erase(payload.size() - after_doubles - 16, 16);  // the v2 doubles
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char ch : payload) h = (h ^ ch) * 0x100000001b3ULL;
+  length = payload.size();
+  std::string out = v3.substr(0, 8);
+  out.append(reinterpret_cast<const char*>(&version), 4);
+  out.append(reinterpret_cast<const char*>(&length), 8);
+  out += payload;
+  out.append(reinterpret_cast<const char*>(&h), 8);
+  return out;
+}
+
 // A version-1 file (before the grain ratio: no sphere ratios in the stats, radius_ratio
 // over all spheres) is still read: its radius_ratio becomes sphere_radius_ratio and
 // radius_ratio is the grains' equivalent-radius ratio from their masses.
@@ -181,33 +217,34 @@ TEST(Specimen, ReadsVersionOneFiles) {
   Specimen sp = small_specimen();
   sp.stats.radius_ratio = 1.5;  // what version 1 stored: the ratio over all spheres
   const fs::path dir = scratch("version1");
-  save_specimen(sp, dir);
-  const std::string v2 = read_all(dir / "specimen.bin");
-  constexpr std::size_t header = 8 + 4 + 8;
-  std::uint64_t length = 0;
-  std::memcpy(&length, v2.data() + 12, 8);
-  std::string payload = v2.substr(header, length);
-  // after the two version-2 doubles: seed, clump mix (count, name + fraction), notes
-  std::size_t tail = 8 + 8 + 8;
-  for (const auto& [k, f] : sp.stats.clump_mix) tail += 8 + k.size() + 8;
-  for (const auto& n : sp.stats.notes) tail += 8 + n.size();
-  payload.erase(payload.size() - tail - 16, 16);
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : payload) h = (h ^ c) * 0x100000001b3ULL;
-  const std::uint32_t version = 1;
-  length = payload.size();
-  std::string v1 = v2.substr(0, 8);
-  v1.append(reinterpret_cast<const char*>(&version), 4);
-  v1.append(reinterpret_cast<const char*>(&length), 8);
-  v1 += payload;
-  v1.append(reinterpret_cast<const char*>(&h), 8);
-  write_all(dir / "specimen.bin", v1);
+  write_all(dir / "specimen.bin", older_version_file(sp, dir, 1));
   const Specimen back = load_specimen(dir);
   EXPECT_DOUBLE_EQ(back.stats.sphere_radius_ratio, 1.5);
   EXPECT_NEAR(back.stats.radius_ratio, 1.1, 1e-4);  // equivalent radii 1, 1, 1.1 mm
   EXPECT_EQ(back.stats.packed_sphere_radius_ratio, 0.0);
   EXPECT_EQ(back.grains.size(), sp.grains.size());
   EXPECT_EQ(back.stats.notes, sp.stats.notes);
+  EXPECT_EQ(back.stats.cementation.method, "overgrowth");
+}
+
+// A version-2 file (before the overlap cementation) is read as an overgrowth specimen: no
+// reference overlaps, every bond with the engine's λ̄·min(Ra, Rb), no skeleton check.
+TEST(Specimen, ReadsVersionTwoFilesAsOvergrowthSpecimens) {
+  Specimen sp = small_specimen();
+  sp.stats.cementation.method = "overlap";
+  sp.stats.cementation.reference_overlaps = true;
+  sp.bonds[0].radius_m = 0.4e-3;
+  sp.stats.sphere_radius_ratio = 1.25;
+  const fs::path dir = scratch("version2");
+  write_all(dir / "specimen.bin", older_version_file(sp, dir, 2));
+  const Specimen back = load_specimen(dir);
+  EXPECT_EQ(back.stats.cementation.method, "overgrowth");
+  EXPECT_FALSE(back.stats.cementation.reference_overlaps);
+  EXPECT_FALSE(back.stats.skeleton.done);
+  ASSERT_EQ(back.bonds.size(), 2u);
+  EXPECT_EQ(back.bonds[0].radius_m, 0.0);
+  EXPECT_EQ(back.bonds[1].normal_strength_deviate, -20.0);
+  EXPECT_DOUBLE_EQ(back.stats.sphere_radius_ratio, 1.25);
 }
 
 TEST(Specimen, OtherGeometriesRoundTrip) {

@@ -1,11 +1,11 @@
 // lab_tests/compression_test.cpp — see compression_test.hpp.
 #include "arenite/lab_tests/compression_test.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 namespace arenite::lab_tests {
 namespace {
@@ -13,21 +13,28 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint64_t kConsolidationChunkSteps = 200;
 
 void check_options(const CompressionTestOptions& o) {
-  auto bad = [](const char* what) { throw std::invalid_argument(std::string("compression test: ") + what); };
-  if (o.kind == TestKind::Triaxial && !(o.confining_pressure_pa > 0)) bad("a triaxial test needs confining pressure > 0");
-  if (o.kind == TestKind::Ucs && o.confining_pressure_pa != 0) bad("a UCS test has no confining pressure");
+  auto bad = [](const char* what) {
+    throw std::invalid_argument(std::string("compression test: ") + what);
+  };
+  if (o.kind == TestKind::Triaxial && !(o.confining_pressure_pa > 0))
+    bad("a triaxial test needs confining pressure > 0");
+  if (o.kind == TestKind::Ucs && o.confining_pressure_pa != 0)
+    bad("a UCS test has no confining pressure");
   if (!(o.axial_strain_rate_per_s >= 0)) bad("axial_strain_rate_per_s must be >= 0");
   if (!(o.max_inertial_number > 0)) bad("max_inertial_number must be > 0");
   if (!(o.wave_transits_to_peak > 0)) bad("wave_transits_to_peak must be > 0");
-  if (!(o.stop_stress_fraction > 0 && o.stop_stress_fraction < 1)) bad("stop_stress_fraction in (0, 1)");
+  if (!(o.stop_stress_fraction > 0 && o.stop_stress_fraction < 1))
+    bad("stop_stress_fraction in (0, 1)");
   if (!(o.max_axial_strain > 0)) bad("max_axial_strain must be > 0");
   if (!(o.record_every_axial_strain > 0)) bad("record_every_axial_strain must be > 0");
   if (o.membrane_update_steps < 1) bad("membrane_update_steps must be >= 1");
+  if (o.skeleton && o.kind != TestKind::Triaxial) bad("the skeleton check is a triaxial test");
   if (!(o.membrane_cell_diameters > 0)) bad("membrane_cell_diameters must be > 0");
 }
 
 /// Steps the simulation n times, keeping the membrane and the cylinder height up to date.
-void run_steps(engine::Simulation& sim, CompressionTestState& st, const CompressionTestOptions& o, std::uint64_t n) {
+void run_steps(engine::Simulation& sim, CompressionTestState& st, const CompressionTestOptions& o,
+               std::uint64_t n) {
   const bool membrane = o.kind == TestKind::Triaxial && o.confinement == Confinement::Membrane;
   for (std::uint64_t i = 0; i < n; ++i) {
     const auto& top = sim.plane_walls()[st.top_platen];
@@ -58,10 +65,12 @@ measure::CurvePoint read_point(const engine::Simulation& sim, const CompressionT
   measure::CurvePoint p;
   p.time_s = sim.time() - st.loading_start_time_s;
   p.step = sim.steps();
-  p.axial_strain = measure::axial_strain(st.gap_at_loading_start_m, top.point.z() - bottom.point.z());
+  p.axial_strain =
+      measure::axial_strain(st.gap_at_loading_start_m, top.point.z() - bottom.point.z());
   p.lateral_strain = st.gauge.read(sim);
   p.volumetric_strain = measure::volumetric_strain(p.axial_strain, p.lateral_strain);
-  p.axial_stress_pa = measure::axial_stress_pa(top.normal_force(), bottom.normal_force(), st.frame.area_m2);
+  p.axial_stress_pa =
+      measure::axial_stress_pa(top.normal_force(), bottom.normal_force(), st.frame.area_m2);
   p.confining_stress_pa = o.kind == TestKind::Ucs ? 0.0 : o.confining_pressure_pa;
   if (st.has_cylinder) p.confining_stress_pa = confining_stress_now(sim, st, o);
   p.deviator_stress_pa = measure::deviator_stress_pa(p.axial_stress_pa, p.confining_stress_pa);
@@ -71,8 +80,8 @@ measure::CurvePoint read_point(const engine::Simulation& sim, const CompressionT
   return p;
 }
 
-void begin_loading(engine::Simulation& sim, CompressionTestState& st, const CompressionTestOptions& o,
-                   const CompressionTestObserver& obs) {
+void begin_loading(engine::Simulation& sim, CompressionTestState& st,
+                   const CompressionTestOptions& o, const CompressionTestObserver& obs) {
   auto& top = sim.plane_walls()[st.top_platen];
   auto& bottom = sim.plane_walls()[st.bottom_platen];
   top.servo.enabled = false;
@@ -82,8 +91,8 @@ void begin_loading(engine::Simulation& sim, CompressionTestState& st, const Comp
   top.velocity = Vec3(0, 0, -0.5 * st.platen_speed_m_s);
   bottom.velocity = Vec3(0, 0, 0.5 * st.platen_speed_m_s);
   const double mid = 0.5 * (top.point.z() + bottom.point.z());
-  st.gauge = measure::LateralGauge(sim, st.frame.axis_x_m, st.frame.axis_y_m, st.frame.radius_m, mid,
-                                   st.frame.mean_grain_diameter_m,
+  st.gauge = measure::LateralGauge(sim, st.frame.axis_x_m, st.frame.axis_y_m, st.frame.radius_m,
+                                   mid, st.frame.mean_grain_diameter_m,
                                    o.gauge_half_height_fraction * st.gap_at_loading_start_m);
   st.loading_start_step = sim.steps();
   st.loading_start_time_s = sim.time();
@@ -98,11 +107,16 @@ void begin_loading(engine::Simulation& sim, CompressionTestState& st, const Comp
 
 }  // namespace
 
-const char* to_string(TestKind k) { return k == TestKind::Ucs ? "ucs" : "triaxial"; }
-const char* to_string(Confinement c) { return c == Confinement::Membrane ? "membrane" : "servo_cylinder"; }
+const char* to_string(TestKind k) {
+  return k == TestKind::Ucs ? "ucs" : "triaxial";
+}
+const char* to_string(Confinement c) {
+  return c == Confinement::Membrane ? "membrane" : "servo_cylinder";
+}
 
 SpecimenFrame measure_frame(const engine::Simulation& sim, double porosity) {
-  if (sim.grain_count() == 0) throw std::invalid_argument("compression test: the simulation has no grains");
+  if (sim.grain_count() == 0)
+    throw std::invalid_argument("compression test: the simulation has no grains");
   SpecimenFrame f;
   f.porosity = porosity;
   const auto& gp = sim.grain_positions();
@@ -117,7 +131,8 @@ SpecimenFrame measure_frame(const engine::Simulation& sim, double porosity) {
   f.bottom_z_m = 1e300;
   f.top_z_m = -1e300;
   for (std::size_t s = 0; s < sp.size(); ++s) {
-    f.radius_m = std::max(f.radius_m, std::hypot(sp[s].x() - f.axis_x_m, sp[s].y() - f.axis_y_m) + sr[s]);
+    f.radius_m =
+        std::max(f.radius_m, std::hypot(sp[s].x() - f.axis_x_m, sp[s].y() - f.axis_y_m) + sr[s]);
     f.bottom_z_m = std::min(f.bottom_z_m, sp[s].z() - sr[s]);
     f.top_z_m = std::max(f.top_z_m, sp[s].z() + sr[s]);
   }
@@ -129,8 +144,8 @@ SpecimenFrame measure_frame(const engine::Simulation& sim, double porosity) {
   return f;
 }
 
-CompressionTestState start_compression_test(engine::Simulation& sim, const CompressionTestOptions& o,
-                                            double porosity) {
+CompressionTestState start_compression_test(engine::Simulation& sim,
+                                            const CompressionTestOptions& o, double porosity) {
   check_options(o);
   CompressionTestState st;
   st.frame = measure_frame(sim, porosity);
@@ -170,18 +185,22 @@ CompressionTestState start_compression_test(engine::Simulation& sim, const Compr
   const auto& m = sim.material();
   const double height = f.top_z_m - f.bottom_z_m;
   st.reference_pressure_pa = o.confining_pressure_pa + m.bond_normal_strength_mean_pa / 3.0;
-  st.strain_rate_inertial_limit_per_s = measure::strain_rate_for_inertial_number(
-      o.max_inertial_number, f.mean_grain_diameter_m, m.grain_density_kg_m3, st.reference_pressure_pa);
+  st.strain_rate_inertial_limit_per_s =
+      measure::strain_rate_for_inertial_number(o.max_inertial_number, f.mean_grain_diameter_m,
+                                               m.grain_density_kg_m3, st.reference_pressure_pa);
   const double wave_speed = std::sqrt(m.youngs_modulus_pa / m.bulk_density_kg_m3);
   const double strain_ref = m.bond_normal_strength_mean_pa / m.youngs_modulus_pa;
   st.strain_rate_wave_limit_per_s = strain_ref / (o.wave_transits_to_peak * height / wave_speed);
-  st.strain_rate_per_s = o.axial_strain_rate_per_s > 0
-                             ? o.axial_strain_rate_per_s
-                             : std::min(st.strain_rate_inertial_limit_per_s, st.strain_rate_wave_limit_per_s);
-  st.inertial_number_reference = measure::inertial_number(st.strain_rate_per_s, f.mean_grain_diameter_m,
-                                                          m.grain_density_kg_m3, st.reference_pressure_pa);
+  st.strain_rate_per_s =
+      o.axial_strain_rate_per_s > 0
+          ? o.axial_strain_rate_per_s
+          : std::min(st.strain_rate_inertial_limit_per_s, st.strain_rate_wave_limit_per_s);
+  st.inertial_number_reference =
+      measure::inertial_number(st.strain_rate_per_s, f.mean_grain_diameter_m, m.grain_density_kg_m3,
+                               st.reference_pressure_pa);
   st.steps_per_record = std::max<std::uint64_t>(
-      1, static_cast<std::uint64_t>(std::ceil(o.record_every_axial_strain / (st.strain_rate_per_s * sim.timestep()))));
+      1, static_cast<std::uint64_t>(
+             std::ceil(o.record_every_axial_strain / (st.strain_rate_per_s * sim.timestep()))));
   if (o.kind == TestKind::Triaxial) {
     st.phase = TestPhase::Consolidation;
     auto& pb = sim.plane_walls()[st.bottom_platen];
@@ -196,8 +215,8 @@ CompressionTestState start_compression_test(engine::Simulation& sim, const Compr
   return st;
 }
 
-bool advance_compression_test(engine::Simulation& sim, CompressionTestState& st, const CompressionTestOptions& o,
-                              const CompressionTestObserver& obs) {
+bool advance_compression_test(engine::Simulation& sim, CompressionTestState& st,
+                              const CompressionTestOptions& o, const CompressionTestObserver& obs) {
   if (st.phase == TestPhase::Done) return false;
   if (st.phase == TestPhase::Consolidation) {
     run_steps(sim, st, o, kConsolidationChunkSteps);
@@ -205,16 +224,29 @@ bool advance_compression_test(engine::Simulation& sim, CompressionTestState& st,
     const auto& top = sim.plane_walls()[st.top_platen];
     const auto& bottom = sim.plane_walls()[st.bottom_platen];
     const double s3 = o.confining_pressure_pa;
-    const double st_top = top.normal_force() / st.frame.area_m2, st_bot = bottom.normal_force() / st.frame.area_m2;
+    const double st_top = top.normal_force() / st.frame.area_m2,
+                 st_bot = bottom.normal_force() / st.frame.area_m2;
     const double lateral = confining_stress_now(sim, st, o);
-    const double speed_limit = 0.05 * st.strain_rate_per_s * (st.frame.top_z_m - st.frame.bottom_z_m);
+    const double speed_limit =
+        0.05 * st.strain_rate_per_s * (st.frame.top_z_m - st.frame.bottom_z_m);
     const bool converged = st.consolidation_steps >= 3 * kConsolidationChunkSteps &&
                            std::fabs(st_top / s3 - 1) < o.consolidation_tolerance &&
                            std::fabs(st_bot / s3 - 1) < o.consolidation_tolerance &&
                            std::fabs(lateral / s3 - 1) < o.consolidation_tolerance &&
                            top.velocity.norm() + bottom.velocity.norm() < speed_limit;
     if (obs.on_consolidation_chunk) obs.on_consolidation_chunk(sim, st);
+    if (converged && o.skeleton && !st.bonds_removed) {
+      // the skeleton check: consolidated with its cement, now without it, then loaded
+      sim.remove_all_bonds();
+      st.bonds_removed = true;
+      st.consolidation_steps = 0;
+      return true;
+    }
     if (converged || st.consolidation_steps >= o.max_consolidation_steps) {
+      if (o.skeleton && !st.bonds_removed) {
+        sim.remove_all_bonds();  // never converged with bonds: load the skeleton anyway
+        st.bonds_removed = true;
+      }
       st.consolidation_converged = converged;
       begin_loading(sim, st, o, obs);
     }
@@ -231,12 +263,15 @@ bool advance_compression_test(engine::Simulation& sim, CompressionTestState& st,
   if (st.peak_deviator_pa > guard) st.stop_rule_armed = true;
   const double peak_strain = st.curve[st.peak_index].axial_strain;
   if (st.stop_rule_armed && p.deviator_stress_pa < o.stop_stress_fraction * st.peak_deviator_pa) {
-    st.stop_reason = fmt::format("{} fell to {:.0f} % of its peak", o.kind == TestKind::Ucs ? "axial stress" : "deviator stress",
+    st.stop_reason = fmt::format("{} fell to {:.0f} % of its peak",
+                                 o.kind == TestKind::Ucs ? "axial stress" : "deviator stress",
                                  100 * o.stop_stress_fraction);
   } else if (p.axial_strain >= o.max_axial_strain) {
     st.stop_reason = fmt::format("axial strain reached max_axial_strain = {}", o.max_axial_strain);
-  } else if (st.stop_rule_armed && o.post_peak_axial_strain > 0 && p.axial_strain - peak_strain >= o.post_peak_axial_strain) {
-    st.stop_reason = fmt::format("axial strain {:.4f} past the peak (post_peak_axial_strain)", o.post_peak_axial_strain);
+  } else if (st.stop_rule_armed && o.post_peak_axial_strain > 0 &&
+             p.axial_strain - peak_strain >= o.post_peak_axial_strain) {
+    st.stop_reason = fmt::format("axial strain {:.4f} past the peak (post_peak_axial_strain)",
+                                 o.post_peak_axial_strain);
   } else if (o.max_steps > 0 && sim.steps() - st.loading_start_step >= o.max_steps) {
     st.stop_reason = fmt::format("max_steps = {} loading steps reached", o.max_steps);
   }
@@ -252,8 +287,8 @@ bool advance_compression_test(engine::Simulation& sim, CompressionTestState& st,
   return true;
 }
 
-void run_compression_test(engine::Simulation& sim, CompressionTestState& st, const CompressionTestOptions& o,
-                          const CompressionTestObserver& obs) {
+void run_compression_test(engine::Simulation& sim, CompressionTestState& st,
+                          const CompressionTestOptions& o, const CompressionTestObserver& obs) {
   while (advance_compression_test(sim, st, o, obs)) {
   }
 }
@@ -267,12 +302,19 @@ bool peak_reached(const CompressionTestState& st, const CompressionTestOptions& 
          last.axial_strain - peak.axial_strain >= o.post_peak_axial_strain;
 }
 
+double mobilised_friction_angle_deg(const measure::CurvePoint& p) {
+  if (!(p.confining_stress_pa > 0.0)) return std::nan("");
+  const double ratio = p.axial_stress_pa / p.confining_stress_pa;
+  return std::asin((ratio - 1.0) / (ratio + 1.0)) * 180.0 / kPi;
+}
+
 double inertial_number_at_peak(const CompressionTestState& st, double density_kg_m3) {
   if (st.curve.empty()) return 0.0;
   const auto& p = st.curve[st.peak_index];
   const double mean = measure::mean_stress_pa(p.axial_stress_pa, p.confining_stress_pa);
   if (!(mean > 0)) return 0.0;
-  return measure::inertial_number(st.strain_rate_per_s, st.frame.mean_grain_diameter_m, density_kg_m3, mean);
+  return measure::inertial_number(st.strain_rate_per_s, st.frame.mean_grain_diameter_m,
+                                  density_kg_m3, mean);
 }
 
 }  // namespace arenite::lab_tests

@@ -61,14 +61,18 @@ struct CompressionTestOptions {
   double membrane_cell_diameters = 1.0;  ///< membrane cell size in mean grain diameters
   double platen_friction_coefficient = 0.0;
   double gauge_half_height_fraction = 0.1;  ///< lateral gauge band: ±fraction·L0 about mid-height
+  /// Triaxial: the uncemented-skeleton check. Once consolidated to σ3, every bond is
+  /// removed, the specimen is consolidated again, then loaded: the grains' own mobilised
+  /// friction angle (docs/lab-tests.md, "The uncemented skeleton").
+  bool skeleton = false;
 };
 
 /// Geometry of the specimen at the start (from the grains themselves).
 struct SpecimenFrame {
   double axis_x_m = 0.0, axis_y_m = 0.0;
-  double radius_m = 0.0;   ///< outermost radial extent of the grains
+  double radius_m = 0.0;  ///< outermost radial extent of the grains
   double bottom_z_m = 0.0, top_z_m = 0.0;
-  double area_m2 = 0.0;    ///< π R²
+  double area_m2 = 0.0;  ///< π R²
   double mean_grain_diameter_m = 0.0;
   double porosity = 0.0;
 };
@@ -93,6 +97,7 @@ struct CompressionTestState {
   // consolidation
   std::uint64_t consolidation_steps = 0;
   bool consolidation_converged = false;
+  bool bonds_removed = false;  ///< skeleton check: the bonds are gone
   // loading
   double gap_at_loading_start_m = 0.0;
   std::uint64_t loading_start_step = 0;
@@ -105,27 +110,36 @@ struct CompressionTestState {
 };
 
 struct CompressionTestObserver {
-  std::function<void(const engine::Simulation&, const CompressionTestState&)> on_consolidation_chunk;
+  std::function<void(const engine::Simulation&, const CompressionTestState&)>
+      on_consolidation_chunk;
   std::function<void(const engine::Simulation&, const CompressionTestState&)> on_loading_start;
-  std::function<void(const engine::Simulation&, const CompressionTestState&, const measure::CurvePoint&)> on_record;
+  std::function<void(const engine::Simulation&, const CompressionTestState&,
+                     const measure::CurvePoint&)>
+      on_record;
 };
 
 /// Adds the platens (and cylinder) to `sim`, takes the first step to fix the time step and
 /// chooses the loading rate. Throws std::invalid_argument for impossible options.
-CompressionTestState start_compression_test(engine::Simulation& sim, const CompressionTestOptions& options,
-                                            double porosity);
+CompressionTestState start_compression_test(engine::Simulation& sim,
+                                            const CompressionTestOptions& options, double porosity);
 /// Advances by one record interval (or one consolidation chunk); false once done.
 bool advance_compression_test(engine::Simulation& sim, CompressionTestState& state,
-                              const CompressionTestOptions& options, const CompressionTestObserver& observer);
+                              const CompressionTestOptions& options,
+                              const CompressionTestObserver& observer);
 /// Runs to the end.
 void run_compression_test(engine::Simulation& sim, CompressionTestState& state,
-                          const CompressionTestOptions& options, const CompressionTestObserver& observer);
+                          const CompressionTestOptions& options,
+                          const CompressionTestObserver& observer);
 
 /// Whether the recorded curve shows a peak: the deviator stress after it has fallen below
 /// `stop_stress_fraction` of it, or the axial strain has gone `post_peak_axial_strain` past
 /// it. A run stopped by `max_axial_strain` or `max_steps` while still hardening has no peak:
 /// its "peak" values are the last recorded ones, a lower bound of the strength.
 bool peak_reached(const CompressionTestState& state, const CompressionTestOptions& options);
+
+/// Mobilised friction angle φ = asin((σ1/σ3 − 1)/(σ1/σ3 + 1)) of a curve point (triaxial,
+/// σ3 > 0; degrees; docs/lab-tests.md). NaN when σ3 ≤ 0.
+double mobilised_friction_angle_deg(const measure::CurvePoint& p);
 
 /// Inertial number at the peak of a finished test (mean stress at the peak).
 double inertial_number_at_peak(const CompressionTestState& state, double density_kg_m3);

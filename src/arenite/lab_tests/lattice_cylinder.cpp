@@ -11,9 +11,11 @@
 
 namespace arenite::lab_tests {
 
-sample::Specimen make_lattice_cylinder(const LatticeCylinderOptions& o, const model::Material& material) {
+sample::Specimen make_lattice_cylinder(const LatticeCylinderOptions& o,
+                                       const model::Material& material) {
   if (o.grains < 50) throw std::invalid_argument("lattice cylinder: need at least 50 grains");
-  if (!(o.diameter_m > 0 && o.height_m > 0)) throw std::invalid_argument("lattice cylinder: dimensions must be > 0");
+  if (!(o.diameter_m > 0 && o.height_m > 0))
+    throw std::invalid_argument("lattice cylinder: dimensions must be > 0");
   if (!(o.radius_ratio >= 1.0)) throw std::invalid_argument("lattice cylinder: radius_ratio >= 1");
   if (!(o.coordination_number > 0 && o.coordination_number <= 12)) {
     throw std::invalid_argument("lattice cylinder: coordination_number in (0, 12]");
@@ -28,7 +30,8 @@ sample::Specimen make_lattice_cylinder(const LatticeCylinderOptions& o, const mo
   std::vector<std::tuple<int, int, int>> ijk;
   std::vector<Vec3> centre;
   std::vector<double> radius;
-  const int ni = static_cast<int>(std::ceil(R / h)) + 1, nk = static_cast<int>(std::ceil(H / h)) + 1;
+  const int ni = static_cast<int>(std::ceil(R / h)) + 1,
+            nk = static_cast<int>(std::ceil(H / h)) + 1;
   for (int k = 0; k <= nk; ++k)
     for (int j = -ni; j <= ni; ++j)
       for (int i = -ni; i <= ni; ++i) {
@@ -42,7 +45,8 @@ sample::Specimen make_lattice_cylinder(const LatticeCylinderOptions& o, const mo
         radius.push_back(r_min + (r_max - r_min) * sample::uniform01(rng));
       }
   // nearest-neighbour pairs (12 offsets, each pair once)
-  static const int off[6][3] = {{1, 1, 0}, {1, -1, 0}, {1, 0, 1}, {1, 0, -1}, {0, 1, 1}, {0, 1, -1}};
+  static const int off[6][3] = {{1, 1, 0},  {1, -1, 0}, {1, 0, 1},
+                                {1, 0, -1}, {0, 1, 1},  {0, 1, -1}};
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
   for (std::size_t a = 0; a < centre.size(); ++a) {
     const auto [i, j, k] = ijk[a];
@@ -58,13 +62,17 @@ sample::Specimen make_lattice_cylinder(const LatticeCylinderOptions& o, const mo
     }
   }
   std::vector<std::pair<double, std::size_t>> gaps;
-  for (std::size_t p = 0; p < pairs.size(); ++p) gaps.emplace_back(d - radius[pairs[p].first] - radius[pairs[p].second], p);
+  for (std::size_t p = 0; p < pairs.size(); ++p)
+    gaps.emplace_back(d - radius[pairs[p].first] - radius[pairs[p].second], p);
   std::stable_sort(gaps.begin(), gaps.end());
   const std::size_t n = centre.size();
-  const auto want = std::min(gaps.size(), static_cast<std::size_t>(std::llround(0.5 * o.coordination_number * static_cast<double>(n))));
+  const auto want = std::min(
+      gaps.size(),
+      static_cast<std::size_t>(std::llround(0.5 * o.coordination_number * static_cast<double>(n))));
 
   sample::Specimen s;
-  s.geometry = std::make_shared<sample::CylinderSpecimen>(sample::CylinderDimensions{o.diameter_m, o.height_m});
+  s.geometry = std::make_shared<sample::CylinderSpecimen>(
+      sample::CylinderDimensions{o.diameter_m, o.height_m});
   s.material = material;
   double solid = 0.0, rsum = 0.0, rlo = 1e300, rhi = 0.0;
   for (std::size_t g = 0; g < n; ++g) {
@@ -93,21 +101,10 @@ sample::Specimen make_lattice_cylinder(const LatticeCylinderOptions& o, const mo
   s.stats.radius_ratio = rhi / rlo;
   s.stats.mean_grain_radius_m = rsum / static_cast<double>(n);
   s.stats.seed = o.seed;
-  s.stats.notes.push_back("lattice cylinder (FCC sites, nearest neighbours bonded): a development specimen, not the builder's packing");
+  s.stats.notes.push_back(
+      "lattice cylinder (FCC sites, nearest neighbours bonded): a development specimen, not the "
+      "builder's packing");
   return s;
-}
-
-engine::Simulation instantiate_specimen(const sample::Specimen& specimen, const model::Material& m,
-                                        const engine::EngineOptions& options) {
-  engine::Simulation sim(m, options);
-  for (const auto& g : specimen.grains) sim.add_grain(g);
-  auto strength = [](double mean, double sd, double z) { return std::max(mean + sd * z, 1e-3 * mean); };
-  for (const auto& b : specimen.bonds) {
-    sim.add_bond(b.sphere_a, b.sphere_b,
-                 strength(m.bond_normal_strength_mean_pa, m.bond_normal_strength_sd_pa, b.normal_strength_deviate),
-                 strength(m.bond_shear_strength_mean_pa, m.bond_shear_strength_sd_pa, b.shear_strength_deviate));
-  }
-  return sim;
 }
 
 }  // namespace arenite::lab_tests

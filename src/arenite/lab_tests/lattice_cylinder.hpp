@@ -8,9 +8,8 @@
 // nearest-neighbour pairs with the smallest gaps bonded until 2·bonds/grains reaches the
 // target coordination number. Porosity is exact (no overlaps, all spheres inside).
 // Deterministic from the seed. It is NOT the paper's specimen (sample/builder.hpp builds
-// that): its structure is a lattice, so strengths and failure angles differ.
-// instantiate_specimen turns any Specimen into a Simulation (bond strengths
-// σc = mean + SD·z, clipped at 1e-3·mean).
+// that): its structure is a lattice, so strengths and failure angles differ. Like every
+// specimen it becomes a Simulation through sample::Specimen::make_simulation.
 #pragma once
 
 #include <cstdint>
@@ -29,9 +28,7 @@ struct LatticeCylinderOptions {
   std::uint64_t seed = 42;
 };
 
-sample::Specimen make_lattice_cylinder(const LatticeCylinderOptions& options, const model::Material& material);
-
-engine::Simulation instantiate_specimen(const sample::Specimen& specimen, const model::Material& material,
-                                        const engine::EngineOptions& options);
+sample::Specimen make_lattice_cylinder(const LatticeCylinderOptions& options,
+                                       const model::Material& material);
 
 }  // namespace arenite::lab_tests

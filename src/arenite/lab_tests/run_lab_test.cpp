@@ -89,6 +89,9 @@ io::SectionSpec test_schema() {
            "grain-platen friction"),
       fkey("gauge_half_height_fraction", d.gauge_half_height_fraction, 0.0, true, 0.5,
            "lateral gauge band: +/- this fraction of the height about mid-height"),
+      io::bool_key("skeleton", d.skeleton,
+                   "triaxial: the uncemented-skeleton check (consolidate, remove every bond, "
+                   "consolidate again, load; reports the mobilised friction angle)"),
       io::string_key("specimen_dir", "", {},
                      "load this saved specimen (DIR/specimen.bin) instead of building one"),
       io::string_key("lab_curve", "", {},
@@ -253,6 +256,13 @@ RunInputs inputs_from_config(const io::Config& cfg, const fs::path& file, const 
   o.membrane_cell_diameters = t.get_float("membrane_cell_diameters");
   o.platen_friction_coefficient = t.get_float("platen_friction_coefficient");
   o.gauge_half_height_fraction = t.get_float("gauge_half_height_fraction");
+  o.skeleton = t.get_bool("skeleton");
+  if (o.skeleton && o.kind != TestKind::Triaxial) {
+    throw InputError(
+        fmt::format("{}: test.skeleton = true needs test.type = \"triaxial\" (the "
+                    "skeleton is loaded under confinement)",
+                    file.string()));
+  }
   in.specimen_dir = t.get_string("specimen_dir");
   in.lab_curve = t.get_string("lab_curve");
   if (!in.lab_curve.empty() && fs::path(in.lab_curve).is_relative())
@@ -808,6 +818,25 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
   if (inertial_peak > 1e-3)
     notes.push_back(fmt::format("inertial number at the peak {:.3g} exceeds 1e-3: not quasi-static",
                                 inertial_peak));
+  if (in.test.kind == TestKind::Triaxial) {
+    // φ = asin((σ1/σ3 − 1)/(σ1/σ3 + 1)) at the peak and at the end of the run
+    const double at_peak = mobilised_friction_angle_deg(st.curve[st.peak_index]);
+    const double at_end = mobilised_friction_angle_deg(st.curve.back());
+    results["mobilised_friction_angle_peak_deg"] = at_peak;
+    results["mobilised_friction_angle_end_deg"] = at_end;
+    if (in.test.skeleton) {
+      results["skeleton"] = {
+          {"bonds_removed", st.bonds_removed},
+          {"friction_angle_peak_deg", at_peak},
+          {"friction_angle_end_deg", at_end},
+          {"axial_strain_at_peak", st.curve[st.peak_index].axial_strain},
+          {"peak_reached", peak_reached(st, in.test)},
+          {"softening", at_end < at_peak},
+          {"quantity",
+           "mobilised friction angle of the uncemented grains, asin((s1/s3 - 1)/(s1/s3 + 1)), "
+           "at the peak deviator stress and at the last record"}};
+    }
+  }
   if (in.test.kind == TestKind::Triaxial && !st.consolidation_converged) {
     notes.push_back(
         "consolidation reached max_consolidation_steps before the stresses settled within "
@@ -1023,7 +1052,7 @@ nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& ro) {
         fmt::format("arenite run: {} grains ({})", in.sample_grains, in.config_file.string()));
   }
   if (!spec) spec = std::make_shared<const sample::Specimen>(make_specimen(in));
-  auto sim = instantiate_specimen(*spec, in.material, eo);
+  auto sim = spec->make_simulation(in.material, eo);
   RunLoopState rs;
   rs.specimen_porosity = spec->stats.porosity;
   rs.specimen_coordination_number = spec->stats.coordination_number;

@@ -1,4 +1,4 @@
-// lab_tests/run_state.cpp — see run_state.hpp. Layout: a 8-byte tag "ARNRUN01" then the
+// lab_tests/run_state.cpp — see run_state.hpp. Layout: a 8-byte tag "ARNRUN02" then the
 // fields in declaration order through io/binary_archive.hpp; the static_asserts stop the
 // build when a struct gains a field that is not written here.
 #include "arenite/lab_tests/run_state.hpp"
@@ -13,7 +13,8 @@
 namespace arenite::lab_tests {
 namespace {
 
-constexpr char kTag[8] = {'A', 'R', 'N', 'R', 'U', 'N', '0', '1'};
+// 02: the compression test records whether its bonds were removed (skeleton check)
+constexpr char kTag[8] = {'A', 'R', 'N', 'R', 'U', 'N', '0', '2'};
 
 static_assert(sizeof(SpecimenFrame) == 8 * sizeof(double),
               "SpecimenFrame changed: update run_state.cpp");
@@ -76,6 +77,7 @@ void visit(Ar& ar, CompressionTestState& s) {
   ar(s.steps_per_record);
   ar(s.consolidation_steps);
   ar(s.consolidation_converged);
+  ar(s.bonds_removed);
   ar(s.gap_at_loading_start_m);
   ar(s.loading_start_step);
   ar(s.loading_start_time_s);
@@ -168,7 +170,7 @@ RunLoopState decode_run_state(const std::vector<unsigned char>& bytes,
   const std::string what = source_name + ": lab-test state";
   if (bytes.size() < sizeof kTag || std::memcmp(bytes.data(), kTag, sizeof kTag) != 0) {
     throw InputError(fmt::format(
-        "{} is not a lab-test controller state of this version (tag ARNRUN01 missing)", what));
+        "{} is not a lab-test controller state of this version (tag ARNRUN02 missing)", what));
   }
   io::ArchiveReader r(bytes.data() + sizeof kTag, bytes.size() - sizeof kTag, what);
   RunLoopState s;

@@ -220,7 +220,7 @@ nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const
   const auto dims = block->dimensions();
   const auto& o = v.test;
   const auto& m = in.material;
-  auto sim = instantiate_specimen(*spec, m, eo);
+  auto sim = spec->make_simulation(m, eo);
   const double porosity = spec->stats.porosity;
 
   // ---- frame: grain size, extents, face ------------------------------------------------

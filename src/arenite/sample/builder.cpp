@@ -13,6 +13,7 @@
 
 #include "arenite/io/errors.hpp"
 #include "arenite/model/clump_shape.hpp"
+#include "arenite/sample/cementation.hpp"
 #include "arenite/sample/packing.hpp"
 #include "arenite/sample/size_distribution.hpp"
 #include "arenite/sample/structure.hpp"
@@ -97,6 +98,182 @@ std::string range_text(double a, double b) {
   return fmt::format("{:.3f} to {:.3f}", a, b);
 }
 
+/// The closest sphere pair of each grain pair among `cc`'s contacts, sorted by gap (then
+/// by sphere indices).
+struct GrainPairContact {
+  double gap;
+  std::size_t a, b;
+};
+std::vector<GrainPairContact> closest_pair_of_each_grain_pair(
+    const ContactCount& cc, const std::vector<std::size_t>& grain_of) {
+  std::map<std::pair<std::size_t, std::size_t>, GrainPairContact> best;
+  for (const auto& c : cc.sphere_contacts) {
+    const auto key = std::minmax(grain_of[c.a], grain_of[c.b]);
+    auto it = best.find(key);
+    if (it == best.end() || c.gap_m < it->second.gap) best[key] = {c.gap_m, c.a, c.b};
+  }
+  std::vector<GrainPairContact> pairs;
+  for (const auto& [k, p] : best) pairs.push_back(p);
+  std::sort(pairs.begin(), pairs.end(), [](const GrainPairContact& x, const GrainPairContact& y) {
+    return x.gap != y.gap ? x.gap < y.gap : (x.a != y.a ? x.a < y.a : x.b < y.b);
+  });
+  return pairs;
+}
+
+/// Bonds `pairs` in order of their sphere indices, with strength deviates drawn from the
+/// seed in that order; `radii` (empty or one per pair): each bond's geometric radius.
+void add_bonds(const std::vector<GrainPairContact>& pairs, std::uint64_t seed,
+               const std::vector<double>& radii, Specimen& sp) {
+  struct Bond {
+    std::uint32_t a, b;
+    double radius;
+  };
+  std::vector<Bond> bonds;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    bonds.push_back({static_cast<std::uint32_t>(std::min(pairs[k].a, pairs[k].b)),
+                     static_cast<std::uint32_t>(std::max(pairs[k].a, pairs[k].b)),
+                     radii.empty() ? 0.0 : radii[k]});
+  }
+  std::sort(bonds.begin(), bonds.end(),
+            [](const Bond& x, const Bond& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+  SeededRandom srng(seed * 0xD1342543DE82EF95ULL + 7);
+  for (const auto& bd : bonds) {
+    SpecimenBond b;
+    b.sphere_a = bd.a;
+    b.sphere_b = bd.b;
+    b.normal_strength_deviate = srng.standard_normal();
+    b.shear_strength_deviate = srng.standard_normal();
+    b.radius_m = bd.radius;
+    sp.bonds.push_back(b);
+  }
+}
+
+/// Overgrowth: the closest sphere pair of every grain pair within
+/// `max_gap_fraction`·r̄, sorted by gap, the first round(Z·N/2) bonded (at least all
+/// touching pairs): the gap tolerance is the gap of the last bonded pair.
+ContactCount bond_to_target(const SampleOptions& o, std::size_t n, double phi_now,
+                            const std::string& mix_name, const std::vector<Eigen::Vector3d>& cs,
+                            const std::vector<double>& rs, const std::vector<std::size_t>& grain_of,
+                            double r_mean, Specimen& sp, std::vector<std::string>& notes) {
+  const double gap_max = o.max_gap_fraction * r_mean;
+  ContactCount cc = find_contacts(cs, rs, grain_of, gap_max);
+  const std::vector<GrainPairContact> pairs = closest_pair_of_each_grain_pair(cc, grain_of);
+  const double touch = 1e-6 * r_mean;
+  const auto touching = static_cast<std::size_t>(std::count_if(
+      pairs.begin(), pairs.end(), [&](const GrainPairContact& p) { return p.gap <= touch; }));
+  const double z_touch = 2.0 * static_cast<double>(touching) / static_cast<double>(n);
+  const double z_max = 2.0 * static_cast<double>(pairs.size()) / static_cast<double>(n);
+  const auto wanted = static_cast<std::size_t>(
+      std::llround(o.target_coordination_number * static_cast<double>(n) / 2.0));
+  if (wanted + static_cast<std::size_t>(o.coordination_tolerance * static_cast<double>(n) / 2.0) <
+          touching ||
+      wanted > pairs.size()) {
+    throw InputError(fmt::format(
+        "sample.target_coordination_number = {:.2f} cannot be reached with clump mix {} at "
+        "porosity "
+        "{:.3f}: touching grains alone give {:.2f} bonded neighbours per grain and bonding across "
+        "gaps up to sample.max_gap_fraction = {} of the mean radius gives {:.2f}; reachable: {}",
+        o.target_coordination_number, mix_name, phi_now, z_touch, o.max_gap_fraction, z_max,
+        range_text(z_touch, z_max)));
+  }
+  const std::size_t nb = std::max(wanted, touching);
+  const double tolerance = nb ? std::max(0.0, pairs[nb - 1].gap) : 0.0;
+  add_bonds(std::vector<GrainPairContact>(pairs.begin(), pairs.begin() + nb), o.seed, {}, sp);
+  notes.push_back(
+      fmt::format("bond gap tolerance {:.4g} m = {:.4f} x mean sphere radius (touching "
+                  "pairs alone: coordination {:.2f}; up to the largest tolerance: {:.2f})",
+                  tolerance, tolerance / r_mean, z_touch, z_max));
+  return cc;
+}
+
+/// Overlap: every grain pair whose spheres overlap, plus those within the installation gap
+/// (none with the neck rule: a pair apart has no neck), bonded at its closest sphere pair;
+/// the coordination number is what emerges, checked against the target.
+ContactCount bond_overlapping_grains(const SampleOptions& o, const model::Material& material,
+                                     std::size_t n, double phi_now, const std::string& mix_name,
+                                     const std::vector<Eigen::Vector3d>& cs,
+                                     const std::vector<double>& rs,
+                                     const std::vector<std::size_t>& grain_of, double r_mean,
+                                     Specimen& sp, CementationStats& cement,
+                                     std::vector<std::string>& notes) {
+  const bool neck = o.bond_radius == BondRadiusRule::Neck;
+  const double gap = neck ? 0.0 : o.bond_installation_gap_fraction * r_mean;
+  ContactCount cc = find_contacts(cs, rs, grain_of, gap);
+  std::vector<GrainPairContact> pairs = closest_pair_of_each_grain_pair(cc, grain_of);
+  if (neck) {
+    std::erase_if(pairs, [](const GrainPairContact& p) { return !(p.gap < 0.0); });
+  }
+  const auto overlapping = static_cast<std::size_t>(std::count_if(
+      pairs.begin(), pairs.end(), [](const GrainPairContact& p) { return p.gap < 0.0; }));
+  const double z = 2.0 * static_cast<double>(pairs.size()) / static_cast<double>(n);
+  const double z_overlap = 2.0 * static_cast<double>(overlapping) / static_cast<double>(n);
+  if (std::fabs(z - o.target_coordination_number) > o.coordination_tolerance) {
+    // what the installation gap could give: from the overlapping pairs alone to its largest
+    const double largest = 0.5;
+    const ContactCount wide = find_contacts(cs, rs, grain_of, largest * r_mean);
+    const double z_wide =
+        2.0 * static_cast<double>(closest_pair_of_each_grain_pair(wide, grain_of).size()) /
+        static_cast<double>(n);
+    throw InputError(fmt::format(
+        "sample.target_coordination_number = {:.2f} (tolerance {:.2f}) is not what clump mix {} "
+        "gives at porosity {:.3f}: the emergent coordination number is {:.2f} ({:.2f} from the "
+        "overlapping grain pairs, the rest within the installation gap "
+        "sample.bond_installation_gap_fraction = {} of the mean sphere radius{}); reachable "
+        "with the installation gap from 0 to {}: {}",
+        o.target_coordination_number, o.coordination_tolerance, mix_name, phi_now, z, z_overlap,
+        o.bond_installation_gap_fraction, neck ? ", 0 with bond_radius = \"neck\"" : "", largest,
+        range_text(z_overlap, z_wide)));
+  }
+  std::vector<double> radii;
+  if (neck) {
+    for (const auto& p : pairs) {
+      const double d = rs[p.a] + rs[p.b] + p.gap;
+      radii.push_back(lens_neck_radius(rs[p.a], rs[p.b], d));
+    }
+  }
+  add_bonds(pairs, o.seed, radii, sp);
+  // the record: reference overlaps, bond radii (with the material's λ̄)
+  cement.installation_gap_m = gap;
+  cement.bond_radius = to_string(o.bond_radius);
+  double ov_sum = 0.0, ov_max = 0.0;
+  for (const auto& c : cc.sphere_contacts) {
+    if (!(c.gap_m < 0.0)) continue;
+    const double f = -c.gap_m / std::min(rs[c.a], rs[c.b]);
+    ov_sum += f;
+    ov_max = std::max(ov_max, f);
+    ++cement.overlapping_pairs;
+  }
+  cement.reference_overlap_mean_fraction =
+      cement.overlapping_pairs ? ov_sum / static_cast<double>(cement.overlapping_pairs) : 0.0;
+  cement.reference_overlap_max_fraction = ov_max;
+  double r_sum = 0.0, r_lo = 1e300, r_hi = 0.0;
+  for (const auto& b : sp.bonds) {
+    const double r = material.bond_radius_multiplier *
+                     (b.radius_m > 0.0 ? b.radius_m : std::min(rs[b.sphere_a], rs[b.sphere_b]));
+    r_sum += r;
+    r_lo = std::min(r_lo, r);
+    r_hi = std::max(r_hi, r);
+  }
+  if (!sp.bonds.empty()) {
+    cement.bond_radius_mean_m = r_sum / static_cast<double>(sp.bonds.size());
+    cement.bond_radius_min_m = r_lo;
+    cement.bond_radius_max_m = r_hi;
+  }
+  notes.push_back(fmt::format(
+      "bonds: the {} grain pairs whose spheres overlap (coordination {:.2f}) plus {} within the "
+      "installation gap {:.4g} m = {:.3f} x mean sphere radius: emergent coordination {:.2f} "
+      "(target {:.2f} +- {:.2f}); reference overlaps delta0 / min(Ra, Rb): mean {:.4f}, max "
+      "{:.4f} over {} sphere pairs; bond radius ({}) mean {:.3f} mm ({:.3f} x mean sphere "
+      "radius), {:.3f}-{:.3f} mm",
+      overlapping, z_overlap, pairs.size() - overlapping, gap, gap / r_mean, z,
+      o.target_coordination_number, o.coordination_tolerance,
+      cement.reference_overlap_mean_fraction, cement.reference_overlap_max_fraction,
+      cement.overlapping_pairs, cement.bond_radius, cement.bond_radius_mean_m * 1e3,
+      cement.bond_radius_mean_m / r_mean, cement.bond_radius_min_m * 1e3,
+      cement.bond_radius_max_m * 1e3));
+  return cc;
+}
+
 }  // namespace
 
 Specimen build_specimen(const SampleOptions& o, const model::Material& material,
@@ -135,13 +312,16 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
   std::vector<std::string> notes;
 
   // ---- refuse what no clump mix of this builder reaches, before packing ----
-  const bool grow = o.auto_clump_mix && o.max_spheres_per_grain > 3;
+  const bool overlap = o.cementation == Cementation::Overlap;
+  const bool grow = !overlap && o.auto_clump_mix && o.max_spheres_per_grain > 3;
   const std::string mix_name =
-      o.auto_clump_mix
+      overlap ? fmt::format("{} inflated into cemented-contact overlap",
+                            o.auto_clump_mix ? "auto (doublets and triplets)" : "the given table")
+      : o.auto_clump_mix
           ? fmt::format("auto (doublets and triplets grown into clumps of up to {} spheres)",
                         o.max_spheres_per_grain)
           : "the given table";
-  const double phi_lo = grow ? kGrownMinPorosity : kFixedMixMinPorosity;
+  const double phi_lo = grow || overlap ? kGrownMinPorosity : kFixedMixMinPorosity;
   if (o.target_porosity < phi_lo || o.target_porosity > kFixedMixMaxPorosity) {
     throw InputError(fmt::format(
         "sample.target_porosity = {:.3f} cannot be reached with clump mix {}: the reachable "
@@ -195,9 +375,34 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
   const double packed_ratio = r_max / r_min;
   const double packed_grain_ratio = grain_radius_ratio(pack.grain_volume_m3);
 
-  // ---- (2) cement overgrowth (auto), or check the fixed mix ----
+  // ---- (2) cemented-contact overlap, cement overgrowth (auto), or check the fixed mix ----
   double phi_now = phi_packed;
-  if (!grow) {
+  CementationStats cement;
+  cement.method = to_string(o.cementation);
+  cement.packed_porosity = phi_packed;
+  if (overlap) {
+    if (phi_packed < o.target_porosity - o.porosity_tolerance) {
+      throw InputError(fmt::format(
+          "sample.target_porosity = {:.3f} cannot be reached with clump mix {}: the jammed "
+          "packing already has porosity {:.3f} and the overlap only lowers it; reachable: {:.3f} "
+          "and below",
+          o.target_porosity, mix_name, phi_packed, phi_packed));
+    }
+    InflationOptions io;
+    io.target_porosity = o.target_porosity;
+    io.tolerance = std::min(2e-4, 0.5 * o.porosity_tolerance);
+    const InflationResult ir = inflate_to_porosity(geom, w, io);
+    phi_now = ir.porosity;
+    cement.inflation_factor = ir.inflation_factor;
+    cement.reference_overlaps = true;
+    notes.push_back(fmt::format(
+        "cemented-contact overlap: every sphere inflated about its own centre by s = {:.5f} "
+        "(bisection on the measured porosity, {} measurements): porosity {:.4f} -> {:.4f}; the "
+        "overlaps at the contacts are kept as reference overlaps (force-free as built)",
+        ir.inflation_factor, ir.iterations, phi_packed, ir.porosity));
+    say(fmt::format("  [{:6.1f} s] inflated    spheres x {:.5f}, porosity {:.4f}", elapsed(),
+                    ir.inflation_factor, ir.porosity));
+  } else if (!grow) {
     if (std::fabs(phi_packed - o.target_porosity) > o.porosity_tolerance) {
       throw InputError(fmt::format(
           "sample.target_porosity = {:.3f} cannot be reached with clump mix {}: its jammed random "
@@ -256,6 +461,8 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
                       phi_now, phi_packed));
     }
   }
+  r_min = 1e300;
+  r_max = 0.0;
   for (const auto& v : w.radii)
     for (double r : v) r_min = std::min(r_min, r), r_max = std::max(r_max, r);
   double r_mean = 0.0;
@@ -286,73 +493,18 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
   }
   say(fmt::format("  [{:6.1f} s] clumps      mass properties of {} grains", elapsed(), n));
 
-  // ---- (4) bonds: closest sphere pair of each grain pair within the gap tolerance ----
+  // ---- (4) bonds: the closest sphere pair of each bonded grain pair ----
   std::vector<std::size_t> grain_of;
-  std::vector<std::uint32_t> first(n);
-  for (std::size_t g = 0; g < n; ++g) {
-    first[g] = static_cast<std::uint32_t>(grain_of.size());
+  for (std::size_t g = 0; g < n; ++g)
     for (std::size_t m = 0; m < w.centres[g].size(); ++m) grain_of.push_back(g);
-  }
   // sphere order in the specimen is grain order; spheres of a built grain keep the world
   // order (grain_from_world preserves it)
   const std::vector<Eigen::Vector3d> cs = flat_centres(w);
   const std::vector<double> rs = flat_radii(w);
-  const double gap_max = o.max_gap_fraction * r_mean;
-  const ContactCount cc = find_contacts(cs, rs, grain_of, gap_max);
-  struct Pair {
-    double gap;
-    std::size_t a, b;
-  };
-  std::map<std::pair<std::size_t, std::size_t>, Pair> best;
-  for (const auto& c : cc.sphere_contacts) {
-    const auto key = std::minmax(grain_of[c.a], grain_of[c.b]);
-    auto it = best.find(key);
-    if (it == best.end() || c.gap_m < it->second.gap) best[key] = {c.gap_m, c.a, c.b};
-  }
-  std::vector<Pair> pairs;
-  for (const auto& [k, p] : best) pairs.push_back(p);
-  std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
-    return x.gap != y.gap ? x.gap < y.gap : (x.a != y.a ? x.a < y.a : x.b < y.b);
-  });
-  const double touch = 1e-6 * r_mean;
-  const auto touching = static_cast<std::size_t>(
-      std::count_if(pairs.begin(), pairs.end(), [&](const Pair& p) { return p.gap <= touch; }));
-  const double z_touch = 2.0 * static_cast<double>(touching) / static_cast<double>(n);
-  const double z_max = 2.0 * static_cast<double>(pairs.size()) / static_cast<double>(n);
-  const auto wanted = static_cast<std::size_t>(
-      std::llround(o.target_coordination_number * static_cast<double>(n) / 2.0));
-  if (wanted + static_cast<std::size_t>(o.coordination_tolerance * static_cast<double>(n) / 2.0) <
-          touching ||
-      wanted > pairs.size()) {
-    throw InputError(fmt::format(
-        "sample.target_coordination_number = {:.2f} cannot be reached with clump mix {} at "
-        "porosity "
-        "{:.3f}: touching grains alone give {:.2f} bonded neighbours per grain and bonding across "
-        "gaps up to sample.max_gap_fraction = {} of the mean radius gives {:.2f}; reachable: {}",
-        o.target_coordination_number, mix_name, phi_now, z_touch, o.max_gap_fraction, z_max,
-        range_text(z_touch, z_max)));
-  }
-  const std::size_t nb = std::max(wanted, touching);
-  const double tolerance = nb ? std::max(0.0, pairs[nb - 1].gap) : 0.0;
-  SeededRandom srng(o.seed * 0xD1342543DE82EF95ULL + 7);
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> bond_pairs;
-  for (std::size_t k = 0; k < nb; ++k) {
-    bond_pairs.push_back({static_cast<std::uint32_t>(std::min(pairs[k].a, pairs[k].b)),
-                          static_cast<std::uint32_t>(std::max(pairs[k].a, pairs[k].b))});
-  }
-  std::sort(bond_pairs.begin(), bond_pairs.end());
-  for (const auto& [a, b] : bond_pairs) {
-    SpecimenBond bd;
-    bd.sphere_a = a;
-    bd.sphere_b = b;
-    bd.normal_strength_deviate = srng.standard_normal();
-    bd.shear_strength_deviate = srng.standard_normal();
-    sp.bonds.push_back(bd);
-  }
-  notes.push_back(
-      fmt::format("bond gap tolerance {:.4g} m = {:.4f} x mean sphere radius (touching "
-                  "pairs alone: coordination {:.2f}; up to the largest tolerance: {:.2f})",
-                  tolerance, tolerance / r_mean, z_touch, z_max));
+  const ContactCount cc =
+      overlap ? bond_overlapping_grains(o, material, n, phi_now, mix_name, cs, rs, grain_of, r_mean,
+                                        sp, cement, notes)
+              : bond_to_target(o, n, phi_now, mix_name, cs, rs, grain_of, r_mean, sp, notes);
 
   // ---- (5) measurements and report ----
   const PorosityMeasurement fin = measure_porosity(geom, cs, rs);
@@ -373,6 +525,7 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
     const double margin = 4.0 * r_mean;
     if (const auto core = core_region(geom, margin)) {
       const PorosityMeasurement pc = measure_porosity(*core, cs, rs);
+      cement.core_porosity = pc.porosity;
       notes.push_back(fmt::format(
           "core porosity {:.4f} (more than {:.3g} mm = 2 mean sphere diameters from the "
           "walls); whole specimen {:.4f}",
@@ -407,11 +560,15 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
   notes.push_back(fmt::format(
       "radius ratio: grains (equivalent-volume radius of the clump unions) {:.3f}, target "
       "sample.radius_ratio = {:.3f} ± {:.2f} {} (packed grains {:.3f}); spheres packed {:.3f}, all "
-      "spheres incl. overgrowth members {:.3f}",
+      "spheres {} {:.3f}",
       st.radius_ratio, o.radius_ratio, kRadiusRatioTolerance,
       std::fabs(st.radius_ratio - o.radius_ratio) <= kRadiusRatioTolerance ? "reached"
                                                                            : "NOT reached",
-      packed_grain_ratio, packed_ratio, st.sphere_radius_ratio));
+      packed_grain_ratio, packed_ratio,
+      overlap ? "(inflated)"
+      : grow  ? "incl. overgrowth members"
+              : "",
+      st.sphere_radius_ratio));
   double req = 0.0;
   for (const auto& g : sp.grains)
     req += std::cbrt(3.0 * g.mass / (4.0 * kPi * material.grain_density_kg_m3));
@@ -432,6 +589,7 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
   st.seed = o.seed;
   st.clump_mix = mix;
   st.notes = notes;
+  st.cementation = cement;
   if (std::fabs(st.porosity - o.target_porosity) > o.porosity_tolerance) {
     throw InputError(
         fmt::format("sample.target_porosity = {:.3f} was not reached: measured {:.4f} "
@@ -456,6 +614,20 @@ std::string specimen_report(const Specimen& sp) {
       "  radius ratio {:.3f} (grains: largest / smallest equivalent-volume radius); spheres "
       "{:.3f} (all), {:.3f} (packed)\n",
       s.radius_ratio, s.sphere_radius_ratio, s.packed_sphere_radius_ratio);
+  {
+    const auto& c = s.cementation;
+    if (c.method == "overlap") {
+      out += fmt::format(
+          "  cementation: overlap, spheres inflated x {:.5f} (porosity {:.4f} jammed); reference "
+          "overlaps {} sphere pairs, delta0/r mean {:.4f}, max {:.4f}; bond radius {} mean {:.3f} "
+          "mm\n",
+          c.inflation_factor, c.packed_porosity, c.overlapping_pairs,
+          c.reference_overlap_mean_fraction, c.reference_overlap_max_fraction, c.bond_radius,
+          c.bond_radius_mean_m * 1e3);
+    } else {
+      out += "  cementation: overgrowth (members grown into the pores)\n";
+    }
+  }
   out += "  clump mix:";
   for (const auto& [k, f] : s.clump_mix) out += fmt::format("  {} {:.3f}", k, f);
   out += "\n";
@@ -470,6 +642,13 @@ std::string specimen_report(const Specimen& sp) {
       out += fmt::format("    {:.3f}-{:.3f}: {}\n", h.edges[k] * 1e3, h.edges[k + 1] * 1e3,
                          h.counts[k]);
     }
+  }
+  if (s.skeleton.done) {
+    out += fmt::format(
+        "  skeleton check ({}-grain proxy, sigma3 {:g} MPa, bonds removed, mu {:g}): friction "
+        "angle {:.1f} deg at the peak, {:.1f} deg at the end\n",
+        s.skeleton.grains, s.skeleton.confining_pressure_pa * 1e-6, s.skeleton.friction_coefficient,
+        s.skeleton.friction_angle_peak_deg, s.skeleton.friction_angle_end_deg);
   }
   for (const auto& n : s.notes) out += "  note: " + n + "\n";
   out += fmt::format("  seed {}, build time {:.1f} s\n", s.seed, s.build_wall_s);

@@ -31,6 +31,13 @@ io::KeySpec num(const char* name, double def, double lo, bool lo_ex, double hi, 
 
 }  // namespace
 
+const char* to_string(Cementation c) {
+  return c == Cementation::Overlap ? "overlap" : "overgrowth";
+}
+const char* to_string(BondRadiusRule r) {
+  return r == BondRadiusRule::Neck ? "neck" : "smaller_sphere";
+}
+
 io::SectionSpec sample_schema() {
   const SampleOptions d;
   const CylinderDimensions cyl;
@@ -78,20 +85,48 @@ io::SectionSpec sample_schema() {
       "radius_ratio", 1.66, 1, false, 10, false,
       "grain radius ratio: largest / smallest equivalent-volume radius (default: the material's)",
       false, false));
+  {
+    io::KeySpec k;
+    k.name = "cementation";
+    k.type = io::ValueType::String;
+    k.default_value = std::string(to_string(d.cementation));
+    k.allowed = {"overlap", "overgrowth"};
+    k.description =
+        "how the jammed grains reach the porosity: overlap (spheres inflated into their "
+        "neighbours, the overlaps are the cement, contacts force-free from their reference "
+        "overlaps) or overgrowth (members grown into the pores: a diagnostic, the grains "
+        "interlock)";
+    s.keys.push_back(k);
+  }
+  s.keys.push_back(num("bond_installation_gap_fraction", d.bond_installation_gap_fraction, 0, false,
+                       0.5, false,
+                       "overlap: grain pairs within this gap are bonded besides the overlapping "
+                       "ones, fraction of the mean sphere radius"));
+  {
+    io::KeySpec k;
+    k.name = "bond_radius";
+    k.type = io::ValueType::String;
+    k.default_value = std::string(to_string(d.bond_radius));
+    k.allowed = {"smaller_sphere", "neck"};
+    k.description =
+        "overlap: bond radius = bond_radius_multiplier x (the smaller sphere's radius, or the "
+        "neck radius of the overlap lens; neck bonds only overlapping pairs)";
+    s.keys.push_back(k);
+  }
   s.keys.push_back(num("max_spheres_per_grain", d.max_spheres_per_grain, 1, false, 24, false,
-                       "auto clump mix: most overlapping spheres a grain may grow to", true));
+                       "overgrowth: most overlapping spheres a grain may grow to", true));
   s.keys.push_back(num("min_member_radius_fraction", d.min_member_radius_fraction, 0.2, false, 1,
-                       false,
-                       "auto clump mix: smallest overgrowth sphere / smallest packed sphere"));
+                       false, "overgrowth: smallest overgrowth sphere / smallest packed sphere"));
   s.keys.push_back(num("overgrowth_clearance_fraction", d.overgrowth_clearance_fraction, 0, false,
                        0.2, false,
-                       "auto clump mix: gap an overgrowth sphere leaves to other grains, fraction "
+                       "overgrowth: gap an overgrowth sphere leaves to other grains, fraction "
                        "of the mean packed sphere radius"));
   s.keys.push_back(num("member_reach", d.member_reach, 0, false, 0.95, false,
-                       "auto clump mix: how far (x member radius) a member centre may lie outside "
+                       "overgrowth: how far (x member radius) a member centre may lie outside "
                        "the grain's first sphere"));
-  s.keys.push_back(num("max_gap_fraction", d.max_gap_fraction, 0, false, 1, false,
-                       "largest bond gap tolerance, fraction of the mean sphere radius"));
+  s.keys.push_back(
+      num("max_gap_fraction", d.max_gap_fraction, 0, false, 1, false,
+          "overgrowth: largest bond gap tolerance, fraction of the mean sphere radius"));
   io::KeySpec mix;
   mix.name = "clump_mix";
   mix.type = io::ValueType::String;
@@ -139,6 +174,11 @@ void read_structure_options(const io::Config& config, const model::Material& m, 
   o.member_reach = s.get_float("member_reach");
   o.overgrowth_clearance_fraction = s.get_float("overgrowth_clearance_fraction");
   o.auto_clump_mix = s.get_string("clump_mix") == "auto";
+  o.cementation =
+      s.get_string("cementation") == "overlap" ? Cementation::Overlap : Cementation::Overgrowth;
+  o.bond_installation_gap_fraction = s.get_float("bond_installation_gap_fraction");
+  o.bond_radius =
+      s.get_string("bond_radius") == "neck" ? BondRadiusRule::Neck : BondRadiusRule::SmallerSphere;
   if (!o.auto_clump_mix) {
     if (!config.has_section("sample.clump_mix")) {
       throw InputError(

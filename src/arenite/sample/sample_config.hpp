@@ -21,17 +21,40 @@
 
 namespace arenite::sample {
 
+/// How the jammed grains reach the target porosity (docs/specimen.md).
+enum class Cementation : std::uint8_t {
+  /// every member sphere inflated about its own centre by one factor until the porosity is
+  /// reached; the overlaps at the contacts are the cement, kept as reference overlaps δ⁰
+  /// (the default)
+  Overlap = 0,
+  /// member spheres grown into the pores (auto clump mix; a diagnostic since the grains it
+  /// makes interlock: docs/lab-tests.md, "The uncemented skeleton")
+  Overgrowth = 1,
+};
+/// The bond radius R̄ the overlap method gives its bonds (× λ̄ = bond_radius_multiplier).
+enum class BondRadiusRule : std::uint8_t {
+  SmallerSphere = 0,  ///< R̄ = λ̄·min(Ra, Rb) (Potyondy & Cundall 2004)
+  Neck = 1,           ///< R̄ = λ̄ × the neck radius of the overlap lens
+};
+
 struct SampleOptions {
   std::shared_ptr<const SpecimenGeometry> geometry = std::make_shared<CylinderSpecimen>();
   std::size_t grains = 20000;
   double target_porosity = 0.22;
   double target_coordination_number = 9.0;
   double porosity_tolerance = 0.005;  ///< absolute
-  double coordination_tolerance = 0.25;
+  /// the overlap method's coordination number emerges; Table 1 observes 8–12 around 9
+  double coordination_tolerance = 1.5;
+  Cementation cementation = Cementation::Overlap;
+  /// overlap: grain pairs within this gap (fraction of the mean sphere radius) are bonded
+  /// besides the overlapping ones
+  double bond_installation_gap_fraction = 0.02;
+  BondRadiusRule bond_radius = BondRadiusRule::SmallerSphere;
   std::uint64_t seed = 1;
-  /// "auto": doublets and triplets jammed, then grown in place (cement overgrowth) into
-  /// clumps of up to max_spheres_per_grain overlapping spheres until the porosity is
-  /// reached; otherwise the library mix given here is jammed as is (no overgrowth).
+  /// "auto": doublets and triplets jammed, then (overgrowth) grown in place into clumps of
+  /// up to max_spheres_per_grain overlapping spheres until the porosity is reached;
+  /// otherwise the library mix given here is jammed as is (no overgrowth). Either is
+  /// inflated to the porosity by the overlap method.
   bool auto_clump_mix = true;
   std::vector<ClumpMixEntry> clump_mix{{"sphere", 1.0}};
   int max_spheres_per_grain = 16;
@@ -49,14 +72,17 @@ struct SampleOptions {
   double overgrowth_clearance_fraction = 0.01;
   /// Grain radius ratio: largest / smallest equivalent-volume radius (Table 1: 1.66).
   double radius_ratio = 1.66;
-  /// Largest gap (fraction of the mean sphere radius) across which a bond may form; the
-  /// builder picks the tolerance ≤ this that hits the target coordination number.
+  /// Overgrowth: largest gap (fraction of the mean sphere radius) across which a bond may
+  /// form; the builder picks the tolerance ≤ this that hits the target coordination number.
   double max_gap_fraction = 0.1;
   int threads = 0;  ///< OpenMP threads for the packing (0: the current setting)
   /// Use at most the cores the 1-minute load average leaves idle (the result is the same
   /// bits with any thread count; false forces `threads`, for tests of exactly that).
   bool threads_from_load = true;
 };
+
+const char* to_string(Cementation c);
+const char* to_string(BondRadiusRule r);
 
 io::SectionSpec sample_schema();
 /// [sample.clump_mix]: fractions of library shapes (sphere, doublet, triplet, tetrad, rod3).

@@ -29,8 +29,10 @@ namespace {
 
 constexpr char kMagic[8] = {'A', 'R', 'N', 'S', 'P', 'E', 'C', '\0'};
 // version 2 adds sphere_radius_ratio and packed_sphere_radius_ratio to the stats and makes
-// radius_ratio the grain (equivalent-radius) ratio; version 1 files are still read.
-constexpr std::uint32_t kFormatVersion = 2;
+// radius_ratio the grain (equivalent-radius) ratio; version 3 adds each bond's radius and
+// the cementation record (method, reference overlaps, inflation, bond radii); versions 1
+// and 2 are still read (as overgrowth specimens: no reference overlaps, R̄ = λ̄·min).
+constexpr std::uint32_t kFormatVersion = 3;
 constexpr std::uint64_t kMaxCount = 1ULL << 32;  // sanity bound on element counts
 
 static_assert(std::endian::native == std::endian::little,
@@ -229,8 +231,10 @@ engine::Simulation Specimen::make_simulation(const model::Material& mat,
                  strength(mat.bond_normal_strength_mean_pa, mat.bond_normal_strength_sd_pa,
                           b.normal_strength_deviate),
                  strength(mat.bond_shear_strength_mean_pa, mat.bond_shear_strength_sd_pa,
-                          b.shear_strength_deviate));
+                          b.shear_strength_deviate),
+                 mat.bond_radius_multiplier * b.radius_m);
   }
+  if (stats.cementation.reference_overlaps) sim.adopt_overlaps_as_reference();
   return sim;
 }
 
@@ -276,6 +280,41 @@ nlohmann::json Specimen::summary_json() const {
   j["relaxation_stress_pa"] = s.relaxation_stress_pa;
   j["seed"] = s.seed;
   j["clump_mix"] = s.clump_mix;
+  {
+    const auto& c = s.cementation;
+    nlohmann::json cj{{"method", c.method},
+                      {"reference_overlaps", c.reference_overlaps},
+                      {"inflation_factor", c.inflation_factor},
+                      {"packed_porosity", c.packed_porosity},
+                      {"overlapping_sphere_pairs", c.overlapping_pairs},
+                      {"reference_overlap_mean_fraction", c.reference_overlap_mean_fraction},
+                      {"reference_overlap_max_fraction", c.reference_overlap_max_fraction},
+                      {"installation_gap_m", c.installation_gap_m},
+                      {"bond_radius", c.bond_radius},
+                      {"bond_radius_mean_m", c.bond_radius_mean_m},
+                      {"bond_radius_min_m", c.bond_radius_min_m},
+                      {"bond_radius_max_m", c.bond_radius_max_m}};
+    if (c.core_porosity >= 0.0) cj["core_porosity"] = c.core_porosity;
+    cj["quantities"] =
+        "reference overlap: delta0 / min(Ra, Rb) over sphere pairs of different grains that "
+        "overlap as built; bond radius: R = lambda x (min(Ra, Rb) or the lens neck radius)";
+    j["cementation"] = cj;
+  }
+  if (s.skeleton.done) {
+    const auto& k = s.skeleton;
+    j["skeleton_check"] = {
+        {"proxy_grains", k.grains},
+        {"confining_pressure_mpa", k.confining_pressure_pa * 1e-6},
+        {"friction_coefficient", k.friction_coefficient},
+        {"friction_angle_peak_deg", k.friction_angle_peak_deg},
+        {"friction_angle_end_deg", k.friction_angle_end_deg},
+        {"axial_strain_at_peak", k.axial_strain_at_peak},
+        {"peak_reached", k.peak_reached},
+        {"quantity",
+         "mobilised friction angle asin((s1/s3 - 1)/(s1/s3 + 1)) of the grains without cement: a "
+         "proxy specimen with the same builder options and seed, consolidated, its bonds "
+         "removed, loaded triaxially"}};
+  }
   j["notes"] = s.notes;
   // grain-size histogram of equivalent-volume radii (from mass and grain density)
   if (!grains.empty() && material.grain_density_kg_m3 > 0) {
@@ -323,6 +362,7 @@ void save_specimen(const Specimen& sp, const std::filesystem::path& dir) {
     w.u32(b.sphere_b);
     w.f64(b.normal_strength_deviate);
     w.f64(b.shear_strength_deviate);
+    w.f64(b.radius_m);
   }
   const auto& s = sp.stats;
   w.u64(s.grains);
@@ -341,6 +381,25 @@ void save_specimen(const Specimen& sp, const std::filesystem::path& dir) {
   }
   w.u64(s.notes.size());
   for (const auto& n : s.notes) w.str(n);
+  const auto& c = s.cementation;
+  w.str(c.method);
+  w.u32(c.reference_overlaps ? 1u : 0u);
+  w.u64(c.overlapping_pairs);
+  w.str(c.bond_radius);
+  for (double v :
+       {c.inflation_factor, c.packed_porosity, c.core_porosity, c.reference_overlap_mean_fraction,
+        c.reference_overlap_max_fraction, c.installation_gap_m, c.bond_radius_mean_m,
+        c.bond_radius_min_m, c.bond_radius_max_m}) {
+    w.f64(v);
+  }
+  const auto& k = s.skeleton;
+  w.u32(k.done ? 1u : 0u);
+  w.u64(k.grains);
+  w.u32(k.peak_reached ? 1u : 0u);
+  for (double v : {k.confining_pressure_pa, k.friction_coefficient, k.friction_angle_peak_deg,
+                   k.friction_angle_end_deg, k.axial_strain_at_peak}) {
+    w.f64(v);
+  }
 
   const std::string& payload = w.bytes();
   std::string file(kMagic, sizeof kMagic);
@@ -377,10 +436,10 @@ Specimen load_specimen(const std::filesystem::path& dir) {
   std::uint64_t length = 0;
   std::memcpy(&version, data.data() + sizeof kMagic, sizeof version);
   std::memcpy(&length, data.data() + sizeof kMagic + sizeof version, sizeof length);
-  if (version != kFormatVersion && version != 1) {
+  if (version < 1 || version > kFormatVersion) {
     throw InputError(
         fmt::format("{}: specimen format version {} is not supported (this build reads "
-                    "versions 1 and {}); rebuild it with `arenite sample`",
+                    "versions 1 to {}); rebuild it with `arenite sample`",
                     name, version, kFormatVersion));
   }
   if (length != data.size() - header - sizeof(std::uint64_t)) {
@@ -431,6 +490,10 @@ Specimen load_specimen(const std::filesystem::path& dir) {
       r.fail("a bond to a missing sphere");
     b.normal_strength_deviate = r.f64();
     b.shear_strength_deviate = r.f64();
+    if (version >= 3) {
+      b.radius_m = r.f64();
+      if (b.radius_m < 0.0) r.fail("a negative bond radius");
+    }
   }
   auto& s = sp.stats;
   s.grains = r.u64();
@@ -463,6 +526,31 @@ Specimen load_specimen(const std::filesystem::path& dir) {
   }
   const std::uint64_t nn = r.count("note");
   for (std::uint64_t i = 0; i < nn; ++i) s.notes.push_back(r.str());
+  if (version >= 3) {
+    auto& c = s.cementation;
+    c.method = r.str();
+    if (c.method != "overlap" && c.method != "overgrowth")
+      r.fail("an unknown cementation method '" + c.method + "'");
+    c.reference_overlaps = r.u32() != 0;
+    c.overlapping_pairs = r.u64();
+    c.bond_radius = r.str();
+    if (c.bond_radius != "smaller_sphere" && c.bond_radius != "neck")
+      r.fail("an unknown bond radius rule '" + c.bond_radius + "'");
+    for (double* v : {&c.inflation_factor, &c.packed_porosity, &c.core_porosity,
+                      &c.reference_overlap_mean_fraction, &c.reference_overlap_max_fraction,
+                      &c.installation_gap_m, &c.bond_radius_mean_m, &c.bond_radius_min_m,
+                      &c.bond_radius_max_m}) {
+      *v = r.f64();
+    }
+    auto& k = s.skeleton;
+    k.done = r.u32() != 0;
+    k.grains = r.u64();
+    k.peak_reached = r.u32() != 0;
+    for (double* v : {&k.confining_pressure_pa, &k.friction_coefficient, &k.friction_angle_peak_deg,
+                      &k.friction_angle_end_deg, &k.axial_strain_at_peak}) {
+      *v = r.f64();
+    }
+  }
   if (!r.at_end()) r.fail("unexpected bytes after the last field");
   if (s.grains != ng || s.spheres != total_spheres || s.bonds != nb) {
     r.fail("the stored counts disagree with the stored grains, spheres and bonds");

@@ -32,6 +32,42 @@ struct SpecimenBond {
   std::uint32_t sphere_a = 0, sphere_b = 0;  ///< global sphere indices (grain order)
   double normal_strength_deviate = 0.0;      ///< z: σc = mean + SD·z
   double shear_strength_deviate = 0.0;
+  /// The bond's geometric radius from the builder (`bond_radius = "neck"`: the radius of
+  /// the overlap lens' neck); the simulation's R̄ is λ̄ × this. 0: R̄ = λ̄·min(Ra, Rb).
+  double radius_m = 0.0;
+};
+
+/// How the specimen reached its porosity and made its cement (docs/specimen.md).
+struct CementationStats {
+  /// "overlap" (the jammed grains' spheres inflated into their neighbours, contacts from
+  /// reference overlaps δ⁰) or "overgrowth" (member spheres grown into the pores; every
+  /// specimen written before format version 3)
+  std::string method = "overgrowth";
+  /// make_simulation() adopts the overlaps at creation as reference overlaps δ⁰
+  bool reference_overlaps = false;
+  double inflation_factor = 1.0;  ///< s (overlap; 1 otherwise)
+  double packed_porosity = 0.0;   ///< of the jammed packing before inflation or growth
+  double core_porosity = -1.0;  ///< farther than 2 mean sphere diameters from the walls (−1: n/a)
+  std::size_t overlapping_pairs = 0;             ///< sphere pairs of different grains that overlap
+  double reference_overlap_mean_fraction = 0.0;  ///< δ⁰ / min(Ra, Rb), mean over those pairs
+  double reference_overlap_max_fraction = 0.0;   ///< and the largest
+  double installation_gap_m = 0.0;               ///< bonds across gaps up to this (overlap method)
+  std::string bond_radius = "smaller_sphere";    ///< "smaller_sphere" (λ̄·min(Ra, Rb)) or "neck"
+  double bond_radius_mean_m = 0.0, bond_radius_min_m = 0.0, bond_radius_max_m = 0.0;  ///< R̄
+};
+
+/// The uncemented-skeleton check of a specimen (lab_tests/skeleton_check.hpp): a proxy of it
+/// with the same builder options and seed, consolidated at σ3, its bonds removed, loaded
+/// triaxially; the mobilised friction angle asin((σ1/σ3 − 1)/(σ1/σ3 + 1)).
+struct SkeletonCheck {
+  bool done = false;
+  std::size_t grains = 0;  ///< of the proxy
+  double confining_pressure_pa = 0.0;
+  double friction_coefficient = 0.0;  ///< μ of the check's material
+  double friction_angle_peak_deg = 0.0;
+  double friction_angle_end_deg = 0.0;  ///< at the last record (softening: below the peak)
+  double axial_strain_at_peak = 0.0;
+  bool peak_reached = false;
 };
 
 struct SpecimenStats {
@@ -51,6 +87,8 @@ struct SpecimenStats {
   std::uint64_t seed = 0;
   std::map<std::string, double> clump_mix;  ///< template name → fraction of grains
   std::vector<std::string> notes;           ///< what the builder decided and why
+  CementationStats cementation;
+  SkeletonCheck skeleton;
 };
 
 struct Specimen {
@@ -61,7 +99,9 @@ struct Specimen {
   SpecimenStats stats;
 
   /// A fresh simulation of this specimen with `material` (stiffnesses, friction, damping
-  /// and strength distributions) and engine options; no walls yet.
+  /// and strength distributions) and engine options; no walls yet. A specimen made by
+  /// cemented-contact overlap starts its contacts from their reference overlaps
+  /// (Simulation::adopt_overlaps_as_reference), so it is force-free at rest.
   engine::Simulation make_simulation(const model::Material& material,
                                      const engine::EngineOptions& options) const;
   /// The summary written to specimen.json.
