@@ -130,6 +130,36 @@ import sys; b=bytearray(open(sys.argv[1],'rb').read()); b[len(b)//2]^=0x10; open
 expect_bad "resume: flipped bit" "$ck" "checksum" -- resume "$work/run3"
 [ ! -e "$work/run3/summary.json" ] || { echo "FAIL: a refused resume wrote a summary"; failures=$((failures + 1)); }
 
+# --- issue 22 (reliability, round two) ---
+L150=(--threads 1 --set sample.packing=lattice --set sample.grains=150)
+# 2. --out onto a previous run (the real run above): refused, nothing of it changed
+cp "$work/real/curve.csv" "$work/real-curve.before"
+expect_bad "run: --out onto a previous run" "already holds a run" "arenite resume" "--overwrite" -- run "$ucs" "${L150[@]}" --out "$work/real"
+cmp -s "$work/real/curve.csv" "$work/real-curve.before" || { echo "FAIL: a refused run changed the previous run's curve.csv"; failures=$((failures + 1)); }
+# 3. arenite lab: a compression curve that stops before failure (the first 20 rows)
+head -23 "$src/examples/lab/ucs_curve.csv" >"$ex/lab/ucs_curve.csv"
+expect_bad "lab: curve without a peak" "ucs_curve.csv" "no peak" "lower bound" -- lab "$ex/lab/lab.toml" --out '$OUT'
+cp "$src/examples/lab/ucs_curve.csv" "$ex/lab/ucs_curve.csv"
+# 4. a specimen of the wrong shape for the test
+"$bin" sample "$src/examples/sample.toml" --set sample.grains=150 --set sample.geometry='"brazilian"' --no-skeleton-check --threads 1 --out "$work/disc" >/dev/null 2>&1 ||
+  { echo "FAIL: could not build a Brazilian disc"; failures=$((failures + 1)); }
+expect_bad "run: UCS on a Brazilian disc" "Brazilian disc" "needs a cylinder" -- run "$ucs" --specimen "$work/disc" --threads 1 --out '$OUT'
+"$bin" sample "$src/examples/sample.toml" --set sample.grains=150 --set sample.geometry='"vnotch"' --set sample.target_coordination_number=7.5 --no-skeleton-check --threads 1 --out "$work/vblock" >/dev/null 2>&1 ||
+  { echo "FAIL: could not build a V-notch block"; failures=$((failures + 1)); }
+expect_bad "run: triaxial on a V-notch block" "V-notch block" "needs a cylinder" -- run "$src/examples/triaxial.toml" --specimen "$work/vblock" --threads 1 --out '$OUT'
+# 10. a bad --out, refused before any work (exit 2, not 1 after the specimen is built)
+touch "$work/a-file"
+expect_bad "run: --out is a file" "a-file" "not a directory" -- run "$ucs" "${L150[@]}" --out "$work/a-file"
+expect_bad "run: --out /dev/null" "/dev/null" "not a directory" -- run "$ucs" "${L150[@]}" --out /dev/null
+expect_bad "run: --out empty" "--out is empty" -- run "$ucs" "${L150[@]}" --out ""
+expect_bad "run: --out under a file" "a-file" "cannot be created" -- run "$ucs" "${L150[@]}" --out "$work/a-file/run"
+mkdir -p "$work/read-only" && chmod a-w "$work/read-only"
+if [ "$(id -u)" -ne 0 ]; then  # root writes anywhere but a read-only file system
+  expect_bad "run: --out not writable" "read-only" "Permission denied" -- run "$ucs" "${L150[@]}" --out "$work/read-only/run"
+fi
+expect_bad "sample: --out is a file" "a-file" "not a directory" -- sample "$src/examples/sample.toml" --out "$work/a-file"
+expect_bad "lab: --out under a file" "a-file" "cannot be created" -- lab "$ex/lab/lab.toml" --out "$work/a-file/lab"
+
 echo "$cases bad-input cases, $failures failed"
 [ $cases -ge 30 ] || { echo "FAIL: fewer than 30 cases"; exit 1; }
 [ $failures -eq 0 ]

@@ -28,8 +28,10 @@ fs::path self_executable() {
 }
 
 std::vector<std::string> simulation_arguments(const SimulationJob& job) {
+  // --overwrite: the directory is this calibration's own (a calibration run again into the
+  // same --out replaces its simulations)
   std::vector<std::string> a{"run", job.config.string(), "--out", job.out_dir.string(), "--threads",
-                             "1"};
+                             "1",   "--overwrite"};
   for (const auto& o : job.overrides) {
     a.push_back("--set");
     a.push_back(o);

@@ -17,6 +17,7 @@
 #include "arenite/calibrate/simulation_runner.hpp"
 #include "arenite/cli/commands.hpp"
 #include "arenite/io/errors.hpp"
+#include "arenite/io/output_dir.hpp"
 
 namespace arenite::cli {
 namespace {
@@ -29,9 +30,7 @@ struct CalibrateOptions {
 
 int run_calibrate(const CalibrateOptions& o) {
   namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(o.out, ec) && !fs::is_directory(o.out, ec))
-    throw InputError(fmt::format("--out {}: exists and is not a directory", o.out));
+  io::check_output_dir(o.out, "--out");                              // before any work
   const auto in = calibrate::read_calibration(o.file, o.overrides);  // throws before DIR exists
   const int code = calibrate::run_calibration(in, o.out, calibrate::self_executable());
   std::ifstream f(fs::path(o.out) / "calibration.json");

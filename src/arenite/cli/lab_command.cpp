@@ -13,6 +13,7 @@
 
 #include "arenite/cli/commands.hpp"
 #include "arenite/io/errors.hpp"
+#include "arenite/io/output_dir.hpp"
 #include "arenite/lab/lab_config.hpp"
 #include "arenite/lab/lab_reduction.hpp"
 #include "arenite/lab/lab_report.hpp"
@@ -40,11 +41,7 @@ void register_lab_command(CLI::App& app, CommandRunner& runner) {
       ->allow_extra_args(false);
   cmd->callback([opts, &runner] {
     runner = [opts] {
-      namespace fs = std::filesystem;
-      std::error_code ec;
-      if (fs::exists(opts->out_dir, ec) && !fs::is_directory(opts->out_dir, ec)) {
-        throw InputError(fmt::format("--out {}: exists and is not a directory", opts->out_dir));
-      }
+      io::check_output_dir(opts->out_dir, "--out");  // before any work
       // Everything is read, validated and reduced in memory first ...
       const lab::LabInput input = lab::read_lab_input(opts->lab_file, opts->overrides);
       const lab::LabResults results = lab::reduce_lab(input);

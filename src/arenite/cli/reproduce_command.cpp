@@ -38,6 +38,7 @@
 #include "arenite/io/atomic_file.hpp"
 #include "arenite/io/csv.hpp"
 #include "arenite/io/errors.hpp"
+#include "arenite/io/output_dir.hpp"
 #include "arenite/lab/mohr_coulomb.hpp"
 #include "arenite/lab_tests/run_lab_test.hpp"
 #include "arenite/report/gnuplot.hpp"
@@ -127,6 +128,7 @@ std::optional<double> opt(const nlohmann::json& j, const char* k) {
 
 int run_reproduce(const ReproduceOptions& o) {
   if (o.jobs < 1) throw InputError("reproduce: --jobs must be >= 1");
+  io::check_output_dir(o.out, "--out");  // before any work
   if (!o.lab_curve.empty())
     io::read_numeric_csv(o.lab_curve, {"axial_stress_mpa", "axial_strain", "lateral_strain"}, 3);
   const auto t0 = std::chrono::steady_clock::now();

@@ -17,6 +17,7 @@
 #include "arenite/engine/engine_config.hpp"
 #include "arenite/io/config.hpp"
 #include "arenite/io/errors.hpp"
+#include "arenite/io/output_dir.hpp"
 #include "arenite/lab_tests/resource_guard.hpp"
 #include "arenite/lab_tests/skeleton_check.hpp"
 #include "arenite/model/material.hpp"
@@ -36,6 +37,7 @@ struct SampleCommandOptions {
 };
 
 int run_sample(const SampleCommandOptions& o) {
+  io::check_output_dir(o.out_dir, "--out");  // before any work
   io::Schema schema;
   io::SectionSpec mat = model::material_schema();
   schema.sections.push_back(mat);

@@ -466,12 +466,27 @@ LabInput read_lab_input(const fs::path& lab_toml, const std::vector<std::string>
                    "strain must be a fraction (|strain| < 1), not percent or microstrain");
       }
     }
+    IsrmResult reduced;
     try {
-      (void)reduce_compression_curve(c.axial_stress_pa, c.axial_strain, c.lateral_strain,
-                                     c.options);
+      reduced =
+          reduce_compression_curve(c.axial_stress_pa, c.axial_strain, c.lateral_strain, c.options);
     } catch (const std::invalid_argument& e) {
       throw InputError(fmt::format("{} (compression_test '{}' at {}): {}", c.csv.string(), c.id,
                                    c.origin, e.what()));
+    }
+    // A curve that stops before failure has its largest stress at (or next to) its end: its
+    // "peak" is a lower bound, and the UCS, the tangent E at 50 % of it and the Mohr-Coulomb
+    // friction from it are all wrong while looking like results. A peak needs the stress to
+    // fall after it by kMinPostPeakDrop of the peak deviator stress.
+    constexpr double kMinPostPeakDrop = 0.02;
+    if (!reduced.post_peak_drop_fraction || *reduced.post_peak_drop_fraction < kMinPostPeakDrop) {
+      throw InputError(fmt::format(
+          "{} (compression_test '{}' at {}): the curve has no peak: its largest stress, {:.4g} "
+          "MPa, is at data row {} of {} and the stress does not fall by {:g} % of it afterwards "
+          "(the test stopped before failure?); its peak would be a lower bound of the "
+          "strength, not a strength. Give the whole curve, through the peak",
+          c.csv.string(), c.id, c.origin, reduced.peak_axial_stress_pa * 1e-6,
+          reduced.peak_index + 1, c.axial_stress_pa.size(), 100 * kMinPostPeakDrop));
     }
     in.compression_tests.push_back(std::move(c));
   }

@@ -19,10 +19,12 @@
 #include "arenite/io/checkpoint.hpp"
 #include "arenite/io/csv.hpp"
 #include "arenite/io/errors.hpp"
+#include "arenite/io/output_dir.hpp"
 #include "arenite/io/stop_signals.hpp"
 #include "arenite/lab/isrm.hpp"
 #include "arenite/lab_tests/lattice_cylinder.hpp"
 #include "arenite/lab_tests/resource_guard.hpp"
+#include "arenite/lab_tests/run_directory.hpp"
 #include "arenite/lab_tests/vnotch_test.hpp"
 #include "arenite/measure/failure_plane.hpp"
 #include "arenite/measure/fields.hpp"
@@ -362,7 +364,19 @@ sample::Specimen build_random_specimen(const sample::SampleOptions& options,
 }
 
 sample::Specimen make_specimen(const RunInputs& in) {
-  if (!in.specimen_dir.empty()) return sample::load_specimen(in.specimen_dir);
+  if (!in.specimen_dir.empty()) {
+    auto s = sample::load_specimen(in.specimen_dir);
+    // the compression tests load a cylinder between platens: a block or a disc would run
+    // and report a "UCS" of a shape the test does not measure
+    if (!s.geometry || s.geometry->kind() != "cylinder")
+      throw InputError(fmt::format(
+          "specimen '{}' is a {}, but test.type = \"{}\" needs a cylinder specimen (arenite "
+          "sample with sample.geometry = \"cylinder\")",
+          in.specimen_dir,
+          s.geometry ? s.geometry->describe() : std::string("specimen without geometry"),
+          to_string(in.test.kind)));
+    return s;
+  }
   if (in.sample_packing == "random") return build_random_specimen(in.builder, in.material);
   LatticeCylinderOptions lo;
   lo.grains = in.sample_grains;
@@ -1031,9 +1045,45 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
   return summary;
 }
 
+/// drive_and_report, with a failure of the machine (a full disk, a file too large, a
+/// permission lost mid-run) told in the user's terms: what failed, the last good
+/// checkpoint, and the command that continues the run once the cause is removed.
+nlohmann::json drive_reporting_failures(const RunInputs& in, const RunOptions& ro,
+                                        engine::Simulation& sim, RunLoopState& rs,
+                                        std::optional<std::uint64_t> resumed_from_step,
+                                        Clock::time_point wall0) {
+  try {
+    return drive_and_report(in, ro, sim, rs, resumed_from_step, wall0);
+  } catch (const InputError&) {
+    throw;
+  } catch (const InstabilityError&) {
+    throw;  // names its checkpoint already
+  } catch (const InterruptedError&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::string why;
+    fs::path last;
+    try {
+      last = io::latest_valid_checkpoint(ro.out_dir, &why);
+    } catch (const std::exception&) {
+    }
+    throw std::runtime_error(
+        last.empty() || !in.output.checkpoints
+            ? fmt::format("{}\n  no checkpoint to continue from; outputs so far in {}", e.what(),
+                          ro.out_dir.string())
+            : fmt::format("{}\n  last good checkpoint: {}\n  Continue, once the cause is removed "
+                          "(e.g. disk space freed), with: arenite resume {}",
+                          e.what(), last.string(), ro.out_dir.string()));
+  }
+}
+
 }  // namespace
 
 nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& ro) {
+  io::check_output_dir(ro.out_dir, "--out");
+  std::optional<io::DirectoryLock> lock;  // one process per run directory
+  if (!ro.out_dir_locked) lock.emplace(ro.out_dir, "run");
+  claim_run_directory(ro.out_dir, ro.overwrite);
   if (in.vnotch) return run_vnotch_test(in, *in.vnotch, ro);  // test.type = "vnotch"
   const auto wall0 = Clock::now();
   const int threads = std::max(1, ro.threads);
@@ -1060,7 +1110,7 @@ nlohmann::json run_lab_test(const RunInputs& in, const RunOptions& ro) {
   rs.specimen_notes = spec->stats.notes;
   rs.specimen_source =
       in.specimen_dir.empty() ? (ro.specimen ? "provided" : "built") : in.specimen_dir;
-  return drive_and_report(in, ro, sim, rs, std::nullopt, wall0);
+  return drive_reporting_failures(in, ro, sim, rs, std::nullopt, wall0);
 }
 
 ResumePoint find_resume_point(const fs::path& run_dir) {
@@ -1100,6 +1150,10 @@ ResumePoint find_resume_point(const fs::path& run_dir) {
 
 nlohmann::json resume_lab_test(const fs::path& run_dir, int threads) {
   const auto wall0 = Clock::now();
+  if (!fs::is_directory(run_dir))
+    throw InputError(
+        fmt::format("'{}' is not a run directory (it does not exist)", run_dir.string()));
+  const io::DirectoryLock lock(run_dir, "resume");  // one process per run directory
   const ResumePoint p = find_resume_point(run_dir);
   const std::string source = p.file.string();
   RunInputs in = parse_run_config_text(p.checkpoint.config_toml, source + " [config]",
@@ -1126,7 +1180,7 @@ nlohmann::json resume_lab_test(const fs::path& run_dir, int threads) {
   std::fprintf(stderr, "arenite resume: continuing %s from step %llu (%s)\n",
                run_dir.string().c_str(), static_cast<unsigned long long>(sim.steps()),
                source.c_str());
-  return drive_and_report(in, ro, sim, rs, sim.steps(), wall0);
+  return drive_reporting_failures(in, ro, sim, rs, sim.steps(), wall0);
 }
 
 }  // namespace arenite::lab_tests

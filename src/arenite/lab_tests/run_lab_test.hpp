@@ -98,6 +98,12 @@ struct RunOptions {
   std::shared_ptr<const sample::Specimen> specimen;
   /// Run even when the resource guard (resource_guard.hpp) says the machine is too small.
   bool force = false;
+  /// The output directory may hold a previous run: its files are removed first
+  /// (run_directory.hpp); without it such a directory is refused (exit 2).
+  bool overwrite = false;
+  /// The caller holds the io::DirectoryLock of out_dir already (`arenite run` takes it
+  /// before it reads the configuration, so that a second process is refused at once).
+  bool out_dir_locked = false;
 };
 
 /// Builds or loads the specimen the inputs ask for.
@@ -106,7 +112,10 @@ sample::Specimen make_specimen(const RunInputs& in);
 sample::Specimen build_random_specimen(const sample::SampleOptions& options,
                                        const model::Material& material);
 
-/// Runs the test, writes the outputs, returns summary.json's content. Checkpoints go to
+/// Runs the test, writes the outputs, returns summary.json's content. The output directory
+/// is checked first (io::check_output_dir), locked for the run's lifetime (a second process
+/// on it is refused, io::DirectoryLock) and must not hold another run unless
+/// options.overwrite (run_directory.hpp). Checkpoints go to
 /// DIR/checkpoints/ (every output.checkpoint_every_steps steps, every
 /// output.checkpoint_every_minutes, on SIGINT/SIGTERM — then InterruptedError — and at the
 /// end). On InstabilityError the message names the last good checkpoint.
@@ -125,7 +134,8 @@ struct ResumePoint {
 /// InputError when the directory has no valid checkpoint (naming each rejected file).
 ResumePoint find_resume_point(const std::filesystem::path& run_dir);
 
-/// Continues the run in `run_dir` from its newest valid checkpoint (threads 0 = as before)
+/// Continues the run in `run_dir` (locked as run_lab_test locks it) from its newest valid
+/// checkpoint (threads 0 = as before)
 /// to the end, writing the same outputs as the uninterrupted run; returns the summary.
 /// Everything but summary.performance is bitwise identical to the uninterrupted run's.
 nlohmann::json resume_lab_test(const std::filesystem::path& run_dir, int threads);
