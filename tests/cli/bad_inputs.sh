@@ -25,8 +25,8 @@ expect_bad() {
   local out=$work/out-$cases
   local args=()
   for a in "$@"; do args+=("${a//\$OUT/$out}"); done
-  "$bin" "${args[@]}" >"$work/stdout" 2>"$work/stderr"
-  local rc=$?
+  timeout 60 "$bin" "${args[@]}" >"$work/stdout" 2>"$work/stderr" </dev/null
+  local rc=$?  # 124: it hung (a FIFO read without end)
   local ok=1
   if [ $rc -ne 2 ]; then echo "FAIL [$name]: exit code $rc, expected 2"; ok=0; fi
   for w in "${wants[@]}"; do
@@ -159,6 +159,20 @@ if [ "$(id -u)" -ne 0 ]; then  # root writes anywhere but a read-only file syste
 fi
 expect_bad "sample: --out is a file" "a-file" "not a directory" -- sample "$src/examples/sample.toml" --out "$work/a-file"
 expect_bad "lab: --out under a file" "a-file" "cannot be created" -- lab "$ex/lab/lab.toml" --out "$work/a-file/lab"
+
+# 5. inputs that are not regular files, or far too large (were read without end: 1.75 GB in
+# 4 s from /dev/zero; a FIFO blocked forever; check said "no such file")
+mkfifo "$work/fifo.toml"
+expect_bad "run: config is /dev/zero" "/dev/zero" "not a regular file" -- run /dev/zero --out '$OUT'
+expect_bad "run: config is a FIFO" "fifo.toml" "not a regular file" -- run "$work/fifo.toml" --out '$OUT'
+expect_bad "sample: config is /dev/zero" "/dev/zero" "not a regular file" -- sample /dev/zero --out '$OUT'
+expect_bad "calibrate: config is /dev/zero" "/dev/zero" "not a regular file" -- calibrate /dev/zero --out '$OUT'
+expect_bad "check: config is a FIFO" "fifo.toml" "not a regular file" -- check "$work/fifo.toml"
+expect_bad "run: lab curve is a FIFO" "fifo.toml" "not a regular file" -- run "$ucs" --lab-curve "$work/fifo.toml" --out '$OUT'
+mkdir -p "$work/zero-specimen" && ln -s /dev/zero "$work/zero-specimen/specimen.bin"
+expect_bad "run: specimen.bin is /dev/zero" "specimen.bin" "not a regular file" -- run "$ucs" --specimen "$work/zero-specimen" --out '$OUT'
+{ cat "$ucs"; printf '# padding\n'; } >"$work/huge.toml" && truncate -s 17M "$work/huge.toml"
+expect_bad "run: config of 17 MB" "huge.toml" "more than the 16 MB" -- run "$work/huge.toml" --out '$OUT'
 
 echo "$cases bad-input cases, $failures failed"
 [ $cases -ge 30 ] || { echo "FAIL: fewer than 30 cases"; exit 1; }

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # tests/cli/run_directory.sh — one owner per run directory, and nothing of an old run mixed
-# into a new one (issue 22, defects 1, 2 and 10):
+# into a new one (issue 22, defects 1, 2, 7, 10 and 13):
 #   - a second `arenite run` or `arenite resume` on a directory another process is writing is
 #     refused (exit 2, naming the holder), and the first run's outputs are those of a run
 #     that was alone;
@@ -8,7 +8,9 @@
 #     which removes that run's files (not the user's own) before the new run, which then
 #     resumes from its own checkpoints;
 #   - a write failure mid-run (a file size limit standing in for a full disk) names the last
-#     good checkpoint and the resume command, and that resume ends as the straight run.
+#     good checkpoint and the resume command, and that resume ends as the straight run;
+#   - resume rebuilds a missing or empty curve.csv from the checkpoint (defect 7);
+#   - a staging folder a killed `arenite lab` left is removed by the next one (defect 13).
 # Small lattice runs (150 grains requested, one thread). Usage: run_directory.sh ARENITE SOURCE_DIR
 set -uo pipefail
 bin=$1
@@ -97,4 +99,28 @@ grep -qF "arenite resume $work/full" "$work/err" || fail "the message lacks the 
 "$bin" resume "$work/full" >/dev/null 2>&1 || fail "resume after the write failure failed"
 cmp -s "$work/full/curve.csv" "$work/ref/curve.csv" || fail "curve.csv after the write failure and resume is not the straight run's"
 echo "ok: a write failure names $(basename "$last") and the resume command"
+# 5. resume with curve.csv missing or empty (exited 0 with a curve that lacked its first
+# rows): the curve is rebuilt from the checkpoint, and says so
+cp -r "$work/ref" "$work/lost"
+rm "$work/lost/curve.csv"
+first=$(ls "$work/lost/checkpoints" | sort -t- -k2 -n | head -1)
+for f in "$work/lost/checkpoints"/*; do [ "$(basename "$f")" = "$first" ] || rm "$f"; done
+"$bin" resume "$work/lost" >/dev/null 2>"$work/err" || fail "resume without curve.csv failed: $(cat "$work/err")"
+grep -q "curve.csv rebuilt from the checkpoint (it was missing)" "$work/err" || fail "resume did not say it rebuilt curve.csv"
+cmp -s "$work/lost/curve.csv" "$work/ref/curve.csv" || fail "the rebuilt curve.csv is not the straight run's"
+cp -r "$work/ref" "$work/emptied"
+: >"$work/emptied/curve.csv"
+"$bin" resume "$work/emptied" >/dev/null 2>"$work/err" || fail "resume with an empty curve.csv failed"
+grep -q "curve.csv rebuilt" "$work/err" || fail "resume did not say it rebuilt the empty curve.csv"
+cmp -s "$work/emptied/curve.csv" "$work/ref/curve.csv" || fail "the rebuilt (empty) curve.csv is not the straight run's"
+echo "ok: resume rebuilds a missing or empty curve.csv from the checkpoint"
+
+# 6. a killed `arenite lab` left .OUT.partial-PID behind for good: the next one removes it
+sh -c 'exit 0' &
+dead=$!
+wait $dead
+mkdir -p "$work/.lab.partial-$dead"
+"$bin" lab "$src/examples/lab/lab.toml" --out "$work/lab" >/dev/null 2>&1 || fail "arenite lab failed"
+[ ! -e "$work/.lab.partial-$dead" ] || fail "a dead lab run's staging folder was left in place"
+echo "ok: a stale lab staging folder is removed"
 echo "run_directory: all cases passed"

@@ -21,6 +21,7 @@
 #include "arenite/engine/engine_config.hpp"
 #include "arenite/io/config.hpp"
 #include "arenite/io/errors.hpp"
+#include "arenite/io/input_file.hpp"
 #include "arenite/lab/lab_config.hpp"
 #include "arenite/lab_tests/run_lab_test.hpp"
 #include "arenite/model/material.hpp"
@@ -78,7 +79,8 @@ std::string detect_kind(const fs::path& file) {
 
 int run_check(const CheckOptions& o) {
   const fs::path file = o.config;
-  if (!fs::is_regular_file(file)) throw InputError(fmt::format("{}: no such file", file.string()));
+  if (const std::string why = io::input_file_problem(file, io::kMaxConfigBytes); !why.empty())
+    throw InputError(fmt::format("{}: {}", file.string(), why));
   const std::string kind = o.kind == "auto" ? detect_kind(file) : o.kind;
   std::string description, effective;
   if (kind == "run") {

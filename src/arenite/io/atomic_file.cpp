@@ -190,14 +190,50 @@ AppendingCsv::AppendingCsv(fs::path file, std::vector<std::string> header, bool 
   if (!out_) fail("cannot write", file_, errno);
 }
 
+namespace {
+void append_row_text(fmt::memory_buffer& line, const std::vector<double>& row) {
+  for (std::size_t i = 0; i < row.size(); ++i)
+    fmt::format_to(std::back_inserter(line), "{}{:.17g}", i ? "," : "", row[i]);
+  line.push_back('\n');
+}
+}  // namespace
+
+std::string AppendingCsv::restore(const fs::path& file, const std::vector<std::string>& header,
+                                  const std::vector<std::vector<double>>& rows) {
+  fmt::memory_buffer want;
+  const std::string header_line = csv_line(header);
+  want.append(header_line.data(), header_line.data() + header_line.size());
+  for (const auto& r : rows) {
+    if (r.size() != header.size())
+      throw std::invalid_argument(fmt::format("AppendingCsv '{}': row of {} values, header has {}",
+                                              file.string(), r.size(), header.size()));
+    append_row_text(want, r);
+  }
+  std::string problem;
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) {
+    problem = "it was missing";
+  } else {
+    std::ifstream in(file, std::ios::binary);
+    std::string have(want.size(), '\0');
+    in.read(have.data(), static_cast<std::streamsize>(have.size()));
+    have.resize(static_cast<std::size_t>(in.gcount()));
+    if (have.size() < want.size())
+      problem = fmt::format("it was {} bytes long, the checkpoint's rows make {}", have.size(),
+                            want.size());
+    else if (have.compare(0, want.size(), want.data(), want.size()) != 0)
+      problem = "its rows differ from the checkpoint's";
+  }
+  if (!problem.empty()) write_file_atomic(file, std::string_view(want.data(), want.size()));
+  return problem;
+}
+
 void AppendingCsv::append(const std::vector<double>& row) {
   if (row.size() != columns_)
     throw std::invalid_argument(fmt::format("AppendingCsv '{}': row of {} values, header has {}",
                                             file_.string(), row.size(), columns_));
   fmt::memory_buffer line;
-  for (std::size_t i = 0; i < row.size(); ++i)
-    fmt::format_to(std::back_inserter(line), "{}{:.17g}", i ? "," : "", row[i]);
-  line.push_back('\n');
+  append_row_text(line, row);
   out_.write(line.data(), static_cast<std::streamsize>(line.size()));
   out_.flush();
   if (!out_) fail("cannot append to", file_, errno);

@@ -42,6 +42,14 @@ class AppendingCsv {
   /// `keep_rows` data rows (rows written after the checkpoint being resumed).
   AppendingCsv(std::filesystem::path file, std::vector<std::string> header, bool resume = false,
                std::size_t keep_rows = 0);
+  /// Makes `file` begin with the header and exactly these rows (formatted as append()
+  /// writes them): an existing file that does is left alone (rows after them stay, for the
+  /// resuming constructor to drop), one that is missing, shorter or different is rewritten
+  /// atomically. Returns what was wrong ("" when nothing): a resumed run rebuilds its curve
+  /// from the checkpoint this way, so a lost or damaged curve.csv cannot splice.
+  static std::string restore(const std::filesystem::path& file,
+                             const std::vector<std::string>& header,
+                             const std::vector<std::vector<double>>& rows);
   void append(const std::vector<double>& row);
   std::size_t rows() const { return rows_; }
   const std::filesystem::path& path() const { return file_; }

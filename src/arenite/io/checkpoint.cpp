@@ -19,6 +19,7 @@
 
 #include "arenite/io/atomic_file.hpp"
 #include "arenite/io/errors.hpp"
+#include "arenite/io/input_file.hpp"
 
 namespace arenite::io {
 
@@ -39,12 +40,12 @@ constexpr auto kCrcTable = make_crc_table();
 
 // ---- layout ------------------------------------------------------------------------------
 constexpr std::size_t kMagicSize = 13;
-constexpr std::size_t kVersionOffset = kMagicSize;          // u32
-constexpr std::size_t kFileSizeOffset = kVersionOffset + 4;  // u64
+constexpr std::size_t kVersionOffset = kMagicSize;             // u32
+constexpr std::size_t kFileSizeOffset = kVersionOffset + 4;    // u64
 constexpr std::size_t kHeaderCrcOffset = kFileSizeOffset + 8;  // u32 over bytes [0, 25)
-constexpr std::size_t kHeaderSize = kHeaderCrcOffset + 4;    // 29
-constexpr std::size_t kSectionOverhead = 4 + 8 + 4;          // tag, length, CRC
-constexpr std::size_t kTrailerSize = 4;                      // whole-file CRC
+constexpr std::size_t kHeaderSize = kHeaderCrcOffset + 4;      // 29
+constexpr std::size_t kSectionOverhead = 4 + 8 + 4;            // tag, length, CRC
+constexpr std::size_t kTrailerSize = 4;                        // whole-file CRC
 constexpr std::size_t kSectionCount = 4;
 constexpr std::size_t kMinFileSize = kHeaderSize + kSectionCount * kSectionOverhead + kTrailerSize;
 
@@ -102,9 +103,8 @@ std::uint64_t get_u64(const unsigned char* p) {
 }
 
 std::string understood_versions() {
-  return kCheckpointFormatVersion == 1
-             ? std::string("version 1")
-             : fmt::format("versions 1 to {}", kCheckpointFormatVersion);
+  return kCheckpointFormatVersion == 1 ? std::string("version 1")
+                                       : fmt::format("versions 1 to {}", kCheckpointFormatVersion);
 }
 
 /// Printable form of a 4-byte tag found in a file (non-printable bytes as \xNN).
@@ -134,23 +134,33 @@ class Parser {
       const auto [begin, length] = section(s, pos);
       const unsigned char* b = p_ + begin;
       switch (s) {
-        case 0: c.config_toml.assign(reinterpret_cast<const char*>(b), length); break;
-        case 1: c.run_metadata_json.assign(reinterpret_cast<const char*>(b), length); break;
-        case 2: c.controller_state.assign(b, b + length); break;
-        default: c.engine_state.assign(b, b + length); break;
+        case 0:
+          c.config_toml.assign(reinterpret_cast<const char*>(b), length);
+          break;
+        case 1:
+          c.run_metadata_json.assign(reinterpret_cast<const char*>(b), length);
+          break;
+        case 2:
+          c.controller_state.assign(b, b + length);
+          break;
+        default:
+          c.engine_state.assign(b, b + length);
+          break;
       }
     }
     const std::size_t end = n_ - kTrailerSize;
     if (pos != end)
-      fail(fmt::format("trailing garbage: {} unexpected bytes after the last section, at offset "
-                       "{} (the file is corrupt)",
-                       end - pos, pos));
+      fail(
+          fmt::format("trailing garbage: {} unexpected bytes after the last section, at offset "
+                      "{} (the file is corrupt)",
+                      end - pos, pos));
     const std::uint32_t stored = get_u32(p_ + end);
     const std::uint32_t computed = crc32(p_, end);
     if (stored != computed)
-      fail(fmt::format("checksum mismatch in the whole-file checksum (at offset {}: stored "
-                       "0x{:08x}, computed 0x{:08x}): the file is corrupt",
-                       end, stored, computed));
+      fail(
+          fmt::format("checksum mismatch in the whole-file checksum (at offset {}: stored "
+                      "0x{:08x}, computed 0x{:08x}): the file is corrupt",
+                      end, stored, computed));
     return c;
   }
 
@@ -168,34 +178,39 @@ class Parser {
     if (n_ == 0) fail("the file is empty: not an Arenite checkpoint");
     const std::size_t magic_seen = std::min(n_, kMagicSize);
     if (std::memcmp(p_, kCheckpointMagic.data(), magic_seen) != 0)
-      fail("not an Arenite checkpoint (it does not start with the magic bytes "
-           "\"ARENITE-CKPT\\0\")");
+      fail(
+          "not an Arenite checkpoint (it does not start with the magic bytes "
+          "\"ARENITE-CKPT\\0\")");
     if (n_ < kFileSizeOffset) truncated("at least ", kHeaderSize, " for the header");
     version_ = get_u32(p_ + kVersionOffset);
     if (version_ == 0 || version_ > kCheckpointFormatVersion)
-      fail(fmt::format("unknown checkpoint format version {} (this arenite {} understands {}); "
-                       "{}",
-                       version_, ARENITE_VERSION, understood_versions(),
-                       version_ == 0 ? "the file is corrupt"
-                                     : "it was written by a newer arenite, or is corrupt"));
+      fail(
+          fmt::format("unknown checkpoint format version {} (this arenite {} understands {}); "
+                      "{}",
+                      version_, ARENITE_VERSION, understood_versions(),
+                      version_ == 0 ? "the file is corrupt"
+                                    : "it was written by a newer arenite, or is corrupt"));
     // everything after the version is laid out as that version says
     if (n_ < kHeaderSize) truncated("at least ", kHeaderSize, " for the header");
     const std::uint32_t stored = get_u32(p_ + kHeaderCrcOffset);
     const std::uint32_t computed = crc32(p_, kHeaderCrcOffset);
     if (stored != computed)
-      fail(fmt::format("checksum mismatch in the header (bytes 0 to {}: stored 0x{:08x}, "
-                       "computed 0x{:08x}): the file is corrupt",
-                       kHeaderCrcOffset - 1, stored, computed));
+      fail(
+          fmt::format("checksum mismatch in the header (bytes 0 to {}: stored 0x{:08x}, "
+                      "computed 0x{:08x}): the file is corrupt",
+                      kHeaderCrcOffset - 1, stored, computed));
     const std::uint64_t declared = get_u64(p_ + kFileSizeOffset);
     if (declared < kMinFileSize)
-      fail(fmt::format("the header declares a size of {} bytes, less than the {} of the "
-                       "smallest checkpoint: the file is corrupt",
-                       declared, kMinFileSize));
+      fail(
+          fmt::format("the header declares a size of {} bytes, less than the {} of the "
+                      "smallest checkpoint: the file is corrupt",
+                      declared, kMinFileSize));
     if (declared > n_) truncated("", declared, " (the size recorded in its header)");
     if (declared < n_)
-      fail(fmt::format("trailing garbage: {} bytes after the end of the checkpoint (the header "
-                       "declares {} bytes, the file has {})",
-                       n_ - declared, declared, n_));
+      fail(
+          fmt::format("trailing garbage: {} bytes after the end of the checkpoint (the header "
+                      "declares {} bytes, the file has {})",
+                      n_ - declared, declared, n_));
   }
 
   /// Verifies section s at pos and returns its payload's offset and length; advances pos.
@@ -203,27 +218,31 @@ class Parser {
     const SectionInfo& info = kSections[s];
     const std::size_t end = n_ - kTrailerSize;  // n_ >= kMinFileSize here
     if (end - pos < kSectionOverhead)
-      fail(fmt::format("section '{}' ({}) at offset {} extends beyond the file: {} bytes remain "
-                       "before the final checksum, its tag, length and checksum need {}",
-                       info.name, info.tag, pos, end - pos, kSectionOverhead));
+      fail(
+          fmt::format("section '{}' ({}) at offset {} extends beyond the file: {} bytes remain "
+                      "before the final checksum, its tag, length and checksum need {}",
+                      info.name, info.tag, pos, end - pos, kSectionOverhead));
     if (std::memcmp(p_ + pos, info.tag.data(), 4) != 0)
-      fail(fmt::format("expected section '{}' (tag \"{}\") at offset {}, found tag \"{}\": the "
-                       "file is corrupt",
-                       info.name, info.tag, pos, printable_tag(p_ + pos)));
+      fail(
+          fmt::format("expected section '{}' (tag \"{}\") at offset {}, found tag \"{}\": the "
+                      "file is corrupt",
+                      info.name, info.tag, pos, printable_tag(p_ + pos)));
     const std::uint64_t length = get_u64(p_ + pos + 4);
     const std::size_t room = end - pos - kSectionOverhead;
     if (length > room)
-      fail(fmt::format("section '{}' at offset {} has a length field of {} bytes, beyond the "
-                       "file: only {} bytes remain (the length is corrupt or the file was cut)",
-                       info.name, pos, length, room));
+      fail(
+          fmt::format("section '{}' at offset {} has a length field of {} bytes, beyond the "
+                      "file: only {} bytes remain (the length is corrupt or the file was cut)",
+                      info.name, pos, length, room));
     const std::size_t len = static_cast<std::size_t>(length);
     const std::size_t crc_at = pos + 12 + len;
     const std::uint32_t stored = get_u32(p_ + crc_at);
     const std::uint32_t computed = crc32(p_ + pos, 12 + len);
     if (stored != computed)
-      fail(fmt::format("checksum mismatch in section '{}' (offset {}, {} bytes: stored "
-                       "0x{:08x}, computed 0x{:08x}): the file is corrupt",
-                       info.name, pos, len, stored, computed));
+      fail(
+          fmt::format("checksum mismatch in section '{}' (offset {}, {} bytes: stored "
+                      "0x{:08x}, computed 0x{:08x}): the file is corrupt",
+                      info.name, pos, len, stored, computed));
     const std::size_t begin = pos + 12;
     pos = crc_at + 4;
     return {begin, len};
@@ -300,30 +319,20 @@ Checkpoint parse_checkpoint(const unsigned char* data, std::size_t size,
 }
 
 Checkpoint read_checkpoint(const fs::path& file) {
-  std::error_code ec;
-  if (fs::is_directory(file, ec))
-    throw InputError(fmt::format("checkpoint '{}': is a directory, not a file", file.string()));
-  std::ifstream in(file, std::ios::binary);
-  if (!in)
-    throw InputError(fmt::format("checkpoint '{}': cannot open it: {}", file.string(),
-                                 std::strerror(errno)));
-  std::vector<unsigned char> bytes;
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  in.seekg(0, std::ios::beg);
-  if (size > 0 && in) {  // one read of the whole file (engine states run to 100s of MB)
-    bytes.resize(static_cast<std::size_t>(size));
-    in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
-    bytes.resize(static_cast<std::size_t>(in.gcount()));  // shorter if it shrank meanwhile
-    if (in.bad())
-      throw InputError(fmt::format("checkpoint '{}': read error", file.string()));
-  } else {  // not seekable (a pipe): read to the end
-    in.clear();
-    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    if (in.bad())
-      throw InputError(fmt::format("checkpoint '{}': read error", file.string()));
+  // a regular file only: a device would be read without end, a FIFO block
+  if (const std::string why = input_file_problem(file, kMaxBinaryBytes); !why.empty())
+    throw InputError(
+        why == "is a directory, not a file"
+            ? fmt::format("checkpoint '{}': {}", file.string(), why)
+            : fmt::format("checkpoint '{}': cannot open it: it {}", file.string(), why));
+  std::string bytes;  // one read of the whole file (engine states run to 100s of MB)
+  try {
+    bytes = read_input_file(file, "checkpoint", kMaxBinaryBytes);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("checkpoint '{}': read error ({})", file.string(), e.what()));
   }
-  return parse_checkpoint(bytes.data(), bytes.size(), file.string());
+  return parse_checkpoint(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(),
+                          file.string());
 }
 
 fs::path checkpoint_path(const fs::path& run_dir, std::uint64_t step) {
@@ -360,8 +369,8 @@ std::vector<fs::path> list_checkpoints(const fs::path& run_dir) {
     if (checkpoint_step(it->path(), &step)) found.emplace_back(step, it->path());
   }
   if (ec)
-    throw std::runtime_error(fmt::format("cannot list the checkpoint folder '{}': {}",
-                                         folder.string(), ec.message()));
+    throw std::runtime_error(
+        fmt::format("cannot list the checkpoint folder '{}': {}", folder.string(), ec.message()));
   // ckpt-12 and ckpt-012 are the same step; order by step, then by name, to be deterministic
   std::sort(found.begin(), found.end());
   std::vector<fs::path> out;
@@ -405,8 +414,8 @@ void prune_checkpoints(const fs::path& run_dir, std::size_t keep_last_n) {
     std::error_code ec;
     if (!keep[i]) fs::remove(all[i], ec);
     if (ec)
-      throw std::runtime_error(fmt::format("cannot remove the old checkpoint '{}': {}",
-                                           all[i].string(), ec.message()));
+      throw std::runtime_error(
+          fmt::format("cannot remove the old checkpoint '{}': {}", all[i].string(), ec.message()));
   }
   const fs::path folder = run_dir / "checkpoints";
   std::error_code ec;

@@ -23,6 +23,8 @@
 #include <tuple>
 #include <variant>
 
+#include "arenite/io/input_file.hpp"
+
 namespace arenite::io {
 
 namespace fs = std::filesystem;
@@ -639,8 +641,9 @@ std::string did_you_mean(std::string_view word, const std::vector<std::string>& 
   return {};
 }
 
-KeySpec float_key(std::string name, std::optional<double> default_value, double min, bool min_exclusive,
-                  std::optional<double> max, bool max_exclusive, std::string description, bool required) {
+KeySpec float_key(std::string name, std::optional<double> default_value, double min,
+                  bool min_exclusive, std::optional<double> max, bool max_exclusive,
+                  std::string description, bool required) {
   KeySpec k;
   k.name = std::move(name);
   k.type = ValueType::Float;
@@ -654,7 +657,8 @@ KeySpec float_key(std::string name, std::optional<double> default_value, double 
   return k;
 }
 
-KeySpec integer_key(std::string name, std::int64_t default_value, double min, double max, std::string description) {
+KeySpec integer_key(std::string name, std::int64_t default_value, double min, double max,
+                    std::string description) {
   KeySpec k;
   k.name = std::move(name);
   k.type = ValueType::Integer;
@@ -665,8 +669,8 @@ KeySpec integer_key(std::string name, std::int64_t default_value, double min, do
   return k;
 }
 
-KeySpec string_key(std::string name, std::optional<std::string> default_value, std::vector<std::string> allowed,
-                   std::string description, bool required) {
+KeySpec string_key(std::string name, std::optional<std::string> default_value,
+                   std::vector<std::string> allowed, std::string description, bool required) {
   KeySpec k;
   k.name = std::move(name);
   k.type = ValueType::String;
@@ -1357,18 +1361,21 @@ class Validator {
 
 Config Config::load(const fs::path& file, const Schema& schema,
                     const std::vector<std::string>& overrides) {
-  std::error_code ec;
-  if (fs::is_directory(file, ec))
-    throw ConfigError({ConfigIssue{file.string(), 0, 0, "", "is a directory, not a config file"}});
-  std::ifstream in(file, std::ios::binary);
-  if (!in) {
-    throw ConfigError({ConfigIssue{
-        file.string(), 0, 0, "",
-        fs::exists(file, ec) ? "cannot read the config file" : "config file does not exist"}});
+  // a regular file of config size only: /dev/zero would be read without end, a FIFO block
+  if (const std::string why = input_file_problem(file, kMaxConfigBytes); !why.empty()) {
+    throw ConfigError(
+        {ConfigIssue{file.string(), 0, 0, "",
+                     why == "is a directory, not a file" ? "is a directory, not a config file"
+                     : why == "does not exist"           ? "config file does not exist"
+                                                         : "config file " + why}});
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  Config c = parse(ss.str(), file.string(), schema, overrides, file.parent_path());
+  std::string text;
+  try {
+    text = read_input_file(file, "config file", kMaxConfigBytes);
+  } catch (const InputError&) {
+    throw ConfigError({ConfigIssue{file.string(), 0, 0, "", "cannot read the config file"}});
+  }
+  Config c = parse(text, file.string(), schema, overrides, file.parent_path());
   c.source_file_ = file;
   return c;
 }

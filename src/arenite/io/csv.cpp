@@ -17,6 +17,7 @@
 #include <system_error>
 
 #include "arenite/io/errors.hpp"
+#include "arenite/io/input_file.hpp"
 
 namespace arenite::io {
 
@@ -221,16 +222,10 @@ CsvTable parse_numeric_csv(std::string_view text, std::string_view source_name,
 
 CsvTable read_numeric_csv(const std::filesystem::path& file,
                           const std::vector<std::string>& required_columns, std::size_t min_rows) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) {
-    const int err = errno;
-    throw InputError(
-        fmt::format("{}: cannot open the CSV file: {}", file.string(), std::strerror(err)));
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(fmt::format("{}: read error", file.string()));
-  CsvTable t = parse_numeric_csv(ss.str(), file.string(), required_columns, min_rows);
+  if (const std::string why = input_file_problem(file, kMaxCsvBytes); !why.empty())
+    throw InputError(fmt::format("{}: cannot open the CSV file: it {}", file.string(), why));
+  CsvTable t = parse_numeric_csv(read_input_file(file, "CSV file", kMaxCsvBytes), file.string(),
+                                 required_columns, min_rows);
   t.file = file;
   return t;
 }

@@ -3,10 +3,13 @@
 #include "arenite/lab/lab_report.hpp"
 
 #include <fmt/format.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <numbers>
 #include <stdexcept>
 
@@ -827,8 +830,24 @@ void write_lab_outputs(const LabResults& r, const fs::path& out_dir_in) {
   }
   const fs::path parent = out_dir.parent_path();
   fs::create_directories(parent);
-  const fs::path stage =
-      parent / fmt::format(".{}.partial-{}", out_dir.filename().string(), ::getpid());
+  const std::string stage_prefix = fmt::format(".{}.partial-", out_dir.filename().string());
+  // A killed `arenite lab` leaves its staging folder behind: remove those whose process is
+  // gone (a live one is another `arenite lab` writing the same --out; left alone).
+  std::vector<fs::path> stale;
+  for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(stage_prefix, 0) != 0) continue;
+    const std::string digits = name.substr(stage_prefix.size());
+    if (digits.empty() || digits.size() > 9 ||
+        digits.find_first_not_of("0123456789") != std::string::npos)
+      continue;
+    const long pid = std::strtol(digits.c_str(), nullptr, 10);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)
+      stale.push_back(it->path());
+  }
+  for (const auto& p : stale) fs::remove_all(p, ec);
+  ec.clear();
+  const fs::path stage = parent / (stage_prefix + std::to_string(::getpid()));
   fs::remove_all(stage, ec);
   fs::create_directory(stage);
   std::vector<std::string> files;

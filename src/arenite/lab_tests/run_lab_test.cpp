@@ -551,6 +551,18 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
   const fs::path vtk_dir = ro.out_dir / "vtk", plot_dir = ro.out_dir / "plots";
   if (in.output.vtk) fs::create_directories(vtk_dir);
   if (in.output.plots) fs::create_directories(plot_dir);
+  if (resuming) {  // the checkpoint holds every curve point: curve.csv is rebuilt from it when
+                   // it is missing, short or different (a deleted file gave a curve without
+                   // its first rows and a summary that did not match it)
+    std::vector<std::vector<double>> rows;
+    rows.reserve(rs.test.curve.size());
+    for (const auto& p : rs.test.curve) rows.push_back(measure::curve_row(p));
+    const std::string problem =
+        io::AppendingCsv::restore(ro.out_dir / "curve.csv", measure::curve_columns(), rows);
+    if (!problem.empty())
+      std::fprintf(stderr, "arenite resume: curve.csv rebuilt from the checkpoint (%s)\n",
+                   problem.c_str());
+  }
   io::AppendingCsv curve_csv(ro.out_dir / "curve.csv", measure::curve_columns(), resuming,
                              rs.test.curve.size());
 

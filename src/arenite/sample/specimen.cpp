@@ -21,6 +21,7 @@
 
 #include "arenite/io/atomic_file.hpp"
 #include "arenite/io/errors.hpp"
+#include "arenite/io/input_file.hpp"
 #include "arenite/sample/structure.hpp"
 
 namespace arenite::sample {
@@ -419,12 +420,10 @@ void save_specimen(const Specimen& sp, const std::filesystem::path& dir) {
 Specimen load_specimen(const std::filesystem::path& dir) {
   const std::filesystem::path path = dir / "specimen.bin";
   const std::string name = path.string();
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw InputError(fmt::format("{}: cannot open the specimen file (does it exist?)", name));
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  const std::string data = buf.str();
+  // a regular file only: a link to /dev/zero would be read without end, a FIFO block
+  if (const std::string why = io::input_file_problem(path, io::kMaxBinaryBytes); !why.empty())
+    throw InputError(fmt::format("{}: cannot open the specimen file: it {}", name, why));
+  const std::string data = io::read_input_file(path, "specimen file", io::kMaxBinaryBytes);
   constexpr std::size_t header = sizeof kMagic + sizeof(std::uint32_t) + sizeof(std::uint64_t);
   if (data.size() < sizeof kMagic || std::memcmp(data.data(), kMagic, sizeof kMagic) != 0) {
     throw InputError(fmt::format("{}: not an Arenite specimen file (wrong magic bytes)", name));
