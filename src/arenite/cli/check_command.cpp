@@ -1,163 +1,18 @@
 // cli/check_command.cpp — `arenite check CONFIG.toml [--kind KIND] [--set k=v ...] [--print]`:
 // validates a configuration exactly as the command that reads it would, without running
-// anything or writing any file. The kind is told by the file's sections ([calibration] →
-// `arenite calibrate`, [test] → `arenite run`, [lab]/[photo_stress]/[ultrasound]/… →
-// `arenite lab`, [sample] without [test] → `arenite sample`, only [material] → a material
-// file) or given with --kind run|sample|lab|material|calibrate. Exit 0 and a one-line
-// description when valid (--print adds the effective configuration as TOML); exit 2 with
-// every problem (file:line:col, allowed values) otherwise.
-#include <fmt/format.h>
-
-#include <filesystem>
-#include <fstream>
+// anything or writing any file; the body is commands::check (commands/check.cpp), which the
+// Python module calls too. Exit 0 and a one-line description when valid; exit 2 with every
+// problem (file:line:col, allowed values) otherwise.
 #include <memory>
-#include <regex>
-#include <set>
-#include <string>
-#include <vector>
 
-#include "arenite/calibrate/calibration.hpp"
 #include "arenite/cli/commands.hpp"
-#include "arenite/engine/engine_config.hpp"
-#include "arenite/io/config.hpp"
+#include "arenite/commands/commands.hpp"
 #include "arenite/io/errors.hpp"
-#include "arenite/io/input_file.hpp"
-#include "arenite/lab/lab_config.hpp"
-#include "arenite/lab_tests/run_lab_test.hpp"
-#include "arenite/model/material.hpp"
-#include "arenite/sample/sample_config.hpp"
 
 namespace arenite::cli {
-namespace {
-namespace fs = std::filesystem;
-
-struct CheckOptions {
-  std::string config;
-  std::string kind = "auto";
-  std::vector<std::string> overrides;
-  bool print = false;
-};
-
-/// Table names in the file ([a.b] and [[a.b]] headers; comments and strings are not
-/// parsed: this only routes the file to its schema, which then validates it properly).
-std::set<std::string> table_names(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(fmt::format("{}: cannot open the file", file.string()));
-  std::set<std::string> names;
-  const std::regex header(R"(^\s*\[\[?\s*([A-Za-z0-9_.\-]+)\s*\]\]?)");
-  std::string line;
-  std::smatch m;
-  while (std::getline(in, line)) {
-    if (std::regex_search(line, m, header)) names.insert(m[1].str());
-  }
-  return names;
-}
-
-std::string detect_kind(const fs::path& file) {
-  const auto names = table_names(file);
-  auto has = [&](const char* n) {
-    for (const auto& s : names)
-      if (s == n || s.rfind(std::string(n) + ".", 0) == 0) return true;
-    return false;
-  };
-  if (has("calibration") || has("targets")) return "calibrate";
-  if (has("test")) return "run";
-  for (const char* lab : {"lab", "photo_stress", "ultrasound", "petrophysics", "compression_test",
-                          "triaxial_peak", "grain"})
-    if (has(lab)) return "lab";
-  if (has("sample")) return "sample";
-  if (has("material")) return "material";
-  throw InputError(
-      fmt::format("{}: cannot tell which command this configuration is for: it has none of [test] "
-                  "(arenite run), "
-                  "[sample] (arenite sample), "
-                  "[lab]/[photo_stress]/[ultrasound]/[petrophysics]/[compression_test] (arenite "
-                  "lab), [material]; "
-                  "name it with --kind run|sample|lab|material|calibrate",
-                  file.string()));
-}
-
-int run_check(const CheckOptions& o) {
-  const fs::path file = o.config;
-  if (const std::string why = io::input_file_problem(file, io::kMaxConfigBytes); !why.empty())
-    throw InputError(fmt::format("{}: {}", file.string(), why));
-  const std::string kind = o.kind == "auto" ? detect_kind(file) : o.kind;
-  std::string description, effective;
-  if (kind == "run") {
-    const auto in = lab_tests::parse_run_config(file, o.overrides);
-    description = fmt::format(
-        "an `arenite run` configuration: {} test{}, {} grains ({}), material \"{}\"",
-        in.vnotch ? "vnotch" : lab_tests::to_string(in.test.kind),
-        in.test.confining_pressure_pa > 0
-            ? fmt::format(" at {:g} MPa", in.test.confining_pressure_pa * 1e-6)
-            : "",
-        in.sample_grains,
-        !in.specimen_dir.empty() ? "saved specimen " + in.specimen_dir
-        : in.sample_packing == "lattice"
-            ? std::string("lattice development specimen")
-            : fmt::format("random clumped packing, porosity {:g}, coordination {:g}",
-                          in.builder.target_porosity, in.builder.target_coordination_number),
-        in.material.name);
-    effective = in.config_toml;
-  } else if (kind == "sample") {
-    io::Schema schema;
-    schema.sections.push_back(model::material_schema());
-    schema.add(sample::sample_config_schema());
-    schema.sections.push_back(engine::engine_schema());
-    const io::Config cfg = io::Config::load(file, schema, o.overrides);
-    const model::Material material = cfg.has_section("material")
-                                         ? model::material_from_config(cfg.section("material"))
-                                         : model::Material::niger_delta_sandstone();
-    try {
-      material.validate();
-    } catch (const std::invalid_argument& e) {
-      throw InputError(fmt::format("{}: [material]: {}", file.string(), e.what()));
-    }
-    const auto so = sample::sample_options_from_config(cfg, material);
-    description = fmt::format(
-        "an `arenite sample` configuration: {} grains in a {}, porosity {:.3f}, coordination "
-        "{:.2f}",
-        so.grains, so.geometry->describe(), so.target_porosity, so.target_coordination_number);
-    effective = cfg.to_toml();
-  } else if (kind == "lab") {
-    const auto in = lab::read_lab_input(file, o.overrides);
-    (void)in;
-    description = "an `arenite lab` configuration (every CSV it names was read and checked too)";
-    effective = io::Config::load(file, lab::lab_schema(), o.overrides).to_toml();
-  } else if (kind == "calibrate") {
-    const auto in = calibrate::read_calibration(file, o.overrides);
-    description = fmt::format(
-        "an `arenite calibrate` configuration: {} free parameters, {} targets, {} lab tests, "
-        "at most {} simulations on {} grains",
-        in.parameters.size(), in.targets.size(), in.tests.size(), in.max_simulations, in.grains);
-    effective = io::Config::load(file, calibrate::calibration_schema(), o.overrides).to_toml();
-  } else if (kind == "material") {
-    io::Schema schema;
-    schema.sections.push_back(model::material_schema());
-    const io::Config cfg = io::Config::load(file, schema, o.overrides);
-    const model::Material material = model::material_from_config(cfg.section("material"));
-    try {
-      material.validate();
-    } catch (const std::invalid_argument& e) {
-      throw InputError(fmt::format("{}: [material]: {}", file.string(), e.what()));
-    }
-    description = fmt::format("a material file: \"{}\", K = {:g}, porosity {:g}", material.name,
-                              material.stiffness_ratio, material.porosity);
-    effective = cfg.to_toml();
-  } else {
-    throw InputError(fmt::format(
-        "--kind {}: unknown kind, allowed: auto, run, sample, lab, material, calibrate", kind));
-  }
-  fmt::print("{}: valid — {}\n", file.string(), description);
-  if (o.print)
-    fmt::print("# effective configuration (defaults filled in, overrides applied)\n{}", effective);
-  return kExitOk;
-}
-
-}  // namespace
 
 void register_check_command(CLI::App& app, CommandRunner& runner) {
-  auto opts = std::make_shared<CheckOptions>();
+  auto opts = std::make_shared<commands::CheckRequest>();
   auto* sub = app.add_subcommand(
       "check", "Validate a configuration (run, sample or lab) without running anything");
   sub->add_option("config", opts->config, "configuration TOML")->required();
@@ -167,7 +22,12 @@ void register_check_command(CLI::App& app, CommandRunner& runner) {
   sub->add_option("--set", opts->overrides,
                   "override section.key=value (repeatable), validated the same way");
   sub->add_flag("--print", opts->print, "also print the effective configuration");
-  sub->callback([opts, &runner] { runner = [opts] { return run_check(*opts); }; });
+  sub->callback([opts, &runner] {
+    runner = [opts] {
+      commands::check(*opts);
+      return kExitOk;
+    };
+  });
 }
 
 ARENITE_COMMAND(register_check_command);

@@ -1,117 +1,15 @@
-// cli/sample_command.cpp — `arenite sample CONFIG.toml --out DIR [--set k=v ...] [--threads N]`:
-// validates the whole configuration ([material], [sample], [sample.clump_mix], [engine])
-// before anything is created (exit 2 listing every problem), builds the specimen with a
-// progress line every few seconds, checks its uncemented skeleton on a 400-grain proxy
-// (lab_tests/skeleton_check.hpp; a warning above 45°; `--no-skeleton-check` skips it),
-// saves DIR/specimen.bin and DIR/specimen.json, prints the report and where it went.
-#include <fmt/format.h>
-#include <omp.h>
-
-#include <algorithm>
-#include <cstdio>
-#include <filesystem>
-#include <limits>
+// cli/sample_command.cpp — `arenite sample CONFIG.toml --out DIR [--set k=v ...] [--threads N]
+// [--force] [--no-skeleton-check]`: builds a specimen and saves it; the body is
+// commands::sample (commands/sample.cpp), which the Python module calls too.
 #include <memory>
 
 #include "arenite/cli/commands.hpp"
-#include "arenite/engine/engine_config.hpp"
-#include "arenite/io/config.hpp"
-#include "arenite/io/errors.hpp"
-#include "arenite/io/output_dir.hpp"
-#include "arenite/lab_tests/resource_guard.hpp"
-#include "arenite/lab_tests/skeleton_check.hpp"
-#include "arenite/model/material.hpp"
-#include "arenite/sample/builder.hpp"
-#include "arenite/sample/sample_config.hpp"
+#include "arenite/commands/commands.hpp"
 
 namespace arenite::cli {
-namespace {
-
-struct SampleCommandOptions {
-  std::string config;
-  std::string out_dir;
-  std::vector<std::string> overrides;
-  int threads = 0;
-  bool force = false;
-  bool skeleton_check = true;
-};
-
-int run_sample(const SampleCommandOptions& o) {
-  io::check_output_dir(o.out_dir, "--out");  // before any work
-  io::Schema schema;
-  io::SectionSpec mat = model::material_schema();
-  schema.sections.push_back(mat);
-  schema.add(sample::sample_config_schema());
-  schema.sections.push_back(engine::engine_schema());
-  const io::Config cfg = io::Config::load(o.config, schema, o.overrides);
-  const model::Material material = cfg.has_section("material")
-                                       ? model::material_from_config(cfg.section("material"))
-                                       : model::Material::niger_delta_sandstone();
-  try {
-    material.validate();
-  } catch (const std::invalid_argument& e) {
-    throw InputError(fmt::format("{}: {}", o.config, e.what()));
-  }
-  sample::SampleOptions so = sample::sample_options_from_config(cfg, material);
-  if (o.threads > 0) {
-    so.threads = o.threads;
-    omp_set_num_threads(o.threads);
-  }
-  {  // will the build fit the machine? (before anything is written)
-    lab_tests::RunResourceInputs ri;
-    ri.grains = so.grains;
-    ri.threads = std::max(1, so.threads);
-    ri.checkpoints_kept = 0;
-    ri.vtk = false;
-    lab_tests::guard_resources(lab_tests::estimate_run_resources(ri),
-                               lab_tests::probe_machine(o.out_dir), o.force,
-                               fmt::format("arenite sample: {} grains ({})", so.grains, o.config),
-                               std::numeric_limits<double>::infinity());
-  }
-  fmt::print(
-      "arenite sample: {} grains in a {}, targets porosity {:.3f}, coordination {:.2f}, seed {}\n",
-      so.grains, so.geometry->describe(), so.target_porosity, so.target_coordination_number,
-      so.seed);
-  std::fflush(stdout);
-  sample::Specimen sp = sample::build_specimen(so, material, [](const std::string& line) {
-    fmt::print("{}\n", line);
-    std::fflush(stdout);
-  });
-  if (o.skeleton_check) {
-    lab_tests::SkeletonCheckOptions ko;
-    ko.threads = std::max(1, so.threads > 0 ? so.threads : omp_get_max_threads());
-    fmt::print(
-        "  skeleton    checking the grains without cement: a {}-grain proxy, sigma3 = {:g} MPa, "
-        "bonds removed (--no-skeleton-check skips this)\n",
-        ko.proxy_grains, ko.confining_pressure_pa * 1e-6);
-    std::fflush(stdout);
-    sp.stats.skeleton = lab_tests::check_skeleton(so, material, ko);
-    const auto& k = sp.stats.skeleton;
-    fmt::print(
-        "  skeleton    mobilised friction angle {:.1f} deg at the peak (axial strain {:.2f} %), "
-        "{:.1f} deg at the end{}\n",
-        k.friction_angle_peak_deg, 100 * k.axial_strain_at_peak, k.friction_angle_end_deg,
-        k.peak_reached ? "" : " (no peak: still rising at the strain limit)");
-    if (k.friction_angle_peak_deg > lab_tests::kSkeletonWarningDeg) {
-      fmt::print(stderr,
-                 "arenite sample: warning: the uncemented skeleton of this specimen mobilises "
-                 "{:.1f} deg (above {:g}; an uncemented sand mobilises 30-42 deg): its grains "
-                 "interlock, and the strengths of tests on it include that (docs/lab-tests.md, "
-                 "\"The uncemented skeleton\")\n",
-                 k.friction_angle_peak_deg, lab_tests::kSkeletonWarningDeg);
-    }
-  }
-  sample::save_specimen(sp, o.out_dir);
-  fmt::print("{}", sample::specimen_report(sp));
-  fmt::print("specimen written to {} (specimen.bin, specimen.json)\n",
-             std::filesystem::path(o.out_dir).string());
-  return 0;
-}
-
-}  // namespace
 
 void register_sample_command(CLI::App& app, CommandRunner& runner) {
-  auto opts = std::make_shared<SampleCommandOptions>();
+  auto opts = std::make_shared<commands::SampleRequest>();
   auto* sub = app.add_subcommand("sample", "Build a bonded specimen and save it for the lab tests");
   sub->add_option("config", opts->config, "configuration TOML ([material], [sample], [engine])")
       ->required()
@@ -122,7 +20,12 @@ void register_sample_command(CLI::App& app, CommandRunner& runner) {
   sub->add_flag("--force", opts->force, "build even if the estimated memory exceeds this machine");
   sub->add_flag("--no-skeleton-check{false}", opts->skeleton_check,
                 "skip the uncemented-skeleton check on a 400-grain proxy");
-  sub->callback([opts, &runner] { runner = [opts] { return run_sample(*opts); }; });
+  sub->callback([opts, &runner] {
+    runner = [opts] {
+      commands::sample(*opts);
+      return 0;
+    };
+  });
 }
 
 ARENITE_COMMAND(register_sample_command);
