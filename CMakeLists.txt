@@ -11,6 +11,10 @@ option(ARENITE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitize
 option(ARENITE_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 option(ARENITE_TESTS "Build the test suite" ON)
 option(ARENITE_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+option(ARENITE_PYTHON "Build the Python module (pybind11, Debian's python3)" ON)
+if(ARENITE_SANITIZE OR ARENITE_FUZZ)
+  set(ARENITE_PYTHON OFF)  # a sanitized module would need the sanitizer runtime preloaded
+endif()
 
 find_package(OpenMP REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -21,6 +25,14 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(NLopt 2.7 REQUIRED CONFIG NAMES nlopt_cxx CONFIGS NLoptConfig.cmake)  # libnlopt-cxx-dev: NLopt::nlopt_cxx
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(ARENITE_PYTHON)
+  # The stage libraries go into the Python module (a shared object) as well as into the
+  # executable: one set of objects, position-independent, so that both run the same code.
+  # -fno-semantic-interposition keeps GCC inlining across functions as it does for the
+  # executable's default PIE.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
 if(ARENITE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -63,6 +75,9 @@ add_executable(arenite ${ARENITE_CLI_SOURCES})
 target_link_libraries(arenite PRIVATE arenite_core CLI11::CLI11)
 set_target_properties(arenite PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+if(ARENITE_PYTHON)
+  add_subdirectory(src/arenite/python)
+endif()
 if(ARENITE_TESTS)
   enable_testing()
   add_subdirectory(tests)

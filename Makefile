@@ -9,6 +9,7 @@ deps:
 build: deps
 	cmake --preset release >/dev/null
 	cmake --build --preset release -j $(JOBS)
+	@bash scripts/install-python.sh build/release/python
 
 demo: build
 	bash scripts/demo.sh

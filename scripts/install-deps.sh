@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   gnuplot-nox python3 python3-vtk9 git
   libnlopt-cxx-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 
 missing=()

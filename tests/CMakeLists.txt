@@ -36,3 +36,17 @@ foreach(script ${ARENITE_SCRIPT_TESTS})
   add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:arenite> ${CMAKE_SOURCE_DIR})
   set_tests_properties(cli.${name} PROPERTIES LABELS cli)
 endforeach()
+
+# The Python module's suites (tests/python/test_*.py, Debian's python3-pytest), one CTest
+# test per file, against the module in <build>/python (docs/python.md).
+if(ARENITE_PYTHON)
+  file(GLOB ARENITE_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(suite ${ARENITE_PYTHON_TESTS})
+    get_filename_component(name ${suite} NAME_WE)
+    add_test(NAME python.${name}
+      COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${suite}
+      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python.${name} PROPERTIES LABELS python
+      ENVIRONMENT "PYTHONPATH=${ARENITE_PYTHON_DIR};PYTHONDONTWRITEBYTECODE=1;ARENITE_EXECUTABLE=$<TARGET_FILE:arenite>;ARENITE_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  endforeach()
+endif()

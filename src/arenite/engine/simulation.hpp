@@ -166,6 +166,7 @@ class Simulation {
   }
   void set_grain_angular_velocity(std::size_t g, const Vec3& w);
   void set_grain_fixed(std::size_t g, bool fixed) { grain_fixed_[g] = fixed ? 1 : 0; }
+  const std::vector<std::uint8_t>& grain_fixed_flags() const { return grain_fixed_; }
 
   // spheres
   const std::vector<Vec3>& sphere_positions() const { return sphere_pos_; }
@@ -182,6 +183,11 @@ class Simulation {
   };
   BondView bond(std::size_t i) const;  ///< by current index (order changes on re-sorts)
   std::uint32_t bond_id(std::size_t i) const { return bond_id_[i]; }
+  /// Per bond, by current index: stable id, spheres, intact flag (array views, Python).
+  const std::vector<std::uint32_t>& bond_ids() const { return bond_id_; }
+  const std::vector<std::uint32_t>& bond_spheres_a() const { return bond_a_; }
+  const std::vector<std::uint32_t>& bond_spheres_b() const { return bond_b_; }
+  const std::vector<std::uint8_t>& bond_intact_flags() const { return bond_intact_; }
   /// Bond centre and axis (a → b) at the current positions.
   void bond_geometry(std::size_t i, Vec3& centre, Vec3& normal) const;
 

@@ -119,6 +119,24 @@ io::SectionSpec material_schema() {
   return section;
 }
 
+namespace {
+const MaterialKey& material_key(std::string_view key) {
+  for (const auto& k : kKeys)
+    if (key == k.name) return k;
+  throw std::invalid_argument(fmt::format("material: no key '{}'", key));
+}
+}  // namespace
+
+double material_key_value(const Material& m, std::string_view key) {
+  const auto& k = material_key(key);
+  return m.*k.field / k.to_si;
+}
+
+void set_material_key_value(Material& m, std::string_view key, double value) {
+  const auto& k = material_key(key);
+  m.*k.field = value * k.to_si;
+}
+
 Material material_from_config(const io::ConfigSection& section) {
   Material m;
   m.name = section.get_string("name");

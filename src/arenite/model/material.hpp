@@ -8,6 +8,7 @@
 
 #include <functional>
 #include <string>
+#include <string_view>
 
 #include "arenite/io/config.hpp"
 
@@ -48,6 +49,10 @@ struct Material {
 io::SectionSpec material_schema();
 /// Builds a Material from a validated [material] section.
 Material material_from_config(const io::ConfigSection& section);
+/// A numeric [material] key's value in the key's unit (material_schema(); the Python
+/// module's attributes), and setting one; std::invalid_argument for an unknown key.
+double material_key_value(const Material& m, std::string_view key);
+void set_material_key_value(Material& m, std::string_view key, double value);
 /// The [material] section as TOML text (keys of material_schema(), one per line), with
 /// an optional trailing comment per key (e.g. provenance) looked up by key name.
 std::string material_to_toml(const Material& m,
