@@ -117,3 +117,22 @@ def test_sample_reproduce_calibrate_refuse_bad_input_like_the_cli(exe, small_ucs
     with pytest.raises(arenite.InputError):
         arenite.calibrate(small_ucs, tmp_path / "c")  # a run config is no calibration file
     assert not (tmp_path / "s").exists() and not (tmp_path / "c").exists()
+
+
+def test_sigint_during_a_run_is_interrupted_with_a_checkpoint(small_ucs, tmp_path):
+    """SIGINT stops a run as it stops the CLI's (checkpoint, then arenite.Interrupted, a
+    KeyboardInterrupt), and Python's own SIGINT handler is back afterwards."""
+    import signal
+    import threading
+    out = tmp_path / "out"
+    slow = {"output.checkpoints": True, "test.axial_strain_rate_per_s": 0.05,
+            "test.max_steps": 3_000_000}
+    timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(arenite.Interrupted) as e:
+        arenite.run(small_ucs, out, overrides=slow)
+    timer.join()
+    assert isinstance(e.value, KeyboardInterrupt) and e.value.signal == signal.SIGINT
+    assert f"arenite resume {out}" in str(e.value)
+    assert any((out / "checkpoints").iterdir())
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

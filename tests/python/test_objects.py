@@ -1,5 +1,6 @@
 # tests/python/test_objects.py — Material, Specimen (built, saved, loaded, from arrays) and
 # Simulation (stepping, callbacks, arrays, setters) from Python.
+import _thread
 import gc
 import threading
 import time
@@ -174,6 +175,18 @@ def test_callback_every_n_steps_and_early_stop():
     assert sim.steps == 150
     with pytest.raises(ZeroDivisionError):
         sim.step(10, callback=lambda s: 1 / 0, every=5)
+
+
+def test_ctrl_c_stops_a_long_step_between_two_steps():
+    sim = simulation()
+    timer = threading.Timer(0.3, _thread.interrupt_main)  # as if SIGINT arrived
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        sim.step(10**12)
+    timer.join()
+    steps = sim.steps
+    assert 0 < steps < 10**12
+    assert sim.step(5) == 5 and sim.steps == steps + 5  # still usable
 
 
 def test_two_threads_step_two_simulations_at_once(small_ucs):

@@ -417,6 +417,11 @@ std::vector<Vec3> grain_vectors(const PySimulation& s, const py::array& in, cons
   return v;
 }
 
+/// Grain-steps between two looks at Python's pending signals while step() runs without the
+/// GIL, so that Ctrl-C stops a long step(n) between two steps: about 0.4 s of engine work at
+/// 5e6 particle-steps/s (docs/performance.md), at least 16 and at most 65 536 steps.
+constexpr std::uint64_t kSignalCheckGrainSteps = 2'000'000;
+
 /// Steps n times, the GIL released; every `every` steps (0: never) calls callback(sim) with
 /// the GIL held; a callback returning False stops early. Returns the steps taken.
 std::uint64_t step(py::object self, std::uint64_t n, const py::object& callback,
@@ -426,18 +431,23 @@ std::uint64_t step(py::object self, std::uint64_t n, const py::object& callback,
   if (!lock.owns_lock())
     throw std::runtime_error("Simulation.step: already stepping in another thread");
   const bool calls = !callback.is_none() && every > 0;
-  const std::uint64_t chunk = calls ? every : n;
-  std::uint64_t done = 0;
+  const std::uint64_t piece = std::clamp<std::uint64_t>(
+      kSignalCheckGrainSteps / std::max<std::size_t>(1, s.sim.grain_count()), 16, 65536);
+  std::uint64_t done = 0, since_call = 0;
   while (done < n) {
-    const std::uint64_t k = std::min(chunk, n - done);
+    std::uint64_t k = std::min(piece, n - done);
+    if (calls) k = std::min(k, every - since_call);
     {
       py::gil_scoped_release nogil;
-      omp_set_num_threads(
-          s.threads);  // this thread's OpenMP team (the engine's bits do not depend on it)
+      // this thread's OpenMP team (the engine's bits do not depend on it)
+      omp_set_num_threads(s.threads);
       s.sim.run(k);
     }
     done += k;
-    if (calls && k == chunk) {
+    since_call += k;
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();  // e.g. KeyboardInterrupt
+    if (calls && since_call == every) {
+      since_call = 0;
       const py::object r = callback(self);
       if (!r.is_none() && !r.cast<bool>()) break;
     }
