@@ -136,3 +136,23 @@ def test_sigint_during_a_run_is_interrupted_with_a_checkpoint(small_ucs, tmp_pat
     assert f"arenite resume {out}" in str(e.value)
     assert any((out / "checkpoints").iterdir())
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_sample_is_the_command_lines(exe, tmp_path):
+    cfg = tmp_path / "s.toml"
+    cfg.write_text("[sample]\ngrains = 100\ndiameter_mm = 8.0\nheight_mm = 16.0\n"
+                   "target_coordination_number = 7.5\n")
+    r = arenite.sample(cfg, tmp_path / "py", skeleton_check=False)
+    code, _, stderr = run_cli(exe, "sample", cfg, "--out", tmp_path / "cli", "--no-skeleton-check")
+    assert code == 0, stderr
+    with open(tmp_path / "py" / "specimen.json") as f:
+        assert r == json.load(f)
+    with open(tmp_path / "cli" / "specimen.json") as f:
+        cli = json.load(f)
+    timing = ("build_wall_s",)
+    assert {k: v for k, v in r.items() if k not in timing} == {k: v for k, v in cli.items() if k not in timing}
+    a, b = arenite.Specimen.load(tmp_path / "py"), arenite.Specimen.load(tmp_path / "cli")
+    assert r["grains"] == a.grain_count == 100
+    np.testing.assert_array_equal(a.sphere_positions(), b.sphere_positions())
+    np.testing.assert_array_equal(a.sphere_radii(), b.sphere_radii())
+    np.testing.assert_array_equal(a.bond_spheres(), b.bond_spheres())
