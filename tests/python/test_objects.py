@@ -99,6 +99,19 @@ def test_mismatched_lengths_are_refused():
         arenite.Specimen.from_arrays(pos, rad, bonds=np.arange(6))
     with pytest.raises(arenite.InputError, match="grain 0: .*"):  # a clump must be connected
         arenite.Specimen.from_arrays(pos[[0, 26]], rad[[0, 26]], grain_ids=[0, 0])
+    with pytest.raises(arenite.InputError, match="grain_ids must be integers"):
+        arenite.Specimen.from_arrays(pos, rad, grain_ids=np.arange(27) + 0.5)
+    with pytest.raises(arenite.InputError, match="positions is empty"):
+        arenite.Specimen.from_arrays(np.zeros((0, 3)), np.zeros(0))
+
+
+def test_a_specimen_from_arrays_saves_and_loads(tmp_path):
+    pos, rad, bonds = lattice_arrays()
+    s = arenite.Specimen.from_arrays(pos, rad, bonds=bonds)
+    s.save(tmp_path / "spec")
+    t = arenite.Specimen.load(tmp_path / "spec")
+    assert t.summary["cementation"]["method"] == "arrays" and t.bond_count == 54
+    np.testing.assert_array_equal(t.sphere_positions(), s.sphere_positions())
 
 
 # ---- Simulation ----------------------------------------------------------------------------

@@ -23,12 +23,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
-#include <random>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -36,11 +33,10 @@
 #include "arenite/io/config.hpp"
 #include "arenite/io/errors.hpp"
 #include "arenite/lab_tests/run_lab_test.hpp"
-#include "arenite/model/clump_shape.hpp"
 #include "arenite/model/material.hpp"
 #include "arenite/python/bindings.hpp"
-#include "arenite/sample/geometry.hpp"
 #include "arenite/sample/specimen.hpp"
+#include "arenite/sample/specimen_arrays.hpp"
 
 namespace py = pybind11;
 
@@ -129,9 +125,15 @@ using Array = py::array_t<T, py::array::c_style | py::array::forcecast>;
   throw InputError("Specimen.from_arrays: " + what);
 }
 
-/// The arrays of a packing (e.g. from X-ray tomography) as a specimen: spheres grouped into
-/// rigid grains by grain id (first appearance order), each grain's mass properties those of
-/// the union of its spheres, bonds between grains on their closest sphere pair.
+/// An integer array (refused: floats, which would be truncated silently).
+Array<std::int64_t> integers(const py::object& in, const char* what) {
+  const py::array raw = py::array::ensure(in);
+  if (!raw || (raw.size() > 0 && raw.dtype().kind() != 'i' && raw.dtype().kind() != 'u'))
+    refuse(fmt::format("{} must be integers", what));
+  return Array<std::int64_t>::ensure(raw);
+}
+
+/// The shapes are checked here, the values by sample::specimen_from_arrays.
 SpecimenPtr specimen_from_arrays(const py::array& positions_in, const py::array& radii_in,
                                  const py::object& grain_ids_in, const py::object& bonds_in,
                                  const py::object& material_in, std::uint64_t seed,
@@ -141,154 +143,37 @@ SpecimenPtr specimen_from_arrays(const py::array& positions_in, const py::array&
   if (!positions || positions.ndim() != 2 || positions.shape(1) != 3)
     refuse("positions must be an (n, 3) array of sphere centres, m");
   const auto n = static_cast<std::size_t>(positions.shape(0));
-  if (n == 0) refuse("positions is empty: a specimen needs at least one sphere");
   if (!radii || radii.ndim() != 1 || static_cast<std::size_t>(radii.shape(0)) != n)
     refuse(fmt::format(
         "radii must be a 1-D array of n = {} radii (one per row of positions), got shape {}", n,
         py::str(radii_in.attr("shape")).cast<std::string>()));
+  sample::SpecimenArrays a;
+  a.seed = seed;
+  a.reference_overlaps = reference_overlaps;
   const auto p = positions.unchecked<2>();
   const auto r = radii.unchecked<1>();
   for (std::size_t i = 0; i < n; ++i) {
-    for (int c = 0; c < 3; ++c)
-      if (!std::isfinite(p(i, c)))
-        refuse(
-            fmt::format("positions[{}, {}] is {}: every coordinate must be finite", i, c, p(i, c)));
-    if (!std::isfinite(r(i)) || r(i) <= 0)
-      refuse(fmt::format("radii[{}] is {}: every radius must be finite and > 0", i, r(i)));
+    a.positions.emplace_back(p(i, 0), p(i, 1), p(i, 2));
+    a.radii.push_back(r(i));
   }
-  std::vector<std::int64_t> gid(n);
-  if (grain_ids_in.is_none()) {
-    for (std::size_t i = 0; i < n; ++i) gid[i] = static_cast<std::int64_t>(i);
-  } else {
-    const auto g = Array<std::int64_t>::ensure(grain_ids_in);
-    if (!g || g.ndim() != 1 || static_cast<std::size_t>(g.shape(0)) != n)
+  if (!grain_ids_in.is_none()) {
+    const auto g = integers(grain_ids_in, "grain_ids");
+    if (g.ndim() != 1 || static_cast<std::size_t>(g.shape(0)) != n)
       refuse(
           fmt::format("grain_ids must be a 1-D integer array of n = {} ids (one per sphere)", n));
-    const auto gu = g.unchecked<1>();
-    for (std::size_t i = 0; i < n; ++i) gid[i] = gu(i);
+    a.grain_ids.assign(g.data(), g.data() + n);
   }
-  // grains in order of first appearance; their spheres in row order
-  std::vector<std::int64_t> order;
-  std::map<std::int64_t, std::vector<std::size_t>> members;
-  for (std::size_t i = 0; i < n; ++i) {
-    auto& list = members[gid[i]];
-    if (list.empty()) order.push_back(gid[i]);
-    list.push_back(i);
-  }
-  // bonds: pairs of grain ids, all checked before anything is built
-  std::vector<std::pair<std::int64_t, std::int64_t>> bond_pairs;
   if (!bonds_in.is_none()) {
-    const auto b = Array<std::int64_t>::ensure(bonds_in);
-    if (!b || (!(b.ndim() == 2 && b.shape(1) == 2) && !(b.ndim() == 1 && b.shape(0) == 0)))
+    const auto b = integers(bonds_in, "bonds");
+    if (!(b.ndim() == 2 && b.shape(1) == 2) && !(b.ndim() == 1 && b.shape(0) == 0))
       refuse("bonds must be an (m, 2) integer array of grain-id pairs");
-    const std::size_t m = b.ndim() == 2 ? static_cast<std::size_t>(b.shape(0)) : 0;
-    std::set<std::pair<std::int64_t, std::int64_t>> seen;
-    for (std::size_t k = 0; k < m; ++k) {
-      const std::int64_t a = *b.data(k, 0), c = *b.data(k, 1);
-      for (const auto id : {a, c})
-        if (!members.count(id))
-          refuse(
-              fmt::format("bonds[{}] = ({}, {}): there is no grain {} (grain ids are those of "
-                          "grain_ids, or the row indices of positions without it)",
-                          k, a, c, id));
-      if (a == c)
-        refuse(fmt::format("bonds[{}] = ({}, {}): a grain cannot be bonded to itself", k, a, c));
-      if (!seen.insert({std::min(a, c), std::max(a, c)}).second)
-        refuse(fmt::format("bonds[{}] = ({}, {}): the same pair is bonded twice", k, a, c));
-      bond_pairs.emplace_back(a, c);
-    }
+    for (py::ssize_t k = 0; b.ndim() == 2 && k < b.shape(0); ++k)
+      a.bonds.emplace_back(*b.data(k, 0), *b.data(k, 1));
   }
   const model::Material material = material_in.is_none() ? model::Material::niger_delta_sandstone()
                                                          : material_in.cast<model::Material>();
-  auto spec = std::make_shared<Specimen>();
-  spec->material = material;
-  std::map<std::int64_t, std::uint32_t>
-      first_sphere;  // grain id -> global index of its first sphere
-  std::vector<double> volumes;
-  double total_volume = 0;
-  std::uint32_t next_sphere = 0;
-  for (const auto id : order) {
-    const auto& rows = members[id];
-    std::vector<model::MemberSphere> ms;
-    for (const auto i : rows) ms.push_back({Eigen::Vector3d(p(i, 0), p(i, 1), p(i, 2)), r(i)});
-    model::MassProperties mp;
-    try {
-      mp = model::union_mass_properties(ms);
-    } catch (const std::invalid_argument& e) {
-      refuse(fmt::format("grain {}: {}", id, e.what()));
-    }
-    engine::GrainSpec g;
-    g.position = mp.centre_of_mass;
-    const Mat3 axes = mp.principal_axes;  // columns: body axes in the world frame
-    g.orientation = Quat(axes).normalized();
-    g.mass = material.grain_density_kg_m3 * mp.volume;
-    g.principal_inertia = material.grain_density_kg_m3 * mp.principal_moments_per_density;
-    for (const auto& s : ms)
-      g.spheres.push_back({axes.transpose() * (s.centre - mp.centre_of_mass), s.radius});
-    first_sphere[id] = next_sphere;
-    next_sphere += static_cast<std::uint32_t>(ms.size());
-    volumes.push_back(mp.volume);
-    total_volume += mp.volume;
-    spec->grains.push_back(std::move(g));
-  }
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> z;
-  for (const auto& [a, c] : bond_pairs) {  // on the closest sphere pair of the two grains
-    double best = std::numeric_limits<double>::infinity();
-    sample::SpecimenBond bond;
-    const auto& ra = members[a];
-    const auto& rc = members[c];
-    for (std::size_t i = 0; i < ra.size(); ++i)
-      for (std::size_t j = 0; j < rc.size(); ++j) {
-        const Vec3 d(p(rc[j], 0) - p(ra[i], 0), p(rc[j], 1) - p(ra[i], 1),
-                     p(rc[j], 2) - p(ra[i], 2));
-        const double gap = d.norm() - r(ra[i]) - r(rc[j]);
-        if (gap < best) {
-          best = gap;
-          bond.sphere_a = first_sphere[a] + static_cast<std::uint32_t>(i);
-          bond.sphere_b = first_sphere[c] + static_cast<std::uint32_t>(j);
-        }
-      }
-    bond.normal_strength_deviate = z(rng);
-    bond.shear_strength_deviate = z(rng);
-    spec->bonds.push_back(bond);
-  }
-  // a bounding cylinder along z (the lab tests measure the specimen from its grains)
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
-  for (std::size_t i = 0; i < n; ++i)
-    for (int c = 0; c < 3; ++c) {
-      lo[c] = std::min(lo[c], p(i, c) - r(i));
-      hi[c] = std::max(hi[c], p(i, c) + r(i));
-    }
-  const double cx = 0.5 * (lo.x() + hi.x()), cy = 0.5 * (lo.y() + hi.y());
-  double radius = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    radius = std::max(radius, std::hypot(p(i, 0) - cx, p(i, 1) - cy) + r(i));
-  sample::CylinderDimensions dims;
-  dims.diameter_m = 2 * radius;
-  dims.height_m = hi.z() - lo.z();
-  auto geometry = std::make_shared<sample::CylinderSpecimen>(dims);
-  auto& st = spec->stats;
-  st.grains = spec->grains.size();
-  st.spheres = n;
-  st.bonds = spec->bonds.size();
-  st.porosity = std::clamp(1.0 - total_volume / geometry->volume_m3(), 0.0, 1.0);
-  st.coordination_number = 2.0 * static_cast<double>(st.bonds) / static_cast<double>(st.grains);
-  st.radius_ratio = sample::grain_radius_ratio(volumes);
-  double rmin = INFINITY, rmax = 0, req = 0;
-  for (std::size_t i = 0; i < n; ++i) rmin = std::min(rmin, r(i)), rmax = std::max(rmax, r(i));
-  for (const double v : volumes) req += std::cbrt(3 * v / (4 * M_PI));
-  st.sphere_radius_ratio = rmax / rmin;
-  st.mean_grain_radius_m = req / static_cast<double>(volumes.size());
-  st.seed = seed;
-  st.cementation.method = "arrays";
-  st.cementation.reference_overlaps = reference_overlaps;
-  st.notes.push_back(fmt::format(
-      "from arrays: {} spheres in {} grains, {} bonds; porosity against the bounding cylinder "
-      "({:.4g} x {:.4g} mm)",
-      n, st.grains, st.bonds, 1e3 * dims.diameter_m, 1e3 * dims.height_m));
-  spec->geometry = geometry;
-  return spec;
+  py::gil_scoped_release nogil;
+  return std::make_shared<Specimen>(sample::specimen_from_arrays(a, material));
 }
 
 py::array copy_vec3(const std::vector<Vec3>& v) {

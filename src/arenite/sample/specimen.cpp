@@ -528,7 +528,7 @@ Specimen load_specimen(const std::filesystem::path& dir) {
   if (version >= 3) {
     auto& c = s.cementation;
     c.method = r.str();
-    if (c.method != "overlap" && c.method != "overgrowth")
+    if (c.method != "overlap" && c.method != "overgrowth" && c.method != "arrays")
       r.fail("an unknown cementation method '" + c.method + "'");
     c.reference_overlaps = r.u32() != 0;
     c.overlapping_pairs = r.u64();

@@ -40,8 +40,9 @@ struct SpecimenBond {
 /// How the specimen reached its porosity and made its cement (docs/specimen.md).
 struct CementationStats {
   /// "overlap" (the jammed grains' spheres inflated into their neighbours, contacts from
-  /// reference overlaps δ⁰) or "overgrowth" (member spheres grown into the pores; every
-  /// specimen written before format version 3)
+  /// reference overlaps δ⁰), "overgrowth" (member spheres grown into the pores; every
+  /// specimen written before format version 3) or "arrays" (given as arrays,
+  /// sample/specimen_arrays.hpp)
   std::string method = "overgrowth";
   /// make_simulation() adopts the overlaps at creation as reference overlaps δ⁰
   bool reference_overlaps = false;
