@@ -174,6 +174,29 @@ expect_bad "run: specimen.bin is /dev/zero" "specimen.bin" "not a regular file" 
 { cat "$ucs"; printf '# padding\n'; } >"$work/huge.toml" && truncate -s 17M "$work/huge.toml"
 expect_bad "run: config of 17 MB" "huge.toml" "more than the 16 MB" -- run "$work/huge.toml" --out '$OUT'
 
+# 6 and 12. physically absurd but formerly allowed values (the run never ended and ignored
+# SIGTERM, or exited 0 with a "peak" of 0 MPa): refused by range, the range in the message
+expect_bad "run: density 1e-300" "grain_density_kg_m3" "allowed: 100 <= value" -- run "$ucs" --set material.grain_density_kg_m3=1e-300 --out '$OUT'
+expect_bad "run: rate 1e-300" "axial_strain_rate_per_s" "allowed: 0 for the automatic rate, or 1e-06" -- run "$ucs" --set test.axial_strain_rate_per_s=1e-300 --out '$OUT'
+expect_bad "run: time-step safety 1e-300" "timestep_safety" "allowed: 0.01 <= value" -- run "$ucs" --set engine.timestep_safety=1e-300 --out '$OUT'
+expect_bad "run: bond strength 1e-300" "bond_normal_strength_mean_mpa" "allowed: 0.001 <= value" -- run "$ucs" --set material.bond_normal_strength_mean_mpa=1e-300 --out '$OUT'
+expect_bad "run: contact modulus 1e-300" "contact_modulus_gpa" "allowed: 0.001 <= value" -- run "$ucs" --set material.contact_modulus_gpa=1e-300 --out '$OUT'
+sed -i 's/^1,0.05,/1,5,/' "$ex/lab/psa_load_steps.csv"
+expect_bad "lab: load fraction 5" "psa_load_steps.csv" "load_fraction" "from 0 to 1" -- lab "$ex/lab/lab.toml" --out '$OUT'
+cp "$src/examples/lab/psa_load_steps.csv" "$ex/lab/psa_load_steps.csv"
+awk -F, 'BEGIN { OFS = "," } /^[0-9]/ { $3 = 0 } { print }' "$src/examples/lab/ucs_curve.csv" >"$ex/lab/ucs_curve.csv"
+expect_bad "lab: dead lateral gauge" "ucs_curve.csv" "lateral_strain is 0 in every row" -- lab "$ex/lab/lab.toml" --out '$OUT'
+cp "$src/examples/lab/ucs_curve.csv" "$ex/lab/ucs_curve.csv"
+# 12. a 3-step photo-stress fit (K0 in [-8.5, 13.2]) no longer "agrees" with ultrasound: it
+# runs (exit 0) and says inconclusive in the summary, the report and a note
+if "$bin" lab "$ex/lab/lab.toml" --set photo_stress.fit_load_fraction_max=0.15 --out "$work/lab3" >"$work/stdout" 2>&1 &&
+  grep -q "inconclusive" "$work/stdout" && grep -q "INCONCLUSIVE" "$work/lab3/lab-report.md" &&
+  /usr/bin/python3 -c "import json,sys; a=json.load(open(sys.argv[1]))['psa']['agreement_with_ultrasound']; sys.exit(0 if a['conclusive'] is False and a['agree'] is False else 1)" "$work/lab3/lab-summary.json"; then
+  echo "ok [lab: 3-step PSA fit is inconclusive, not an agreement]"
+else
+  echo "FAIL [lab: 3-step PSA fit]: not flagged inconclusive"; sed 's/^/    | /' "$work/stdout"; failures=$((failures + 1))
+fi
+
 echo "$cases bad-input cases, $failures failed"
 [ $cases -ge 30 ] || { echo "FAIL: fewer than 30 cases"; exit 1; }
 [ $failures -eq 0 ]

@@ -25,7 +25,7 @@ io::SectionSpec engine_schema() {
     k.description = desc;
     s.keys.push_back(k);
   };
-  num("timestep_safety", d.timestep_safety, 0.0, true, 1.0, false,
+  num("timestep_safety", d.timestep_safety, 0.01, false, 1.0, false,
       "time step = safety x min sqrt(m/k) over the grains");
   num("skin_fraction", d.skin_fraction, 0.0, true, 2.0, false,
       "Verlet skin as a fraction of the smallest sphere radius");

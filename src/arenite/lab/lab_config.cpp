@@ -402,7 +402,9 @@ LabInput read_lab_input(const fs::path& lab_toml, const std::vector<std::string>
     const auto& uperp = t.column("displacement_perp_um");
     const auto& upar = t.column("displacement_par_um");
     for (std::size_t r = 0; r < t.rows(); ++r) {
-      if (!(lf[r] >= 0.0)) cell_error(t, r, "load_fraction", "load fraction P/Pu must be >= 0");
+      if (!(lf[r] >= 0.0 && lf[r] <= 1.0))
+        cell_error(t, r, "load_fraction",
+                   "load fraction P/Pu must be from 0 to 1 (the load over the failure load)");
       if (dperp[r] < 0.0) {
         cell_error(t, r, "retardation_perp_nm", "retardation is a magnitude and must be >= 0");
       }
@@ -466,6 +468,14 @@ LabInput read_lab_input(const fs::path& lab_toml, const std::vector<std::string>
                    "strain must be a fraction (|strain| < 1), not percent or microstrain");
       }
     }
+    // a lateral gauge that reads the same all along (a dead or unplugged gauge) gives a
+    // Poisson's ratio of "-0.0" that looks like a measurement
+    if (std::all_of(c.lateral_strain.begin(), c.lateral_strain.end(),
+                    [&](double v) { return v == c.lateral_strain.front(); }))
+      throw InputError(fmt::format(
+          "{} (compression_test '{}' at {}): lateral_strain is {:g} in every row: a dead or "
+          "unplugged lateral gauge? (Poisson's ratio and the volumetric strain need it)",
+          c.csv.string(), c.id, c.origin, c.lateral_strain.front()));
     IsrmResult reduced;
     try {
       reduced =

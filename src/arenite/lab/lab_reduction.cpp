@@ -287,6 +287,12 @@ LabResults reduce_lab(const LabInput& in) {
       const auto& k0 = r.photo_stress->k0;
       r.k_agreement =
           agreement_test(k0.value, 0.5 * (k0.ci95_high - k0.ci95_low), k.mean, k.ci95_half);
+      if (!r.k_agreement->conclusive)
+        r.notes.push_back(fmt::format(
+            "photo-stress K0 = {:.3f} has the 95 % interval [{:.3g}, {:.3g}] (from {} load "
+            "steps), wider than the value: its comparison with the ultrasound K is "
+            "inconclusive, not an agreement",
+            k0.value, k0.ci95_low, k0.ci95_high, r.photo_stress->load_fraction.size()));
     }
   }
 

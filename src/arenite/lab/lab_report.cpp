@@ -216,8 +216,11 @@ json lab_summary_json(const LabResults& r) {
           {"difference", a.difference},
           {"combined_expanded_uncertainty", a.combined_expanded_uncertainty},
           {"normalized_error", a.normalized_error},
+          {"conclusive", a.conclusive},
           {"agree", a.agree},
-          {"rule", "E_n = |K0 - K|/sqrt(U_K0^2 + U_K^2) <= 1, U = 95 % half-widths"}};
+          {"rule",
+           "E_n = |K0 - K|/sqrt(U_K0^2 + U_K^2) <= 1, U = 95 % half-widths; inconclusive "
+           "when a half-width exceeds its estimate"}};
     } else {
       s["agreement_with_ultrasound"] = nullptr;
     }
@@ -601,8 +604,10 @@ std::string lab_report_markdown(const LabResults& r, const std::vector<PlotFile>
         "**PSA K0 vs ultrasound K:** difference {:+.3f}, combined 95 % uncertainty {:.3f}, "
         "normalised error E_n = {:.2f} → {}.\n\n",
         a.difference, a.combined_expanded_uncertainty, a.normalized_error,
-        a.agree ? "they agree within their uncertainties (E_n ≤ 1)"
-                : "they do NOT agree within their uncertainties (E_n > 1)"));
+        !a.conclusive ? "**INCONCLUSIVE**: an interval is wider than its estimate (it includes "
+                        "zero), so agreement means nothing; more load steps narrow it"
+        : a.agree     ? "they agree within their uncertainties (E_n ≤ 1)"
+                      : "they do NOT agree within their uncertainties (E_n > 1)"));
   }
   if (!r.notes.empty()) {
     add("### Notes\n\n");

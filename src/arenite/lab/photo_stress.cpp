@@ -134,6 +134,8 @@ AgreementTest agreement_test(double a, double ua, double b, double ub) {
     t.normalized_error = t.difference == 0.0 ? 0.0 : INFINITY;
     t.agree = t.difference == 0.0;
   }
+  t.conclusive = ua <= std::fabs(a) && ub <= std::fabs(b);
+  if (!t.conclusive) t.agree = false;
   return t;
 }
 

@@ -102,11 +102,14 @@ PhotoStressResult reduce_photo_stress(const PhotoStressSteps& steps,
 
 /// Agreement of two estimates of the same stiffness ratio by the normalised error
 /// E_n = |a − b|/√(U_a² + U_b²) with U the 95 % expanded uncertainties (ISO 13528): they
-/// agree when E_n ≤ 1.
+/// agree when E_n ≤ 1. The test is inconclusive (conclusive = false, agree = false) when
+/// either estimate's 95 % half-width exceeds the estimate itself: such an interval (a
+/// 3-step fit giving K0 in [−8.5, 13.2]) includes zero and agrees with anything.
 struct AgreementTest {
   double difference = 0.0;
   double combined_expanded_uncertainty = 0.0;
   double normalized_error = 0.0;
+  bool conclusive = true;
   bool agree = false;
 };
 AgreementTest agreement_test(double a, double expanded_a, double b, double expanded_b);

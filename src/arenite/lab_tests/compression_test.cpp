@@ -7,6 +7,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "arenite/io/errors.hpp"
+
 namespace arenite::lab_tests {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -198,9 +200,15 @@ CompressionTestState start_compression_test(engine::Simulation& sim,
   st.inertial_number_reference =
       measure::inertial_number(st.strain_rate_per_s, f.mean_grain_diameter_m, m.grain_density_kg_m3,
                                st.reference_pressure_pa);
-  st.steps_per_record = std::max<std::uint64_t>(
-      1, static_cast<std::uint64_t>(
-             std::ceil(o.record_every_axial_strain / (st.strain_rate_per_s * sim.timestep()))));
+  const double steps_per_record =
+      std::ceil(o.record_every_axial_strain / (st.strain_rate_per_s * sim.timestep()));
+  if (!(steps_per_record <= 1e12))  // also NaN: the cast below would be undefined
+    throw InputError(fmt::format(
+        "the loading would take {:.3g} steps per curve record (rate {:.3g} /s, time step {:.3g} "
+        "s, a record every {:g} of axial strain): no run can finish that; raise the rate or the "
+        "record interval",
+        steps_per_record, st.strain_rate_per_s, sim.timestep(), o.record_every_axial_strain));
+  st.steps_per_record = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(steps_per_record));
   if (o.kind == TestKind::Triaxial) {
     st.phase = TestPhase::Consolidation;
     auto& pb = sim.plane_walls()[st.bottom_platen];
@@ -216,7 +224,8 @@ CompressionTestState start_compression_test(engine::Simulation& sim,
 }
 
 bool advance_compression_test(engine::Simulation& sim, CompressionTestState& st,
-                              const CompressionTestOptions& o, const CompressionTestObserver& obs) {
+                              const CompressionTestOptions& o, const CompressionTestObserver& obs,
+                              std::uint64_t step_budget) {
   if (st.phase == TestPhase::Done) return false;
   if (st.phase == TestPhase::Consolidation) {
     run_steps(sim, st, o, kConsolidationChunkSteps);
@@ -252,7 +261,16 @@ bool advance_compression_test(engine::Simulation& sim, CompressionTestState& st,
     }
     return true;
   }
-  run_steps(sim, st, o, st.steps_per_record);
+  // the rest of this record interval, cut at max_steps and at the caller's budget
+  const std::uint64_t loaded = sim.steps() - st.loading_start_step;
+  std::uint64_t todo = st.steps_per_record - std::min(st.record_steps_done, st.steps_per_record);
+  const bool capped = o.max_steps > 0 && loaded + todo >= o.max_steps;
+  if (capped) todo = o.max_steps > loaded ? o.max_steps - loaded : 0;
+  const std::uint64_t now = std::min(todo, std::max<std::uint64_t>(step_budget, 1));
+  run_steps(sim, st, o, now);
+  st.record_steps_done += now;
+  if (now < todo) return true;  // the budget ran out inside the interval: no record yet
+  st.record_steps_done = 0;
   st.curve.push_back(read_point(sim, st, o));
   const auto& p = st.curve.back();
   if (p.deviator_stress_pa > st.peak_deviator_pa) {

@@ -94,6 +94,7 @@ struct CompressionTestState {
   double inertial_number_reference = 0.0;  ///< at p_ref
   double platen_speed_m_s = 0.0;
   std::uint64_t steps_per_record = 1;
+  std::uint64_t record_steps_done = 0;  ///< steps of the current record interval already run
   // consolidation
   std::uint64_t consolidation_steps = 0;
   bool consolidation_converged = false;
@@ -122,10 +123,15 @@ struct CompressionTestObserver {
 /// chooses the loading rate. Throws std::invalid_argument for impossible options.
 CompressionTestState start_compression_test(engine::Simulation& sim,
                                             const CompressionTestOptions& options, double porosity);
-/// Advances by one record interval (or one consolidation chunk); false once done.
+/// Advances by one record interval (or one consolidation chunk), or by at most
+/// `step_budget` loading steps of it (the caller's signal and timed-checkpoint checks run
+/// between calls however long a record interval is; the steps and records, hence the bits,
+/// do not depend on the budget); false once done. The loading stops exactly at
+/// options.max_steps loading steps, with a record there.
 bool advance_compression_test(engine::Simulation& sim, CompressionTestState& state,
                               const CompressionTestOptions& options,
-                              const CompressionTestObserver& observer);
+                              const CompressionTestObserver& observer,
+                              std::uint64_t step_budget = UINT64_MAX);
 /// Runs to the end.
 void run_compression_test(engine::Simulation& sim, CompressionTestState& state,
                           const CompressionTestOptions& options,

@@ -39,6 +39,10 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+/// The slowest explicit loading rate: at 1e-6 /s a 1 % strain takes 1e4 s of simulated
+/// time, some 1e12 steps of a sandstone's time step, already far beyond any run.
+constexpr double kMinAxialStrainRatePerS = 1e-6;
+
 /// The run schema's float keys: inclusive maximum.
 io::KeySpec fkey(const char* name, double def, double lo, bool lo_ex, std::optional<double> hi,
                  const char* desc) {
@@ -244,6 +248,12 @@ RunInputs inputs_from_config(const io::Config& cfg, const fs::path& file, const 
   o.confinement = t.get_string("confinement") == "membrane" ? Confinement::Membrane
                                                             : Confinement::ServoCylinder;
   o.axial_strain_rate_per_s = t.get_float("axial_strain_rate_per_s");
+  if (o.axial_strain_rate_per_s > 0 && o.axial_strain_rate_per_s < kMinAxialStrainRatePerS) {
+    throw InputError(fmt::format(
+        "{}: test.axial_strain_rate_per_s = {:g} is out of range (allowed: 0 for the automatic "
+        "rate, or {:g} to 1e4 /s; slower would take more steps than a run can finish)",
+        t.origin("axial_strain_rate_per_s"), o.axial_strain_rate_per_s, kMinAxialStrainRatePerS));
+  }
   o.max_inertial_number = t.get_float("max_inertial_number");
   o.wave_transits_to_peak = t.get_float("wave_transits_to_peak");
   o.stop_stress_fraction = t.get_float("stop_stress_fraction");
@@ -385,7 +395,19 @@ sample::Specimen make_specimen(const RunInputs& in) {
   lo.radius_ratio = in.material.radius_ratio;
   lo.coordination_number = std::min(12.0, in.material.coordination_number);
   lo.seed = in.sample_seed;
-  return make_lattice_cylinder(lo, in.material);
+  auto s = make_lattice_cylinder(lo, in.material);
+  // the lattice holds the FCC sites that fit the cylinder: say so when that is not what was
+  // asked (150 asked gave 78 without a word)
+  const double asked = static_cast<double>(in.sample_grains);
+  if (std::fabs(static_cast<double>(s.stats.grains) - asked) > 0.1 * asked) {
+    const std::string note = fmt::format(
+        "sample.grains = {} asked; the lattice cylinder holds {} (the FCC sites that fit a "
+        "{:g} x {:g} mm cylinder at that spacing)",
+        in.sample_grains, s.stats.grains, in.sample_diameter_m * 1e3, in.sample_height_m * 1e3);
+    s.stats.notes.push_back(note);
+    fmt::print(stderr, "arenite run: note: {}\n", note);
+  }
+  return s;
 }
 
 namespace {
@@ -718,7 +740,28 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
   {
     io::StopSignalGuard stop_guard;
     try {
-      while (advance_compression_test(sim, st, in.test, obs)) {
+      // The loop hands control back at least every ~0.2 s of wall time (the step budget
+      // follows the measured speed), so SIGINT/SIGTERM and the timed checkpoint act within
+      // about a second even when one record interval takes minutes (slow rates, large
+      // specimens). The budget changes where the loop pauses, never the steps or records.
+      std::uint64_t budget = 16;
+      auto advance = [&] {
+        const std::uint64_t s0 = sim.steps();
+        const auto t0 = Clock::now();
+        // and never past the next scheduled checkpoint: it is written at its step exactly
+        const std::uint64_t to_checkpoint =
+            rs.next_checkpoint_step > s0 ? rs.next_checkpoint_step - s0 : 1;
+        const std::uint64_t allowed = std::min(budget, to_checkpoint);
+        const bool more = advance_compression_test(sim, st, in.test, obs, allowed);
+        const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
+        const auto done = static_cast<double>(sim.steps() - s0);
+        if (done >= static_cast<double>(allowed) && dt < 0.05)
+          budget = std::min<std::uint64_t>(budget * 2, std::uint64_t{1} << 40);
+        else if (dt > 0.4)
+          budget = std::max<std::uint64_t>(1, budget / 2);
+        return more;
+      };
+      while (advance()) {
         if (const int sig = io::pending_stop_signal(); sig != 0) {
           io::clear_stop_signal();
           save_checkpoint();

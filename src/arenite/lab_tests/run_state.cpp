@@ -14,7 +14,8 @@ namespace arenite::lab_tests {
 namespace {
 
 // 02: the compression test records whether its bonds were removed (skeleton check)
-constexpr char kTag[8] = {'A', 'R', 'N', 'R', 'U', 'N', '0', '2'};
+// 03: and how far into the current record interval it is (checkpoints between records)
+constexpr char kTag[8] = {'A', 'R', 'N', 'R', 'U', 'N', '0', '3'};
 
 static_assert(sizeof(SpecimenFrame) == 8 * sizeof(double),
               "SpecimenFrame changed: update run_state.cpp");
@@ -75,6 +76,7 @@ void visit(Ar& ar, CompressionTestState& s) {
   ar(s.inertial_number_reference);
   ar(s.platen_speed_m_s);
   ar(s.steps_per_record);
+  ar(s.record_steps_done);
   ar(s.consolidation_steps);
   ar(s.consolidation_converged);
   ar(s.bonds_removed);
@@ -169,8 +171,10 @@ RunLoopState decode_run_state(const std::vector<unsigned char>& bytes,
                               const std::string& source_name) {
   const std::string what = source_name + ": lab-test state";
   if (bytes.size() < sizeof kTag || std::memcmp(bytes.data(), kTag, sizeof kTag) != 0) {
-    throw InputError(fmt::format(
-        "{} is not a lab-test controller state of this version (tag ARNRUN02 missing)", what));
+    throw InputError(
+        fmt::format("{} is not a lab-test controller state of this version (tag ARNRUN03 missing; "
+                    "a checkpoint of an older arenite cannot be resumed by this one)",
+                    what));
   }
   io::ArchiveReader r(bytes.data() + sizeof kTag, bytes.size() - sizeof kTag, what);
   RunLoopState s;

@@ -2,10 +2,10 @@
 // the conversion between the file's unit-suffixed keys and SI fields.
 #include "arenite/model/material.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 namespace arenite::model {
 namespace {
@@ -25,9 +25,9 @@ struct MaterialKey {
 constexpr double kInf = INFINITY;
 
 const MaterialKey kKeys[] = {
-    {"grain_density_kg_m3", &Material::grain_density_kg_m3, 1.0, 0.0, true, 30000.0, false,
+    {"grain_density_kg_m3", &Material::grain_density_kg_m3, 1.0, 100.0, false, 30000.0, false,
      "grain (solid) density, kg/m^3"},
-    {"contact_modulus_gpa", &Material::contact_modulus_pa, 1e9, 0.0, true, 2000.0, false,
+    {"contact_modulus_gpa", &Material::contact_modulus_pa, 1e9, 1e-3, false, 2000.0, false,
      "grain contact modulus E*, GPa: kn = pi min(Ra,Rb)^2 E*/(Ra+Rb)"},
     {"stiffness_ratio", &Material::stiffness_ratio, 1.0, 0.0, true, 100.0, false,
      "grain contact stiffness ratio K = kn/ks (also for the cement)"},
@@ -37,20 +37,19 @@ const MaterialKey kKeys[] = {
      "contact dashpot, fraction of critical damping"},
     {"local_damping", &Material::local_damping, 1.0, 0.0, false, 1.0, true,
      "local non-viscous damping coefficient alpha"},
-    {"bond_modulus_gpa", &Material::bond_modulus_pa, 1e9, 0.0, true, 2000.0, false,
+    {"bond_modulus_gpa", &Material::bond_modulus_pa, 1e9, 1e-3, false, 2000.0, false,
      "parallel-bond modulus E-bar, GPa: kn-bar = E-bar/(Ra+Rb)"},
     {"bond_radius_multiplier", &Material::bond_radius_multiplier, 1.0, 0.0, true, 2.0, false,
      "bond radius multiplier lambda-bar: R-bar = lambda-bar min(Ra,Rb)"},
-    {"bond_normal_strength_mean_mpa", &Material::bond_normal_strength_mean_pa, 1e6, 0.0, true,
+    {"bond_normal_strength_mean_mpa", &Material::bond_normal_strength_mean_pa, 1e6, 1e-3, false,
      1e5, false, "bond tensile (normal) strength, mean, MPa"},
     {"bond_normal_strength_sd_mpa", &Material::bond_normal_strength_sd_pa, 1e6, 0.0, false, 1e5,
      false, "bond tensile (normal) strength, standard deviation, MPa"},
-    {"bond_shear_strength_mean_mpa", &Material::bond_shear_strength_mean_pa, 1e6, 0.0, true,
-     1e5, false, "bond shear strength, mean, MPa"},
+    {"bond_shear_strength_mean_mpa", &Material::bond_shear_strength_mean_pa, 1e6, 1e-3, false, 1e5,
+     false, "bond shear strength, mean, MPa"},
     {"bond_shear_strength_sd_mpa", &Material::bond_shear_strength_sd_pa, 1e6, 0.0, false, 1e5,
      false, "bond shear strength, standard deviation, MPa"},
-    {"porosity", &Material::porosity, 1.0, 0.0, false, 1.0, true,
-     "measured porosity (fraction)"},
+    {"porosity", &Material::porosity, 1.0, 0.0, false, 1.0, true, "measured porosity (fraction)"},
     {"coordination_number", &Material::coordination_number, 1.0, 0.0, true, 14.0, false,
      "measured average coordination number (bonded contacts per grain)"},
     {"radius_ratio", &Material::radius_ratio, 1.0, 1.0, false, 20.0, false,
@@ -59,11 +58,11 @@ const MaterialKey kKeys[] = {
      "smallest real grain diameter, um"},
     {"grain_diameter_max_um", &Material::grain_diameter_max_m, 1e-6, 0.0, true, 1e6, false,
      "largest real grain diameter, um"},
-    {"youngs_modulus_gpa", &Material::youngs_modulus_pa, 1e9, 0.0, true, 2000.0, false,
+    {"youngs_modulus_gpa", &Material::youngs_modulus_pa, 1e9, 1e-3, false, 2000.0, false,
      "measured bulk Young's modulus, GPa"},
     {"poisson_ratio", &Material::poisson_ratio, 1.0, -1.0, true, 0.5, true,
      "measured bulk Poisson's ratio"},
-    {"bulk_density_kg_m3", &Material::bulk_density_kg_m3, 1.0, 0.0, true, 30000.0, false,
+    {"bulk_density_kg_m3", &Material::bulk_density_kg_m3, 1.0, 100.0, false, 30000.0, false,
      "measured bulk density, kg/m^3"},
 };
 
@@ -82,10 +81,10 @@ void Material::validate() const {
     const bool low_ok = k.min_exclusive ? v > k.min : v >= k.min;
     const bool high_ok = k.max_exclusive ? v < k.max : v <= k.max;
     if (!std::isfinite(v) || !low_ok || !high_ok) {
-      throw std::invalid_argument(fmt::format("material: {} = {} is impossible (allowed: {} {} "
-                                              "value {} {})",
-                                              k.name, v, k.min, k.min_exclusive ? "<" : "<=",
-                                              k.max_exclusive ? "<" : "<=", k.max));
+      throw std::invalid_argument(fmt::format(
+          "material: {} = {} is impossible (allowed: {} {} "
+          "value {} {})",
+          k.name, v, k.min, k.min_exclusive ? "<" : "<=", k.max_exclusive ? "<" : "<=", k.max));
     }
   }
   require(grain_diameter_max_m >= grain_diameter_min_m, "grain_diameter_max_um",
