@@ -197,6 +197,21 @@ else
   echo "FAIL [lab: 3-step PSA fit]: not flagged inconclusive"; sed 's/^/    | /' "$work/stdout"; failures=$((failures + 1))
 fi
 
+# 8. a 40 KB table header: arenite check overflowed its stack in a regex (exit 139)
+/usr/bin/python3 -c "print('[' + 'a' * 40000 + ']')" >"$work/long-header.toml"
+expect_bad "check: 40 KB table header" "long-header.toml" "cannot tell which command" -- check "$work/long-header.toml"
+# 11. paths pasted into TOML are quoted (a backslash or a quote changed them), and messages
+# in the user's words instead of internal ones
+mkdir -p "$work/q\"uo\\te" && cp "$work/curve-nocol.csv" "$work/q\"uo\\te/"
+expect_bad "run: lab-curve path with a quote and a backslash" "q\"uo\\te/curve-nocol.csv" "lateral_strain" -- run "$ucs" --lab-curve "$work/q\"uo\\te/curve-nocol.csv" --out '$OUT'
+tr '\n' '\r' <"$src/examples/lab/ucs_curve.csv" >"$ex/lab/ucs_curve.csv"
+expect_bad "lab: CR-only line endings" "ucs_curve.csv" "CR only" -- lab "$ex/lab/lab.toml" --out '$OUT'
+cp "$src/examples/lab/ucs_curve.csv" "$ex/lab/ucs_curve.csv"
+sed -i '0,/^1,0.05,5.19/s//1,0.05,1e300/' "$ex/lab/psa_load_steps.csv"
+expect_bad "lab: a 1e300 cell" "psa_load_steps.csv" "retardation_perp_nm" "beyond any measured value" -- lab "$ex/lab/lab.toml" --out '$OUT'
+cp "$src/examples/lab/psa_load_steps.csv" "$ex/lab/psa_load_steps.csv"
+expect_bad "run: integer 2^63" "sample.grains" "too large for an integer" -- run "$ucs" --set sample.grains=9223372036854775808 --out '$OUT'
+
 echo "$cases bad-input cases, $failures failed"
 [ $cases -ge 30 ] || { echo "FAIL: fewer than 30 cases"; exit 1; }
 [ $failures -eq 0 ]

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <new>
 
 #include "arenite/cli/commands.hpp"
 #include "arenite/io/errors.hpp"
@@ -50,6 +51,10 @@ int main(int argc, char** argv) {
   } catch (const arenite::InterruptedError& e) {
     std::cerr << "\narenite: " << e.what() << '\n';
     return e.exit_code();
+  } catch (const std::bad_alloc&) {
+    std::cerr << "arenite: failed: out of memory: this needs more memory than the machine "
+                 "could give (fewer grains, fewer threads, or a machine with more memory)\n";
+    return arenite::kExitFailure;
   } catch (const std::exception& e) {
     std::cerr << "arenite: failed: " << e.what() << '\n';
     return arenite::kExitFailure;

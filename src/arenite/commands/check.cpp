@@ -8,9 +8,9 @@
 // every problem (file:line:col, allowed values) otherwise.
 #include <fmt/format.h>
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <string>
 #include <vector>
@@ -33,14 +33,31 @@ namespace fs = std::filesystem;
 /// Table names in the file ([a.b] and [[a.b]] headers; comments and strings are not
 /// parsed: this only routes the file to its schema, which then validates it properly).
 std::set<std::string> table_names(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(fmt::format("{}: cannot open the file", file.string()));
+  // read as the command would (a regular file under the config cap), scanned by hand: a
+  // std::regex recursed once per character and overflowed the stack on a 40 KB header
+  const std::string text = io::read_input_file(file, "config file", io::kMaxConfigBytes);
   std::set<std::string> names;
-  const std::regex header(R"(^\s*\[\[?\s*([A-Za-z0-9_.\-]+)\s*\]\]?)");
-  std::string line;
-  std::smatch m;
-  while (std::getline(in, line)) {
-    if (std::regex_search(line, m, header)) names.insert(m[1].str());
+  const auto is_name = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '.' || c == '-';
+  };
+  const auto is_blank = [](char c) { return c == ' ' || c == '\t'; };
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    std::size_t i = pos;
+    while (i < end && is_blank(text[i])) ++i;
+    if (i < end && text[i] == '[') {
+      ++i;
+      if (i < end && text[i] == '[') ++i;
+      while (i < end && is_blank(text[i])) ++i;
+      const std::size_t start = i;
+      while (i < end && is_name(text[i])) ++i;
+      const std::size_t stop = i;
+      while (i < end && is_blank(text[i])) ++i;
+      if (stop > start && i < end && text[i] == ']') names.insert(text.substr(start, stop - start));
+    }
+    pos = end + 1;
   }
   return names;
 }

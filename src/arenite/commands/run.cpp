@@ -11,6 +11,7 @@
 #include <string>
 
 #include "arenite/commands/commands.hpp"
+#include "arenite/io/config.hpp"
 #include "arenite/io/errors.hpp"
 #include "arenite/io/output_dir.hpp"
 #include "arenite/lab_tests/run_lab_test.hpp"
@@ -65,11 +66,11 @@ nlohmann::json run(const RunRequest& o) {
   const io::DirectoryLock lock(o.out, "run");
   auto overrides = o.overrides;
   if (!o.specimen_dir.empty())
-    overrides.push_back("test.specimen_dir=\"" +
-                        std::filesystem::absolute(o.specimen_dir).string() + "\"");
+    overrides.push_back("test.specimen_dir=" +
+                        io::toml_quote(std::filesystem::absolute(o.specimen_dir).string()));
   if (!o.lab_curve.empty())
-    overrides.push_back("test.lab_curve=\"" + std::filesystem::absolute(o.lab_curve).string() +
-                        "\"");
+    overrides.push_back("test.lab_curve=" +
+                        io::toml_quote(std::filesystem::absolute(o.lab_curve).string()));
   const auto inputs = lab_tests::parse_run_config(o.config, overrides);
   if (!inputs.specimen_dir.empty() && !std::filesystem::is_directory(inputs.specimen_dir)) {
     throw InputError(fmt::format("specimen directory '{}' does not exist", inputs.specimen_dir));

@@ -1016,8 +1016,16 @@ class Validator {
       case ValueType::Integer: {
         const auto* i = n.as_integer();
         if (!i) {
-          add_issue(w, fmt::format("expected an integer, got {} (allowed: {})", describe_node(n),
-                                   describe_allowed(spec)));
+          const auto* s = n.as_string();
+          const std::string digits = s ? s->get() : std::string();
+          const bool big = !digits.empty() &&
+                           digits.find_first_not_of("0123456789", digits[0] == '-' ? 1 : 0) ==
+                               std::string::npos &&
+                           digits != "-";
+          add_issue(w, big ? fmt::format("{} is too large for an integer (allowed: {})", digits,
+                                         describe_allowed(spec))
+                           : fmt::format("expected an integer, got {} (allowed: {})",
+                                         describe_node(n), describe_allowed(spec)));
           return std::nullopt;
         }
         if (!check_range(spec, static_cast<double>(i->get()), w)) return std::nullopt;
@@ -1555,6 +1563,21 @@ std::string Config::to_toml() const {
     }
   }
   return out;
+}
+
+std::string toml_quote(std::string_view text) {
+  std::string q = "\"";
+  for (const char c : text) {
+    if (c == '\\' || c == '"') {
+      q += '\\';
+      q += c;
+    } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      q += fmt::format("\\u{:04X}", static_cast<unsigned>(static_cast<unsigned char>(c)));
+    } else {
+      q += c;
+    }
+  }
+  return q + "\"";
 }
 
 }  // namespace arenite::io

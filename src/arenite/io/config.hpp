@@ -25,13 +25,12 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <variant>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include "arenite/io/errors.hpp"
 
@@ -40,12 +39,11 @@ namespace arenite::io {
 enum class ValueType { Float, Integer, Boolean, String, FloatArray, StringArray };
 
 /// A config value after validation. Integers given for Float keys are widened to double.
-using ConfigValue =
-    std::variant<std::monostate, double, std::int64_t, bool, std::string, std::vector<double>,
-                 std::vector<std::string>>;
+using ConfigValue = std::variant<std::monostate, double, std::int64_t, bool, std::string,
+                                 std::vector<double>, std::vector<std::string>>;
 
 struct KeySpec {
-  std::string name{};       ///< key inside its section, e.g. "bond_normal_strength_mean_mpa"
+  std::string name{};  ///< key inside its section, e.g. "bond_normal_strength_mean_mpa"
   ValueType type = ValueType::Float;
   bool required = false;
   ConfigValue default_value{};  ///< used when not required and absent (monostate = no default)
@@ -54,7 +52,7 @@ struct KeySpec {
   bool min_exclusive = false;
   bool max_exclusive = false;
   std::vector<std::string> allowed{};  ///< allowed strings (empty = any)
-  std::string description{};         ///< one line, with the unit: shown in errors and docs
+  std::string description{};           ///< one line, with the unit: shown in errors and docs
 };
 
 struct SectionSpec {
@@ -167,11 +165,14 @@ std::string did_you_mean(std::string_view word, const std::vector<std::string>& 
 /// Builders for one schema key each (a section's schema then reads one line per key).
 /// Numeric ranges: min/max with exclusivity; no default (std::nullopt) means the key has
 /// none (required or simply optional).
-KeySpec float_key(std::string name, std::optional<double> default_value, double min, bool min_exclusive,
-                  std::optional<double> max, bool max_exclusive, std::string description, bool required = false);
-KeySpec integer_key(std::string name, std::int64_t default_value, double min, double max, std::string description);
-KeySpec string_key(std::string name, std::optional<std::string> default_value, std::vector<std::string> allowed,
-                   std::string description, bool required = false);
+KeySpec float_key(std::string name, std::optional<double> default_value, double min,
+                  bool min_exclusive, std::optional<double> max, bool max_exclusive,
+                  std::string description, bool required = false);
+KeySpec integer_key(std::string name, std::int64_t default_value, double min, double max,
+                    std::string description);
+KeySpec string_key(std::string name, std::optional<std::string> default_value,
+                   std::vector<std::string> allowed, std::string description,
+                   bool required = false);
 KeySpec bool_key(std::string name, bool default_value, std::string description);
 
 /// Human-readable allowed range of a key, e.g. "0 < value <= 1" or "one of: ucs, triaxial".
@@ -179,5 +180,10 @@ std::string describe_allowed(const KeySpec& spec);
 
 /// Markdown table of a schema (for docs/configuration.md).
 std::string schema_to_markdown(const Schema& schema);
+
+/// `text` as a TOML basic string, quotes included: `\` and `"` escaped, control characters
+/// as \uXXXX. For values pasted into TOML (a path with a backslash or a quote in it changed
+/// meaning or broke the file).
+std::string toml_quote(std::string_view text);
 
 }  // namespace arenite::io

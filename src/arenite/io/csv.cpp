@@ -73,6 +73,8 @@ std::string join_names(const std::vector<std::string>& names) {
   return out;
 }
 
+constexpr double kMaxCsvMagnitude = 1e30;
+
 /// Parses a whole cell as a finite double; returns an error text or empty on success.
 std::string parse_cell(std::string_view cell, double& out) {
   if (cell.empty()) return "empty cell";
@@ -208,7 +210,11 @@ CsvTable parse_numeric_csv(std::string_view text, std::string_view source_name,
   }
 
   if (!have_header) {
-    problems.add("empty file: no header row");
+    problems.add(text.find('\r') != std::string_view::npos &&
+                         text.find('\n') == std::string_view::npos
+                     ? "its lines end in CR only (classic Mac OS): save it with LF or CRLF line "
+                       "endings"
+                     : "empty file: no header row");
     problems.raise();
   }
   if (problems.any()) problems.raise();
@@ -226,6 +232,15 @@ CsvTable read_numeric_csv(const std::filesystem::path& file,
     throw InputError(fmt::format("{}: cannot open the CSV file: it {}", file.string(), why));
   CsvTable t = parse_numeric_csv(read_input_file(file, "CSV file", kMaxCsvBytes), file.string(),
                                  required_columns, min_rows);
+  // no measured quantity in a user's file comes near 1e30 in its unit: a larger value is a
+  // typo or a filler, and it overflowed the statistics into NaN messages
+  for (std::size_t c = 0; c < t.columns.size(); ++c)
+    for (std::size_t r = 0; r < t.columns[c].size(); ++r)
+      if (std::fabs(t.columns[c][r]) > kMaxCsvMagnitude)
+        throw InputError(fmt::format(
+            "{}: row {}, column '{}' ({}): {:g} is beyond any measured value (|value| <= {:g})",
+            file.string(), t.source_rows[r], t.header[c], c + 1, t.columns[c][r],
+            kMaxCsvMagnitude));
   t.file = file;
   return t;
 }

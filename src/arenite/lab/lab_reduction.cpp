@@ -359,8 +359,15 @@ LabResults reduce_lab(const LabInput& in) {
   try {
     r.material.validate();
   } catch (const std::invalid_argument& e) {
-    throw InputError(fmt::format("{}: the measured values give an impossible material: {}",
-                                 in.lab_file.string(), e.what()));
+    // name the measurement the value came from: "impossible material" alone sent the user
+    // looking through every input
+    std::string from;
+    for (const auto& [key, source] : prov)
+      if (std::string_view(e.what()).find(key + " = ") != std::string_view::npos)
+        from = fmt::format(" — {} comes from: {}; check that input (units, signs, column order)",
+                           key, source);
+    throw InputError(fmt::format("{}: the measured values give an impossible material: {}{}",
+                                 in.lab_file.string(), e.what(), from));
   }
   return r;
 }
