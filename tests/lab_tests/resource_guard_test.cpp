@@ -19,12 +19,36 @@ TEST(ResourceGuard, EstimatesGrowLinearlyInMemoryAndDisk) {
   EXPECT_NEAR(static_cast<double>(eb.memory_bytes - 64000000) /
                   static_cast<double>(ea.memory_bytes - 64000000),
               2.0, 1e-6);
-  EXPECT_NEAR(static_cast<double>(eb.disk_bytes) / static_cast<double>(ea.disk_bytes), 2.0, 1e-6);
+  RunResourceInputs none = a;
+  none.grains = 0;
+  const double fixed = static_cast<double>(estimate_run_resources(none).disk_bytes);
+  EXPECT_NEAR(
+      (static_cast<double>(eb.disk_bytes) - fixed) / (static_cast<double>(ea.disk_bytes) - fixed),
+      2.0, 1e-6);
   // steps grow as N^(1/3): time as N^(4/3)
   EXPECT_NEAR(eb.wall_s / ea.wall_s, std::pow(2.0, 4.0 / 3.0), 1e-6);
   RunResourceInputs two = a;
   two.threads = 2;
   EXPECT_LT(estimate_run_resources(two).wall_s, ea.wall_s);
+}
+
+// Issue 22: the disk estimate was 3-9x below what runs write (200 grains: 2.1 MB estimated).
+// What finished UCS runs wrote (`du -sb DIR`, defaults: 3 checkpoints kept, VTK and plots
+// on), against the estimate for their grain count: it must cover them, by less than 3x.
+TEST(ResourceGuard, DiskEstimateCoversMeasuredRuns) {
+  struct Measured {
+    std::size_t grains;
+    double bytes;
+  };
+  // clumped random packing of 200 grains; lattice cylinders of 135 and 539 grains
+  for (const Measured m :
+       {Measured{200, 4.954e6}, Measured{135, 2.646e6}, Measured{539, 7.359e6}}) {
+    RunResourceInputs in;
+    in.grains = m.grains;
+    const double estimate = static_cast<double>(estimate_run_resources(in).disk_bytes);
+    EXPECT_GE(estimate, m.bytes) << m.grains << " grains";
+    EXPECT_LE(estimate, 3.0 * m.bytes) << m.grains << " grains";
+  }
 }
 
 TEST(ResourceGuard, RefusesMoreMemoryThanAvailableUnlessForced) {

@@ -1,7 +1,12 @@
 // lab_tests/resource_guard.cpp — see resource_guard.hpp. Cost model (docs/performance.md,
 // measured on the 2-core development machine): engine 1 321 B/grain at coordination 9,
-// builder peak ≈ 3× that (cell lists, trial positions, the specimen copy); a checkpoint is
-// the engine state (≈ 600 B/grain); a VTK frame ≈ 700 B/grain (grains, bonds as ASCII XML);
+// builder peak ≈ 3× that (cell lists, trial positions, the specimen copy). Disk, measured
+// on finished runs (issue 22; the former 600 B/grain per checkpoint was 3-9× low): a
+// checkpoint is the engine state plus the curve and up to 64 section snapshots, ≈ 330 KB +
+// 5.4 KB/grain near the end of a run (lattice 135/539 grains: 373/1125 KB; clumps 300/1000
+// grains early in the run: 944/2747 KB), and one more is being written while the kept ones
+// exist; a VTK frame ≈ 730 B/grain (lattice 135/539 grains, 11/9 frames: 1.08/3.49 MB); the
+// plots, curve.csv and cracks.csv ≈ 1 MB;
 // throughput ≈ 2e6 particle-steps/s per thread (0.9 efficiency per added thread); a UCS test
 // takes ≈ 85 000 steps at 156 grains, growing as N^(1/3) (steps ∝ height / grain size).
 #include "arenite/lab_tests/resource_guard.hpp"
@@ -23,8 +28,10 @@ namespace fs = std::filesystem;
 namespace {
 constexpr double kEngineBytesPerGrain = 1321.0;
 constexpr double kBuilderPeakFactor = 3.0;
-constexpr double kCheckpointBytesPerGrain = 600.0;
-constexpr double kVtkFrameBytesPerGrain = 700.0;
+constexpr double kCheckpointBytesPerGrain = 5400.0;
+constexpr double kCheckpointFixedBytes = 330e3;
+constexpr double kVtkFrameBytesPerGrain = 730.0;
+constexpr double kOtherOutputBytes = 1e6;  ///< plots, curve.csv, cracks.csv, summary.json
 constexpr double kParticleStepsPerSecondPerThread = 2.0e6;
 constexpr double kReferenceSteps = 85000.0, kReferenceGrains = 156.0;
 }  // namespace
@@ -33,9 +40,11 @@ ResourceEstimate estimate_run_resources(const RunResourceInputs& in) {
   ResourceEstimate e;
   const double n = static_cast<double>(in.grains);
   e.memory_bytes = static_cast<std::uint64_t>(kBuilderPeakFactor * kEngineBytesPerGrain * n + 64e6);
+  const double checkpoints =
+      in.checkpoints_kept > 0 ? static_cast<double>(in.checkpoints_kept + 1) : 0.0;
   e.disk_bytes = static_cast<std::uint64_t>(
-      n * (kCheckpointBytesPerGrain * static_cast<double>(in.checkpoints_kept + 1) +
-           (in.vtk ? kVtkFrameBytesPerGrain * in.vtk_frames : 0.0)));
+      checkpoints * (kCheckpointFixedBytes + kCheckpointBytesPerGrain * n) +
+      (in.vtk ? kVtkFrameBytesPerGrain * in.vtk_frames * n : 0.0) + kOtherOutputBytes);
   const double steps = kReferenceSteps * std::cbrt(std::max(n, 1.0) / kReferenceGrains);
   const int t = std::max(1, in.threads);
   const double throughput = kParticleStepsPerSecondPerThread * (1.0 + 0.9 * (t - 1));
