@@ -38,13 +38,16 @@ foreach(script ${ARENITE_SCRIPT_TESTS})
 endforeach()
 
 # The Python module's suites (tests/python/test_*.py, Debian's python3-pytest), one CTest
-# test per file, against the module in <build>/python (docs/python.md).
+# test per file, against the module in <build>/python (docs/python.md). Scratch files go to
+# <build>/python-tests/<suite>/, which pytest empties at the start of each run.
 if(ARENITE_PYTHON)
   file(GLOB ARENITE_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/python-tests)  # pytest creates only the last level
   foreach(suite ${ARENITE_PYTHON_TESTS})
     get_filename_component(name ${suite} NAME_WE)
     add_test(NAME python.${name}
-      COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${suite}
+      COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+              --basetemp=${CMAKE_BINARY_DIR}/python-tests/${name} ${suite}
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties(python.${name} PROPERTIES LABELS python
       ENVIRONMENT "PYTHONPATH=${ARENITE_PYTHON_DIR};PYTHONDONTWRITEBYTECODE=1;ARENITE_EXECUTABLE=$<TARGET_FILE:arenite>;ARENITE_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
