@@ -4,10 +4,14 @@
 # are any), and no output left behind (the --out directory is never created; a resumed run
 # directory gains no summary). Cases span run/sample/lab/material configurations, --set
 # overrides, CSV files (lab data, a user's lab curve), saved specimens and checkpoints.
-# Usage: bad_inputs.sh ARENITE SOURCE_DIR
+# PART "reliability" (tests/cli/bad_inputs_reliability.sh) runs instead the cases of issue
+# 22 (bad --out, devices and FIFOs, absurd values, wrong specimen shapes, a curve without a
+# peak, ...): they run in Release only (ASAN_SLOW), the sanitizers would make them minutes.
+# Usage: bad_inputs.sh ARENITE SOURCE_DIR [PART]
 set -uo pipefail
 bin=$1
 src=$2
+part=${3:-base}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 export OMP_NUM_THREADS=1
@@ -45,6 +49,7 @@ ucs=$src/examples/ucs.toml
 cp -r "$src/examples" "$work/ex"
 ex=$work/ex
 
+if [ "$part" = base ]; then
 # --- run configuration: keys, types, ranges (each names file:line:col or the --set) ---
 expect_bad "unknown key, did you mean" "stiffnes_ratio" "did you mean 'stiffness_ratio'" -- run "$ucs" --set material.stiffnes_ratio=2 --out '$OUT'
 expect_bad "unknown section" "tset" -- run "$ucs" --set tset.type=ucs --out '$OUT'
@@ -129,9 +134,14 @@ import sys; b=bytearray(open(sys.argv[1],'rb').read()); b[len(b)//2]^=0x10; open
   "$work/real/checkpoints/$ck" "$work/run3/checkpoints/$ck"
 expect_bad "resume: flipped bit" "$ck" "checksum" -- resume "$work/run3"
 [ ! -e "$work/run3/summary.json" ] || { echo "FAIL: a refused resume wrote a summary"; failures=$((failures + 1)); }
+fi
 
+if [ "$part" = reliability ]; then
 # --- issue 22 (reliability, round two) ---
 L150=(--threads 1 --set sample.packing=lattice --set sample.grains=150)
+"$bin" run "$ucs" "${L150[@]}" --set output.vtk=false --set output.plots=false --out "$work/real" >/dev/null 2>&1 ||
+  { echo "FAIL: could not make a real run for the previous-run case"; exit 1; }
+printf 'axial_stress_mpa,axial_strain\n1,0.001\n2,0.002\n3,0.003\n' >"$work/curve-nocol.csv"
 # 2. --out onto a previous run (the real run above): refused, nothing of it changed
 cp "$work/real/curve.csv" "$work/real-curve.before"
 expect_bad "run: --out onto a previous run" "already holds a run" "arenite resume" "--overwrite" -- run "$ucs" "${L150[@]}" --out "$work/real"
@@ -212,6 +222,8 @@ expect_bad "lab: a 1e300 cell" "psa_load_steps.csv" "retardation_perp_nm" "beyon
 cp "$src/examples/lab/psa_load_steps.csv" "$ex/lab/psa_load_steps.csv"
 expect_bad "run: integer 2^63" "sample.grains" "too large for an integer" -- run "$ucs" --set sample.grains=9223372036854775808 --out '$OUT'
 
-echo "$cases bad-input cases, $failures failed"
-[ $cases -ge 30 ] || { echo "FAIL: fewer than 30 cases"; exit 1; }
+fi
+
+echo "$cases bad-input cases ($part), $failures failed"
+[ $cases -ge "$([ "$part" = base ] && echo 30 || echo 13)" ] || { echo "FAIL: too few cases"; exit 1; }
 [ $failures -eq 0 ]
