@@ -3,7 +3,7 @@
 // that stops while hardening (max_axial_strain, max_steps) has none.
 #include <gtest/gtest.h>
 
-#include "arenite/lab_tests/compression_test.hpp"
+#include "arenite/lab_tests/compression.hpp"
 
 namespace arenite::lab_tests {
 namespace {

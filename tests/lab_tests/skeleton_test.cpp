@@ -10,7 +10,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "arenite/lab_tests/compression_test.hpp"
+#include "arenite/lab_tests/compression.hpp"
 #include "arenite/lab_tests/skeleton_check.hpp"
 #include "arenite/sample/builder.hpp"
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "arenite/lab_tests/compression_test.hpp"
+#include "arenite/lab_tests/compression.hpp"
 #include "arenite/lab_tests/lattice_cylinder.hpp"
 
 namespace arenite::lab_tests {

@@ -2,7 +2,7 @@
 // bad V-notch keys are refused before any output; a run writes the load curve, the PSA
 // load steps and lab.toml that the lab reduction (`arenite lab`'s code) reads back into the
 // same K0 as the run's own reduction; the lattice block fills the V-notch geometry.
-#include "arenite/lab_tests/vnotch_test.hpp"
+#include "arenite/lab_tests/vnotch.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -17,7 +17,7 @@
 #include "arenite/lab/lab_reduction.hpp"
 #include "arenite/lab_tests/lattice_block.hpp"
 #include "arenite/lab_tests/lattice_cylinder.hpp"
-#include "arenite/lab_tests/run_lab_test.hpp"
+#include "arenite/lab_tests/run_driver.hpp"
 #include "support/cli_scratch.hpp"
 
 namespace fs = std::filesystem;
@@ -84,9 +84,9 @@ TEST(VNotchConfig, BadKeysAreInputErrorsBeforeAnyOutput) {
   // a good one parses, with the V-notch inputs attached
   const auto ok = write_config("ok.toml", base + "psa_steps = 4\n");
   const auto in = al::parse_run_config(ok, {"sample.notch_angle_deg=60"});
-  ASSERT_TRUE(in.vnotch);
-  EXPECT_EQ(in.vnotch->test.psa_steps, 4);
-  EXPECT_DOUBLE_EQ(in.vnotch->block.notch_angle_deg, 60.0);
+  ASSERT_EQ(in.test_type, "vnotch");
+  EXPECT_EQ(al::vnotch_inputs(in).test.psa_steps, 4);
+  EXPECT_DOUBLE_EQ(al::vnotch_inputs(in).block.notch_angle_deg, 60.0);
 }
 
 TEST(LatticeBlock, FillsTheVNotchGeometry) {
@@ -120,7 +120,7 @@ TEST(VNotchRun, TinyBlockClosesTheLoopThroughTheLabReduction) {
   const auto in = al::parse_run_config(cfg, {});
   al::RunOptions ro;
   ro.out_dir = scratch() / "run";
-  const auto summary = al::run_vnotch_test(in, *in.vnotch, ro);
+  const auto summary = al::run_lab_test(in, ro);
   const auto& r = summary["results"];
   EXPECT_GT(r["peak_load_n"].get<double>(), 0.0);
   EXPECT_GT(r["cracks_total"].get<std::size_t>(), 0u);
@@ -160,13 +160,13 @@ TEST(VNotchSpecimen, SavedVNotchSpecimenIsUsedAndOtherKindsRefused) {
   const auto cfg = write_config("saved.toml", "[test]\ntype = \"vnotch\"\n");
   auto in = al::parse_run_config(
       cfg, {"test.specimen_dir=\"" + (scratch() / "saved_vnotch").string() + "\""});
-  ASSERT_TRUE(in.vnotch);
-  const auto loaded = al::make_vnotch_specimen(in, *in.vnotch);
+  ASSERT_EQ(in.test_type, "vnotch");
+  const auto loaded = al::make_specimen(in);
   EXPECT_EQ(loaded.geometry->kind(), "v_notch_block");
   EXPECT_EQ(loaded.grains.size(), vn.grains.size());
   in.specimen_dir = (scratch() / "saved_cylinder").string();
   try {
-    al::make_vnotch_specimen(in, *in.vnotch);
+    al::make_specimen(in);
     FAIL() << "a cylinder specimen was accepted for the V-notch test";
   } catch (const arenite::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("v_notch_block"), std::string::npos) << e.what();

@@ -15,7 +15,8 @@
 #include "arenite/calibrate/simulation_runner.hpp"
 #include "arenite/io/atomic_file.hpp"
 #include "arenite/io/errors.hpp"
-#include "arenite/lab_tests/run_lab_test.hpp"
+#include "arenite/lab_tests/run_driver.hpp"
+#include "arenite/lab_tests/ucs_triaxial.hpp"
 #include "arenite/report/gnuplot.hpp"
 
 namespace arenite::calibrate {
@@ -462,7 +463,7 @@ CalibrationInputs read_calibration(const fs::path& file,
     }
     const auto ri =
         lab_tests::parse_run_config(t.base_config, run_overrides(in, material_at(in, x0), t, 0.0));
-    t.base_max_axial_strain = ri.test.max_axial_strain;
+    t.base_max_axial_strain = lab_tests::compression_options(ri).max_axial_strain;
   }
 
   // budget

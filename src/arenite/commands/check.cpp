@@ -22,7 +22,7 @@
 #include "arenite/io/errors.hpp"
 #include "arenite/io/input_file.hpp"
 #include "arenite/lab/lab_config.hpp"
-#include "arenite/lab_tests/run_lab_test.hpp"
+#include "arenite/lab_tests/run_driver.hpp"
 #include "arenite/model/material.hpp"
 #include "arenite/sample/sample_config.hpp"
 
@@ -97,12 +97,8 @@ CheckResult check(const CheckRequest& o) {
   if (kind == "run") {
     const auto in = lab_tests::parse_run_config(file, o.overrides);
     description = fmt::format(
-        "an `arenite run` configuration: {} test{}, {} grains ({}), material \"{}\"",
-        in.vnotch ? "vnotch" : lab_tests::to_string(in.test.kind),
-        in.test.confining_pressure_pa > 0
-            ? fmt::format(" at {:g} MPa", in.test.confining_pressure_pa * 1e-6)
-            : "",
-        in.sample_grains,
+        "an `arenite run` configuration: {}, {} grains ({}), material \"{}\"",
+        in.lab_test->describe(), in.sample_grains,
         !in.specimen_dir.empty() ? "saved specimen " + in.specimen_dir
         : in.sample_packing == "lattice"
             ? std::string("lattice development specimen")

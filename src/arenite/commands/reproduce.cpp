@@ -41,7 +41,7 @@
 #include "arenite/io/errors.hpp"
 #include "arenite/io/output_dir.hpp"
 #include "arenite/lab/mohr_coulomb.hpp"
-#include "arenite/lab_tests/run_lab_test.hpp"
+#include "arenite/lab_tests/run_driver.hpp"
 #include "arenite/report/gnuplot.hpp"
 #include "arenite/report/lab_test_plots.hpp"
 #include "arenite/report/reproduce_report.hpp"

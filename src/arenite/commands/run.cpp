@@ -1,5 +1,5 @@
 // commands/run.cpp — `arenite run` and `arenite resume` (commands.hpp): one virtual lab test
-// (UCS, triaxial or V-notch) end to end (lab_tests/run_lab_test.hpp). --out is checked
+// (UCS, triaxial or V-notch) end to end (lab_tests/run_driver.hpp). --out is checked
 // first, then the whole configuration is validated: a bad --out, config or override is an
 // InputError and no output directory is created. A directory that holds a previous run is
 // refused unless overwrite (which removes that run's files first); one process at a time
@@ -14,7 +14,7 @@
 #include "arenite/io/config.hpp"
 #include "arenite/io/errors.hpp"
 #include "arenite/io/output_dir.hpp"
-#include "arenite/lab_tests/run_lab_test.hpp"
+#include "arenite/lab_tests/run_driver.hpp"
 
 namespace arenite::commands {
 namespace {
@@ -28,7 +28,7 @@ void print_headline(const nlohmann::json& summary, const std::string& out) {
   const auto& r = summary["results"];
   fmt::print("arenite run: {} ({} grains) — {}\n", summary["test"]["type"].get<std::string>(),
              summary["specimen"]["grains"].get<std::size_t>(), r["stop_reason"].get<std::string>());
-  if (summary["test"]["type"] == "vnotch") {  // lab_tests/vnotch_test.hpp
+  if (summary["test"]["type"] == "vnotch") {  // lab_tests/vnotch.hpp
     const auto& k0 = r["psa"]["k0"];
     fmt::print(
         "  peak load {} kN at indenter displacement {} mm; PSA K0 = {} (K = {}); crack path to "

@@ -3,7 +3,7 @@
 
 #include <memory>
 
-#include "arenite/lab_tests/compression_test.hpp"
+#include "arenite/lab_tests/compression.hpp"
 #include "arenite/sample/builder.hpp"
 
 namespace arenite::lab_tests {

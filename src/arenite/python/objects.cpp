@@ -32,7 +32,7 @@
 #include "arenite/engine/simulation.hpp"
 #include "arenite/io/config.hpp"
 #include "arenite/io/errors.hpp"
-#include "arenite/lab_tests/run_lab_test.hpp"
+#include "arenite/lab_tests/run_driver.hpp"
 #include "arenite/model/material.hpp"
 #include "arenite/python/bindings.hpp"
 #include "arenite/sample/specimen.hpp"

@@ -1,4 +1,4 @@
-// lab_tests/compression_test.hpp — the virtual UCS and triaxial compression tests on a
+// lab_tests/compression.hpp — the virtual UCS and triaxial compression tests on a
 // cylinder between two rigid platens (DESIGN §2.4–2.6; ISRM suggested methods).
 //
 // Promise:

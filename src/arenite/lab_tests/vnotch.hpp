@@ -1,4 +1,4 @@
-// lab_tests/vnotch_test.hpp — the virtual V-notch line-loading test with photo-stress
+// lab_tests/vnotch.hpp — the virtual V-notch line-loading test with photo-stress
 // analysis (issue 7; the paper's Figs. 1, 3, 4, 5, 8; docs/vnotch.md).
 //
 // Promise:
@@ -12,6 +12,9 @@
 //     peak (armed once the peak exceeds peak_guard_fraction·σ̄c·t·d, a bond has broken and
 //     the ramp is over), or the displacement / step cap. P is the mean of the indenter load
 //     and the platen reaction.
+//   State: everything above and below lives in one plain struct visited by the archive
+//     (the face stages included), so a V-notch run checkpoints and resumes bitwise like
+//     any other lab test; a record interval may be cut by the driver's step budget.
 //   Records (curve.csv, appended during the run): indenter displacement, indenter load,
 //     platen reaction, cracks. At every new load maximum the front-face layer (grain
 //     centres within surface_layer_diameters·d of y = −t/2) is captured: positions,
@@ -39,7 +42,8 @@
 #include <vector>
 
 #include "arenite/io/config.hpp"
-#include "arenite/lab_tests/run_lab_test.hpp"
+#include "arenite/lab_tests/lab_test.hpp"
+#include "arenite/lab_tests/run_config.hpp"
 #include "arenite/sample/geometry.hpp"
 
 namespace arenite::lab_tests {
@@ -75,17 +79,18 @@ struct VNotchInputs {
   sample::VNotchBlockDimensions block;
 };
 
-/// Keys added to [test] and [sample] by the V-notch test (run_lab_test's schema).
+/// The registration row (lab_test_registry.cpp).
+LabTestType vnotch_lab_test();
+
+/// Keys added to [test] and [sample] by the V-notch test (the run schema).
 std::vector<io::KeySpec> vnotch_test_keys();
 std::vector<io::KeySpec> vnotch_sample_keys();
 /// Reads and checks the V-notch keys of a validated run config (InputError naming the key).
 VNotchInputs parse_vnotch_inputs(const io::Config& cfg, const std::filesystem::path& file);
+/// The V-notch options of a vnotch run; InputError when the run is another test.
+const VNotchInputs& vnotch_inputs(const RunInputs& in);
 
 /// The specimen: in.specimen_dir (must be a v_notch_block) or the lattice stand-in.
 sample::Specimen make_vnotch_specimen(const RunInputs& in, const VNotchInputs& v);
-
-/// Runs the test and writes curve.csv, cracks.csv, psa/, plots/, summary.json into
-/// ro.out_dir; returns summary.json's content.
-nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const RunOptions& ro);
 
 }  // namespace arenite::lab_tests

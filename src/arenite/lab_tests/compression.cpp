@@ -1,5 +1,5 @@
-// lab_tests/compression_test.cpp — see compression_test.hpp.
-#include "arenite/lab_tests/compression_test.hpp"
+// lab_tests/compression.cpp — see compression.hpp.
+#include "arenite/lab_tests/compression.hpp"
 
 #include <fmt/format.h>
 

@@ -1,12 +1,9 @@
 // lab_tests/vnotch_test.cpp — see vnotch_test.hpp.
-#include "arenite/lab_tests/vnotch_test.hpp"
+#include "arenite/lab_tests/vnotch.hpp"
 
 #include <fmt/format.h>
-#include <omp.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -17,7 +14,7 @@
 #include "arenite/io/errors.hpp"
 #include "arenite/lab/photo_stress.hpp"
 #include "arenite/lab_tests/lattice_block.hpp"
-#include "arenite/lab_tests/lattice_cylinder.hpp"
+#include "arenite/lab_tests/ucs_triaxial.hpp"
 #include "arenite/measure/fields.hpp"
 #include "arenite/measure/photo_stress_field.hpp"
 #include "arenite/measure/strain_gauges.hpp"
@@ -27,7 +24,6 @@
 
 namespace arenite::lab_tests {
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -41,6 +37,37 @@ struct FaceStage {
   std::vector<measure::FaceSample> samples;  ///< face grains, in face-id order
   std::vector<double> ux_m, uz_m;            ///< their displacement since loading began
 };
+
+template <class Ar>
+void visit(Ar& ar, measure::FaceSample& f) {
+  ar(f.x_m);
+  ar(f.z_m);
+  ar(f.volume_m3);
+  ar(f.sxx_pa);
+  ar(f.szz_pa);
+  ar(f.sxz_pa);
+}
+static_assert(sizeof(measure::FaceSample) == 6 * 8, "FaceSample changed: update vnotch.cpp");
+
+template <class Ar>
+void visit(Ar& ar, FaceStage& s) {
+  ar(s.load_n);
+  ar(s.displacement_m);
+  ar(s.time_s);
+  ar(s.step);
+  std::uint64_t cracks = s.cracks;
+  ar(cracks);
+  s.cracks = static_cast<std::size_t>(cracks);
+  std::uint64_t n = s.samples.size();
+  ar(n);
+  if constexpr (Ar::reading) {
+    ar.check_count(n, sizeof(measure::FaceSample));
+    s.samples.resize(n);
+  }
+  for (auto& f : s.samples) visit(ar, f);
+  ar(s.ux_m);
+  ar(s.uz_m);
+}
 
 struct Fields {
   measure::PlaneStressField stress;
@@ -207,21 +234,170 @@ sample::Specimen make_vnotch_specimen(const RunInputs& in, const VNotchInputs& v
   return make_lattice_specimen(std::make_shared<sample::VNotchBlock>(v.block), lo, in.material);
 }
 
-nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const RunOptions& ro) {
-  const auto wall0 = Clock::now();
-  const int threads = std::max(1, ro.threads);
-  omp_set_num_threads(threads);
-  engine::EngineOptions eo = in.engine;
-  eo.threads = threads;
-  std::shared_ptr<const sample::Specimen> spec = ro.specimen;
-  if (!spec) spec = std::make_shared<const sample::Specimen>(make_vnotch_specimen(in, v));
-  const auto* block = dynamic_cast<const sample::VNotchBlock*>(spec->geometry.get());
+namespace {
+
+/// Everything the V-notch test evolves (and what start() measured on the specimen).
+struct VNotchState {
+  sample::VNotchBlockDimensions block;  ///< of the specimen loaded
+  double porosity = 0.0, coordination_number = 0.0;
+  double d = 0.0, dmin = 0.0, dmax = 0.0;  ///< grain diameters: mean, min, max
+  double zmin = 0.0, zmax = 0.0, height = 0.0;
+  std::vector<std::uint32_t> indenter_ids, face_ids;  ///< stable grain ids
+  std::uint64_t top_wall = 0;
+  double speed = 0.0, max_disp = 0.0, guard_n = 0.0, ramp_s = 0.0, t0 = 0.0;
+  std::uint64_t steps_per_record = 1, step0 = 0;
+  std::vector<Vec3> ref_by_id;             ///< at the start of loading
+  std::vector<std::vector<double>> curve;  ///< curve.csv rows
+  std::vector<FaceStage> stages;           ///< the face at each new load maximum
+  double peak = 0.0;
+  std::uint64_t peak_row = 0;
+  bool armed = false;
+  std::string stop_reason;
+  std::uint64_t record_steps_done = 0;  ///< steps of the current record interval already run
+  bool ramp_interval = false;           ///< the current record interval is in the speed ramp
+};
+
+template <class Ar>
+void visit(Ar& ar, VNotchState& s) {
+  ar(s.block.width_m);
+  ar(s.block.height_m);
+  ar(s.block.thickness_m);
+  ar(s.block.notch_angle_deg);
+  ar(s.block.notch_depth_m);
+  ar(s.porosity);
+  ar(s.coordination_number);
+  ar(s.d);
+  ar(s.dmin);
+  ar(s.dmax);
+  ar(s.zmin);
+  ar(s.zmax);
+  ar(s.height);
+  ar(s.indenter_ids);
+  ar(s.face_ids);
+  ar(s.top_wall);
+  ar(s.speed);
+  ar(s.max_disp);
+  ar(s.guard_n);
+  ar(s.ramp_s);
+  ar(s.t0);
+  ar(s.steps_per_record);
+  ar(s.step0);
+  ar(s.ref_by_id);
+  ar(s.curve);
+  std::uint64_t n = s.stages.size();
+  ar(n);
+  if constexpr (Ar::reading) {
+    ar.check_count(n, 8 * 8);
+    s.stages.resize(n);
+  }
+  for (auto& st : s.stages) visit(ar, st);
+  ar(s.peak);
+  ar(s.peak_row);
+  ar(s.armed);
+  ar(s.stop_reason);
+  ar(s.record_steps_done);
+  ar(s.ramp_interval);
+}
+
+const std::vector<std::string>& vnotch_curve_columns() {
+  static const std::vector<std::string> c = {"time_s",
+                                             "step",
+                                             "indenter_displacement_m",
+                                             "load_n",
+                                             "indenter_load_n",
+                                             "platen_reaction_n",
+                                             "cracks_tensile",
+                                             "cracks_shear",
+                                             "kinetic_energy_j"};
+  return c;
+}
+
+class VNotchLabTest final : public LabTest {
+ public:
+  VNotchLabTest(const VNotchInputs& v, const RunInputs& in) : v_(v), m_(in.material) {}
+  std::unique_ptr<LabTest> clone() const override { return std::make_unique<VNotchLabTest>(*this); }
+  std::string_view type() const override { return "vnotch"; }
+  std::string describe() const override { return "vnotch test"; }
+  const VNotchInputs& inputs() const { return v_; }
+
+  sample::Specimen make_specimen(const RunInputs& in) const override {
+    return make_vnotch_specimen(in, v_);
+  }
+  void start(engine::Simulation& sim, const SpecimenFacts& specimen, RecordSink& sink) override;
+  bool advance(engine::Simulation& sim, std::uint64_t step_budget, RecordSink& sink) override;
+  void archive(io::ArchiveWriter& ar) override { visit(ar, s_); }
+  void archive(io::ArchiveReader& ar) override {
+    visit(ar, s_);
+    if (s_.indenter_ids.empty() || s_.steps_per_record == 0 ||
+        s_.record_steps_done >= s_.steps_per_record || s_.curve.empty() ||
+        s_.peak_row >= s_.curve.size())
+      throw InputError(
+          fmt::format("{} is inconsistent: indenter, record or peak bookkeeping", ar.what()));
+    for (const auto& r : s_.curve)
+      if (r.size() != vnotch_curve_columns().size())
+        throw InputError(
+            fmt::format("{} is inconsistent: a curve row of {} values", ar.what(), r.size()));
+    try {
+      const sample::VNotchBlock check(s_.block);
+      (void)check;
+    } catch (const std::invalid_argument& e) {
+      throw InputError(fmt::format("{} is inconsistent: block {}", ar.what(), e.what()));
+    }
+  }
+  void check_resumed(const engine::Simulation& sim, const std::string& source) const override {
+    bool ok = s_.top_wall < sim.plane_walls().size() && s_.ref_by_id.size() >= sim.grain_count();
+    for (const auto id : s_.indenter_ids) ok = ok && id < s_.ref_by_id.size();
+    for (const auto id : s_.face_ids) ok = ok && id < s_.ref_by_id.size();
+    if (!ok)
+      throw InputError(fmt::format(
+          "{}: the V-notch state names walls or grains the engine state does not have", source));
+  }
+  std::vector<std::string> curve_columns() const override { return vnotch_curve_columns(); }
+  std::vector<std::vector<double>> curve_rows() const override { return s_.curve; }
+  std::string progress(const engine::Simulation& sim, double steps_per_s) const override {
+    const auto& r = s_.curve.back();
+    return fmt::format(
+        "displacement {:.4f} mm  load {:.3f} kN (peak {:.3f})  cracks {:.0f}T/{:.0f}S  {} steps  "
+        "{:.3g} steps/s",
+        r[2] * 1e3, r[3] * 1e-3, s_.peak * 1e-3, r[6], r[7], sim.steps() - s_.step0, steps_per_s);
+  }
+  double loading_start_time_s() const override { return s_.t0; }
+  double expected_loading_steps(const engine::Simulation&) const override {
+    // a peak near records_to_peak records, then the softening
+    return 1.6 * static_cast<double>(v_.test.records_to_peak) *
+           static_cast<double>(s_.steps_per_record);
+  }
+  const std::vector<Vec3>& reference_positions_by_id() const override { return s_.ref_by_id; }
+  double wall_half_size_m() const override {
+    return 0.6 * std::max(s_.block.width_m, s_.block.thickness_m);
+  }
+  LabTestReport summarize(const engine::Simulation& sim, const SummaryInputs& si) override;
+
+ private:
+  void set_indenter_speed(engine::Simulation& sim, double v_m_s) const {
+    for (std::size_t g = 0; g < sim.grain_count(); ++g) {
+      if (std::binary_search(s_.indenter_ids.begin(), s_.indenter_ids.end(), sim.grain_ids()[g]))
+        sim.set_grain_velocity(g, Vec3(0, 0, v_m_s));
+    }
+  }
+  void record(const engine::Simulation& sim, RecordSink& sink);
+
+  VNotchInputs v_;
+  model::Material m_;
+  VNotchState s_;
+};
+
+void VNotchLabTest::start(engine::Simulation& sim, const SpecimenFacts& specimen,
+                          RecordSink& sink) {
+  const auto* block = dynamic_cast<const sample::VNotchBlock*>(specimen.geometry);
   if (!block) throw InputError("test.type = \"vnotch\" needs a v_notch_block specimen");
   const auto dims = block->dimensions();
-  const auto& o = v.test;
-  const auto& m = in.material;
-  auto sim = spec->make_simulation(m, eo);
-  const double porosity = spec->stats.porosity;
+  const auto& o = v_.test;
+  const auto& m = m_;
+  s_ = VNotchState{};
+  s_.block = dims;
+  s_.porosity = specimen.porosity;
+  s_.coordination_number = specimen.coordination_number;
 
   // ---- frame: grain size, extents, face ------------------------------------------------
   const std::size_t ng = sim.grain_count();
@@ -283,160 +459,146 @@ nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const
   const double strain_ref = m.bond_normal_strength_mean_pa / m.youngs_modulus_pa;
   const double speed = o.indenter_speed_m_s > 0 ? o.indenter_speed_m_s
                                                 : strain_ref * wave_speed / o.wave_transits_to_peak;
-  const std::uint64_t steps_per_record = std::max<std::uint64_t>(
+  s_.steps_per_record = std::max<std::uint64_t>(
       1, static_cast<std::uint64_t>(
              std::ceil(strain_ref * height / o.records_to_peak / (speed * sim.timestep()))));
-  const double max_disp = o.max_displacement_m > 0 ? o.max_displacement_m : 0.05 * height;
-  const double guard_n =
-      o.peak_guard_fraction * m.bond_normal_strength_mean_pa * dims.thickness_m * d;
+  s_.max_disp = o.max_displacement_m > 0 ? o.max_displacement_m : 0.05 * height;
+  s_.guard_n = o.peak_guard_fraction * m.bond_normal_strength_mean_pa * dims.thickness_m * d;
   // the indenter speed ramps up linearly over ramp_s (ten elastic-wave transits of the
   // height), so that seating the block against the platen does not send a load spike
-  const double ramp_s = 10.0 * height / wave_speed;
-  auto set_indenter_speed = [&](double v_m_s) {
-    for (std::size_t g = 0; g < ng; ++g) {
-      if (std::binary_search(indenter_ids.begin(), indenter_ids.end(), sim.grain_ids()[g]))
-        sim.set_grain_velocity(g, Vec3(0, 0, v_m_s));
-    }
-  };
-  const double t0 = sim.time();
+  s_.ramp_s = 10.0 * height / wave_speed;
+  s_.t0 = sim.time();
+  s_.step0 = sim.steps();
+  s_.ref_by_id = measure::positions_by_id(sim);
+  s_.d = d;
+  s_.dmin = dmin;
+  s_.dmax = dmax;
+  s_.zmin = zmin;
+  s_.zmax = zmax;
+  s_.height = height;
+  s_.indenter_ids = std::move(indenter_ids);
+  s_.face_ids = std::move(face_ids);
+  s_.top_wall = top_wall;
+  s_.speed = speed;
+  record(sim, sink);
+}
 
-  const std::uint64_t step0 = sim.steps();
-  const auto ref_by_id = measure::positions_by_id(sim);
-
-  fs::create_directories(ro.out_dir / "psa" / "maps");
-  fs::create_directories(ro.out_dir / "psa" / "grids");
-  if (in.output.plots) fs::create_directories(ro.out_dir / "plots");
-  io::AppendingCsv curve_csv(
-      ro.out_dir / "curve.csv",
-      {"time_s", "step", "indenter_displacement_m", "load_n", "indenter_load_n",
-       "platen_reaction_n", "cracks_tensile", "cracks_shear", "kinetic_energy_j"});
-  const bool tty = isatty(fileno(stderr)) != 0;
-  const bool progress = in.output.progress != "off";
-  const double progress_every_s = tty ? 1.0 : 30.0;
-  const std::string label = ro.label.empty() ? std::string("vnotch") : ro.label;
-  auto last_print = Clock::now();
-
-  std::vector<double> c_disp, c_load, c_react, c_ct, c_cs;
-  std::vector<FaceStage> stages;
-  std::vector<std::size_t> order(ng);
-  double peak = 0.0;
-  std::size_t peak_row = 0;
-  bool armed = false;
-  std::string stop_reason;
-  auto capture = [&](double load, double disp) {
+void VNotchLabTest::record(const engine::Simulation& sim, RecordSink& sink) {
+  const auto& o = v_.test;
+  const std::size_t ng = sim.grain_count();
+  std::vector<std::size_t> order(s_.ref_by_id.size());
+  for (std::size_t g = 0; g < ng; ++g) order[sim.grain_ids()[g]] = g;
+  double load_indenter = 0.0;
+  for (const auto id : s_.indenter_ids) load_indenter -= sim.grain_forces()[order[id]].z();
+  const double disp =
+      sim.grain_positions()[order[s_.indenter_ids[0]]].z() - s_.ref_by_id[s_.indenter_ids[0]].z();
+  const double react = sim.plane_walls()[s_.top_wall].normal_force();
+  // P: mean of the indenter load and the platen reaction (equal in equilibrium; the mean
+  // cancels the block's momentum change to first order)
+  const double load = 0.5 * (load_indenter + react);
+  const auto ct = sim.cracks_of_mode(engine::CrackMode::Tensile),
+             cs = sim.cracks_of_mode(engine::CrackMode::Shear);
+  s_.curve.push_back({sim.time() - s_.t0, static_cast<double>(sim.steps()), disp, load,
+                      load_indenter, react, static_cast<double>(ct), static_cast<double>(cs),
+                      sim.kinetic_energy()});
+  if (load > s_.peak) {
+    s_.peak = load;
+    s_.peak_row = s_.curve.size() - 1;
+    // capture the front face at the new load maximum
     FaceStage st;
     st.load_n = load;
     st.displacement_m = disp;
     st.time_s = sim.time();
     st.step = sim.steps();
     st.cracks = sim.cracks().size();
-    const auto stress = measure::grain_stresses(sim, porosity);
+    const auto stress = measure::grain_stresses(sim, s_.porosity);
     std::vector<std::size_t> idx;
-    for (const auto id : face_ids) idx.push_back(order[id]);
-    st.samples = measure::face_samples(sim, stress, idx, porosity);
+    for (const auto id : s_.face_ids) idx.push_back(order[id]);
+    st.samples = measure::face_samples(sim, stress, idx, s_.porosity);
     for (std::size_t k = 0; k < idx.size(); ++k) {
-      const Vec3 u = sim.grain_positions()[idx[k]] - ref_by_id[face_ids[k]];
+      const Vec3 u = sim.grain_positions()[idx[k]] - s_.ref_by_id[s_.face_ids[k]];
       st.ux_m.push_back(u.x());
       st.uz_m.push_back(u.z());
     }
-    stages.push_back(std::move(st));
-  };
-  auto record = [&]() {
-    for (std::size_t g = 0; g < ng; ++g) order[sim.grain_ids()[g]] = g;
-    double load_indenter = 0.0;
-    for (const auto id : indenter_ids) load_indenter -= sim.grain_forces()[order[id]].z();
-    const double disp =
-        sim.grain_positions()[order[indenter_ids[0]]].z() - ref_by_id[indenter_ids[0]].z();
-    const double react = sim.plane_walls()[top_wall].normal_force();
-    // P: mean of the indenter load and the platen reaction (equal in equilibrium; the mean
-    // cancels the block's momentum change to first order)
-    const double load = 0.5 * (load_indenter + react);
-    const auto ct = sim.cracks_of_mode(engine::CrackMode::Tensile),
-               cs = sim.cracks_of_mode(engine::CrackMode::Shear);
-    curve_csv.append({sim.time() - t0, static_cast<double>(sim.steps()), disp, load, load_indenter,
-                      react, static_cast<double>(ct), static_cast<double>(cs),
-                      sim.kinetic_energy()});
-    c_disp.push_back(disp);
-    c_load.push_back(load);
-    c_react.push_back(react);
-    c_ct.push_back(static_cast<double>(ct));
-    c_cs.push_back(static_cast<double>(cs));
-    if (load > peak) {
-      peak = load;
-      peak_row = c_load.size() - 1;
-      capture(load, disp);
-    }
-    if (peak > guard_n && ct + cs > 0 && sim.time() - t0 > ramp_s)
-      armed = true;  // a failure breaks bonds
-    if (armed && load < o.stop_load_fraction * peak) {
-      stop_reason = fmt::format("load fell to {:.0f} % of its peak", 100 * o.stop_load_fraction);
-    } else if (disp >= max_disp) {
-      stop_reason = fmt::format("indenter displacement reached {:.4g} mm", max_disp * 1e3);
-    } else if (o.max_steps > 0 && sim.steps() - step0 >= o.max_steps) {
-      stop_reason = fmt::format("max_steps = {} loading steps reached", o.max_steps);
-    }
-    const auto now = Clock::now();
-    if (progress && (!stop_reason.empty() ||
-                     std::chrono::duration<double>(now - last_print).count() >= progress_every_s)) {
-      last_print = now;
-      const std::string line = fmt::format(
-          "[{}] displacement {:.4f} mm  load {:.3f} kN (peak {:.3f})  cracks {}T/{}S  {} steps",
-          label, disp * 1e3, load * 1e-3, peak * 1e-3, ct, cs, sim.steps() - step0);
-      std::fprintf(stderr, tty ? "\r%-110s" : "%s\n", line.c_str());
-      std::fflush(stderr);
-    }
-  };
-  const auto loop_start = Clock::now();
-  record();
-  while (stop_reason.empty()) {
-    if (sim.time() - t0 < ramp_s) {
-      for (std::uint64_t done = 0; done < steps_per_record;) {
-        const std::uint64_t n = std::min<std::uint64_t>(10, steps_per_record - done);
-        set_indenter_speed(speed *
-                           std::min(1.0, (sim.time() - t0 + 0.5 * n * sim.timestep()) / ramp_s));
-        sim.run(n);
-        done += n;
-      }
-    } else {
-      set_indenter_speed(speed);
-      sim.run(steps_per_record);
-    }
-    record();
+    s_.stages.push_back(std::move(st));
   }
-  const double loop_s = std::chrono::duration<double>(Clock::now() - loop_start).count();
-  if (progress && tty) std::fprintf(stderr, "\n");
+  if (s_.peak > s_.guard_n && ct + cs > 0 && sim.time() - s_.t0 > s_.ramp_s)
+    s_.armed = true;  // a failure breaks bonds
+  if (s_.armed && load < o.stop_load_fraction * s_.peak) {
+    s_.stop_reason = fmt::format("load fell to {:.0f} % of its peak", 100 * o.stop_load_fraction);
+  } else if (disp >= s_.max_disp) {
+    s_.stop_reason = fmt::format("indenter displacement reached {:.4g} mm", s_.max_disp * 1e3);
+  } else if (o.max_steps > 0 && sim.steps() - s_.step0 >= o.max_steps) {
+    s_.stop_reason = fmt::format("max_steps = {} loading steps reached", o.max_steps);
+  }
+  sink.record(sim, s_.curve.back(), disp / s_.height);
+}
 
+bool VNotchLabTest::advance(engine::Simulation& sim, std::uint64_t step_budget, RecordSink& sink) {
+  if (!s_.stop_reason.empty()) return false;
+  const std::uint64_t spr = s_.steps_per_record;
+  if (s_.record_steps_done == 0) s_.ramp_interval = sim.time() - s_.t0 < s_.ramp_s;
+  std::uint64_t left = step_budget;
+  while (s_.record_steps_done < spr && left > 0) {
+    const std::uint64_t done = s_.record_steps_done;
+    std::uint64_t n = 0;
+    if (s_.ramp_interval) {
+      // chunks of 10 steps from the start of the interval, the speed set at each chunk's
+      // start (a budget that ends inside a chunk continues it at the same speed)
+      const std::uint64_t chunk_start = done - done % 10;
+      const std::uint64_t chunk = std::min<std::uint64_t>(10, spr - chunk_start);
+      if (done == chunk_start)
+        set_indenter_speed(
+            sim, s_.speed * std::min(1.0, (sim.time() - s_.t0 +
+                                           0.5 * static_cast<double>(chunk) * sim.timestep()) /
+                                              s_.ramp_s));
+      n = std::min(chunk_start + chunk - done, left);
+    } else {
+      if (done == 0) set_indenter_speed(sim, s_.speed);
+      n = std::min(spr - done, left);
+    }
+    sim.run(n);
+    s_.record_steps_done += n;
+    left -= n;
+  }
+  if (s_.record_steps_done < spr) return true;
+  s_.record_steps_done = 0;
+  record(sim, sink);
+  return s_.stop_reason.empty();
+}
+
+LabTestReport VNotchLabTest::summarize(const engine::Simulation& sim, const SummaryInputs& si) {
+  const auto& o = v_.test;
+  const auto& m = m_;
+  const sample::VNotchBlock block_geometry(s_.block);
+  const auto* block = &block_geometry;
+  const auto dims = block->dimensions();
+  const double d = s_.d, dmin = s_.dmin, dmax = s_.dmax, zmin = s_.zmin, height = s_.height;
+  const double porosity = s_.porosity, peak = s_.peak, speed = s_.speed;
+  const std::size_t peak_row = s_.peak_row;
+  const std::string& stop_reason = s_.stop_reason;
+  const auto& stages = s_.stages;
+  const auto& face_ids = s_.face_ids;
+  const auto& ref_by_id = s_.ref_by_id;
+  std::vector<double> c_disp, c_load, c_react, c_ct, c_cs;
+  for (const auto& r : s_.curve) {
+    c_disp.push_back(r[2]);
+    c_load.push_back(r[3]);
+    c_react.push_back(r[5]);
+    c_ct.push_back(r[6]);
+    c_cs.push_back(r[7]);
+  }
+  fs::create_directories(si.out_dir / "psa" / "maps");
+  fs::create_directories(si.out_dir / "psa" / "grids");
   nlohmann::json notes = nlohmann::json::array();
   notes.push_back(
       "the indenter is the specimen's own bottom-layer grains moved kinematically (bonded to the "
       "block): a "
       "rigid, glued line load, not a frictional roller");
-  // cracks.csv
   std::vector<double> crack_x, crack_z;
-  {
-    std::vector<std::vector<double>> cols(12);
-    for (const auto& c : sim.cracks()) {
-      const double row[12] = {c.time_s - t0,
-                              static_cast<double>(c.step),
-                              c.position.x(),
-                              c.position.y(),
-                              c.position.z(),
-                              c.normal.x(),
-                              c.normal.y(),
-                              c.normal.z(),
-                              c.mode == engine::CrackMode::Shear ? 1.0 : 0.0,
-                              c.tensile_stress_pa * 1e-6,
-                              c.shear_stress_pa * 1e-6,
-                              c.radius_m};
-      for (int k = 0; k < 12; ++k) cols[static_cast<std::size_t>(k)].push_back(row[k]);
-      crack_x.push_back(c.position.x());
-      crack_z.push_back(c.position.z());
-    }
-    io::write_file_atomic(
-        ro.out_dir / "cracks.csv",
-        io::format_csv({"time_s", "step", "x_m", "y_m", "z_m", "normal_x", "normal_y", "normal_z",
-                        "mode_shear", "tensile_stress_mpa", "shear_stress_mpa", "radius_m"},
-                       cols));
+  for (const auto& c : sim.cracks()) {
+    crack_x.push_back(c.position.x());
+    crack_z.push_back(c.position.z());
   }
 
   // ---- photo-stress analysis -----------------------------------------------------------
@@ -494,15 +656,15 @@ nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const
     path_ov.z_mm.push_back(p[1] * 1e3);
   }
   nlohmann::json plots = nlohmann::json::array();
-  bool gnuplot_ok = in.output.plots && report::gnuplot_available();
-  if (in.output.plots && !gnuplot_ok)
+  bool gnuplot_ok = si.plots && report::gnuplot_available();
+  if (si.plots && !gnuplot_ok)
     notes.push_back("plots skipped: gnuplot with the pngcairo terminal was not found");
   auto draw = [&](const std::string& rel, report::FaceMap map, std::vector<report::MapOverlay> ov) {
     if (!gnuplot_ok) return;
     map.x_mm = xs_mm;
     map.z_mm = zs_mm;
     try {
-      report::plot_face_map(ro.out_dir / rel, map, ov);
+      report::plot_face_map(si.out_dir / rel, map, ov);
       plots.push_back(rel);
     } catch (const std::exception& e) {
       notes.push_back(fmt::format("map {} skipped: {}", rel, e.what()));
@@ -533,7 +695,7 @@ nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const
         for (int q = 0; q < 15; ++q) cols[static_cast<std::size_t>(q)].push_back(row[q]);
       }
     io::write_file_atomic(
-        ro.out_dir / rel,
+        si.out_dir / rel,
         io::format_csv({"x_mm", "z_mm", "sigma_xx_mpa", "sigma_zz_mpa", "sigma_xz_mpa", "strain_xx",
                         "strain_zz", "shear_strain_xz", "strain_1", "strain_2", "theta1_deg",
                         "retardation_nm", "max_shear_strain", "gamma0", "gamma45"},
@@ -730,9 +892,9 @@ nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const
         pc[0].push_back(p[0] * 1e3);
         pc[1].push_back(p[1] * 1e3);
       }
-      io::write_file_atomic(ro.out_dir / "psa" / "max_shear_ridge.csv",
+      io::write_file_atomic(si.out_dir / "psa" / "max_shear_ridge.csv",
                             io::format_csv({"x_mm", "z_mm"}, {cols[0], cols[1]}));
-      io::write_file_atomic(ro.out_dir / "psa" / "crack_path.csv",
+      io::write_file_atomic(si.out_dir / "psa" / "crack_path.csv",
                             io::format_csv({"x_mm", "z_mm"}, pc));
       report::MapOverlay ridge_ov{"max-shear ridge (per row)", scaled(cols[0], 1.0),
                                   scaled(cols[1], 1.0), "lines lw 2 lc rgb '#ff00ff'"};
@@ -774,8 +936,8 @@ nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const
              scaled(st_u_perp, 1e6), scaled(st_u_par, 1e6), scaled(st_c_perp, 1e9),
              scaled(st_c_par, 1e9), st_th_perp, st_th_par, scaled(st_ux_perp, 1e6),
              scaled(st_uz_perp, 1e6), scaled(st_ux_par, 1e6), scaled(st_uz_par, 1e6)});
-    io::write_file_atomic(ro.out_dir / "psa" / "psa_load_steps.csv", csv);
-    const double cn = std::min(14.0, spec->stats.coordination_number);
+    io::write_file_atomic(si.out_dir / "psa" / "psa_load_steps.csv", csv);
+    const double cn = std::min(14.0, s_.coordination_number);
     const std::string toml = fmt::format(
         "# Lab-data file written by `arenite run` (test.type = \"vnotch\") for the closed loop:\n"
         "#   arenite lab {}/psa/lab.toml --out DIR\n"
@@ -792,10 +954,10 @@ nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const
         "coordination_number = {:.6g}\ngrain_diameter_um = {:.6g}\ngrain_area = "
         "\"sphere_surface\"\nfit_intercept = true\n"
         "fit_load_fraction_max = 1.0\n",
-        ro.out_dir.string(), m.stiffness_ratio, cn, dmin * 1e6, dmax * 1e6,
+        si.out_dir.string(), m.stiffness_ratio, cn, dmin * 1e6, dmax * 1e6,
         o.coating_thickness_m * 1e6, o.coating_thickness_sd_m * 1e6, o.strain_optic_coefficient,
         m.youngs_modulus_pa * 1e-9, m.poisson_ratio, porosity, cn, d * 1e6);
-    io::write_file_atomic(ro.out_dir / "psa" / "lab.toml", toml);
+    io::write_file_atomic(si.out_dir / "psa" / "lab.toml", toml);
     outputs.push_back("psa/psa_load_steps.csv");
     outputs.push_back("psa/lab.toml");
     lab::PhotoStressParameters pp;
@@ -854,12 +1016,12 @@ nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const
   if (gnuplot_ok) {
     try {
       report::plot_curves(
-          ro.out_dir / "plots" / "load_displacement.png",
+          si.out_dir / "plots" / "load_displacement.png",
           "V-notch line loading: load - displacement", "indenter displacement (mm)", "load (kN)",
           {{"load P (mean of indenter and platen)", scaled(c_disp, 1e3), scaled(c_load, 1e-3),
             "lines lw 2"},
            {"platen reaction", scaled(c_disp, 1e3), scaled(c_react, 1e-3), "lines lw 1 dt 2"}});
-      report::plot_curves(ro.out_dir / "plots" / "cracks.png", "V-notch: micro-cracks",
+      report::plot_curves(si.out_dir / "plots" / "cracks.png", "V-notch: micro-cracks",
                           "indenter displacement (mm)", "cracks",
                           {{"tensile", scaled(c_disp, 1e3), c_ct, "lines lw 2"},
                            {"shear", scaled(c_disp, 1e3), c_cs, "lines lw 2"}});
@@ -885,54 +1047,49 @@ nlohmann::json run_vnotch_test(const RunInputs& in, const VNotchInputs& v, const
   const double rate = speed / height;
   const double inertial = measure::inertial_number(rate, d, m.grain_density_kg_m3,
                                                    m.bond_normal_strength_mean_pa / 3.0);
-  const double wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
-  nlohmann::json summary;
-  summary["arenite_version"] = ARENITE_VERSION;
-  summary["test"] = {{"type", "vnotch"},
-                     {"stop_load_fraction", o.stop_load_fraction},
-                     {"loading", block->loading().description},
-                     {"indenter_grains", indenter_ids.size()},
-                     {"indenter_width_mm", o.indenter_width_diameters * d * 1e3}};
-  summary["results"] = results;
-  summary["specimen"] = {
-      {"grains", ng},
-      {"spheres", sim.sphere_count()},
-      {"bonds", sim.bond_count()},
-      {"bonds_intact_at_end", sim.intact_bond_count()},
-      {"porosity", porosity},
-      {"coordination_number", spec->stats.coordination_number},
-      {"radius_ratio", spec->stats.radius_ratio},
-      {"mean_grain_diameter_m", d},
-      {"geometry", block->describe()},
-      {"stiffness_ratio", m.stiffness_ratio},
-      {"source", in.specimen_dir.empty() ? (ro.specimen ? "provided" : "built") : in.specimen_dir},
-      {"notes", spec->stats.notes}};
-  summary["numerics"] = {
-      {"timestep_s", sim.timestep()},
-      {"steps", sim.steps()},
-      {"loading_steps", sim.steps() - step0},
-      {"indenter_speed_m_s", speed},
-      {"axial_strain_rate_per_s", rate},
-      {"inertial_number", inertial},
-      {"steps_per_record", steps_per_record},
-      {"energy_closure_error",
-       eo.track_energy ? nlohmann::json(sim.energy().closure_error()) : nlohmann::json()}};
-  summary["performance"] = {
-      {"wall_s", wall_s},
-      {"stepping_wall_s", loop_s},
-      {"particle_steps_per_s",
-       loop_s > 0 ? static_cast<double>(ng) * static_cast<double>(sim.steps() - step0) / loop_s
-                  : 0.0},
-      {"threads", threads}};
-  summary["outputs"] = {{"curve", "curve.csv"},
-                        {"cracks", "cracks.csv"},
-                        {"plots", plots},
-                        {"files", outputs},
-                        {"vtk", nlohmann::json::array()}};
-  summary["notes"] = notes;
-  summary["config"] = in.config_json;
-  io::write_file_atomic(ro.out_dir / "summary.json", summary.dump(2) + "\n");
-  return summary;
+  LabTestReport report;
+  report.test = {{"type", "vnotch"},
+                 {"stop_load_fraction", o.stop_load_fraction},
+                 {"loading", block->loading().description},
+                 {"indenter_grains", s_.indenter_ids.size()},
+                 {"indenter_width_mm", o.indenter_width_diameters * d * 1e3}};
+  report.results = results;
+  report.specimen = {{"mean_grain_diameter_m", d},
+                     {"geometry", block->describe()},
+                     {"stiffness_ratio", m.stiffness_ratio}};
+  report.numerics = {{"loading_steps", sim.steps() - s_.step0},
+                     {"indenter_speed_m_s", speed},
+                     {"axial_strain_rate_per_s", rate},
+                     {"inertial_number", inertial},
+                     {"steps_per_record", s_.steps_per_record}};
+  for (const auto& n : notes) report.notes.push_back(n.get<std::string>());
+  for (const auto& p : plots) report.plots.push_back(p.get<std::string>());
+  report.files = outputs;
+  return report;
+}
+
+std::unique_ptr<LabTest> parse_vnotch(const io::Config& cfg, const RunInputs& in) {
+  return std::make_unique<VNotchLabTest>(parse_vnotch_inputs(cfg, in.config_file), in);
+}
+
+}  // namespace
+
+LabTestType vnotch_lab_test() {
+  LabTestType row;
+  row.type = "vnotch";
+  row.description = "V-notch line loading with photo-stress analysis";
+  row.test_keys = vnotch_test_keys;
+  row.sample_keys = vnotch_sample_keys;
+  row.parse = parse_vnotch;
+  return row;
+}
+
+const VNotchInputs& vnotch_inputs(const RunInputs& in) {
+  const auto* v = dynamic_cast<const VNotchLabTest*>(in.lab_test.get());
+  if (!v)
+    throw InputError(fmt::format("{}: test.type = \"{}\": a vnotch test is needed here",
+                                 in.config_file.string(), in.test_type));
+  return v->inputs();
 }
 
 }  // namespace arenite::lab_tests
