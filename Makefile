@@ -22,7 +22,7 @@ test: build
 # in Release, 91 s under ASan+UBSan), so these take several minutes each there; they run
 # in the Release suite (`make test`), and `make asan-full` runs them under the sanitizers
 # too. See docs/architecture.md, "Reliability".
-ASAN_SLOW = ^(CalibrateCli\.(ATiny|ARunThatStops|FixedModuli).*|Determinism\.OneAndTwoThreads.*|RunCli\.(Summary|Vtk).*|RunCliRandomPacking\..*|Skeleton\..*|SkeletonCheck\..*|Ucs\..*|Triaxial\..*|LatticeBlockUniaxial\..*|VNotchRun\..*|VNotchSpecimen\..*|cli\.(kill_and_resume|reproduce_small|run_directory|stop_checks|bad_inputs_reliability))$$
+ASAN_SLOW = ^(CalibrateCli\.(ATiny|ARunThatStops|FixedModuli).*|Determinism\.OneAndTwoThreads.*|RunCli\.(Summary|Vtk).*|RunCliRandomPacking\..*|Skeleton\..*|SkeletonCheck\..*|Ucs\..*|Triaxial\..*|LatticeBlockUniaxial\..*|VNotchRun\..*|VNotchSpecimen\..*|LabTestProtocol\.TheGenericDriver.*|cli\.(kill_and_resume|vnotch_kill_and_resume|reproduce_small|run_directory|stop_checks|bad_inputs_reliability))$$
 
 asan: deps
 	cmake --preset asan >/dev/null
