@@ -28,17 +28,22 @@ struct SimulationAccess {
 namespace arenite {
 namespace {
 
-/// Largest differences the paths may show, in ulps of the largest component (see the file
-/// comment), as measured on the engine before its laws had one owner: the general path
-/// takes a bond's shear stiffness as kn / K, the four-wide kernel as kn · (1/K), and the
-/// two derive n and k̄n with different roundings (2 ulps on forces); the general path's
-/// lever arms are c − x_grain, rounded at the scale of the coordinates rather than of the
-/// arm, which the bond's large normal force turns into torque differences of hundreds of
-/// ulps of the largest torque after 40 steps.
-constexpr double kMaxForceUlps = 4.0;
-constexpr double kMaxTorqueUlps = 1000.0;
-constexpr double kMaxKernelUlps = 4.0;
-constexpr double kEnergyRelative = 1e-12;
+/// The bond law is one text (physics/parallel_bond_law.hpp, a template over double and
+/// four lanes) that both paths call with the same expressions in the same order, so bonds
+/// agree bit for bit. Before the laws had one owner they did not: the general path took
+/// the shear stiffness as kn / K and the kernel as kn · (1/K), the two derived n and k̄n
+/// with different roundings (2 ulps on forces), and the general path's lever arms
+/// c − x_grain, rounded at the scale of the coordinates, gave torques 632 ulps of the
+/// largest torque apart after 40 steps.
+///
+/// Sphere-pair contacts: both passes call the same contact law with the same values
+/// (forces agree bit for bit on the first step), but GCC compiles the torque's cross
+/// product xa × F differently in the two passes (with -march=native it vectorises the x
+/// and y components and fuses multiply-adds there; z agrees), which leaves torques up to
+/// a few hundred ulps of the largest torque apart (measured 631.5 on the first step);
+/// the drift this starts moves the forces by 1 ulp within 40 steps.
+constexpr double kMaxContactTorqueUlps = 1024.0;
+constexpr double kMaxContactForceUlps = 4.0;
 
 /// A small deterministic generator (the test must not depend on the library's).
 struct Lcg {
@@ -66,7 +71,7 @@ double ulps_apart(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
 /// 27 one-sphere grains on a jittered 3×3×3 grid: neighbours overlap (contacts with
 /// friction and a dashpot), the x-neighbours are also bonded (some weakly, so they break
 /// during the run), every grain moves and spins, the bottom layer presses on a wall.
-engine::Simulation make_scene() {
+engine::Simulation make_scene(bool touching) {
   model::Material m;  // Table 1, with a contact dashpot
   m.contact_damping_ratio = 0.2;
   engine::EngineOptions o;
@@ -74,7 +79,7 @@ engine::Simulation make_scene() {
   o.fixed_timestep_s = 2e-8;
   engine::Simulation sim(m, o);
   Lcg rng{12345};
-  const double r = 1e-3, h = 1.96e-3;
+  const double r = 1e-3, h = touching ? 1.96e-3 : 2.2e-3;
   for (int z = 0; z < 3; ++z)
     for (int y = 0; y < 3; ++y)
       for (int x = 0; x < 3; ++x) {
@@ -98,33 +103,73 @@ engine::Simulation make_scene() {
   return sim;
 }
 
-TEST(PathEquivalence, ClumpPathAndOneSpherePathGiveTheSameForcesAndTorques) {
-  auto single = make_scene();
-  auto general = make_scene();
+struct PathRun {
+  double first_force_ulps = 0.0, first_torque_ulps = 0.0, force_ulps = 0.0, torque_ulps = 0.0;
+  std::size_t contacts = 0, bonds_before = 0, bonds_after = 0, wall_contacts = 0;
+  engine::EnergyBudget single_energy, general_energy;
+  std::size_t single_cracks = 0, general_cracks = 0;
+};
+
+/// The scene through both paths, 40 steps, comparing the forces and torques of every step.
+PathRun run_both_paths(bool touching) {
+  auto single = make_scene(touching);
+  auto general = make_scene(touching);
   engine::SimulationAccess::use_general_path(general);
-  double force_ulps = 0.0, torque_ulps = 0.0;
-  std::size_t contacts = 0, bonds = single.intact_bond_count();
+  PathRun out;
+  out.bonds_before = single.intact_bond_count();
   for (int step = 0; step < 40; ++step) {
     single.step();
     general.step();
-    force_ulps = std::max(force_ulps, ulps_apart(single.grain_forces(), general.grain_forces()));
-    torque_ulps =
-        std::max(torque_ulps, ulps_apart(single.grain_torques(), general.grain_torques()));
-    contacts = std::max(contacts, single.contact_count());
+    const double fu = ulps_apart(single.grain_forces(), general.grain_forces());
+    const double tu = ulps_apart(single.grain_torques(), general.grain_torques());
+    if (step == 0) {
+      out.first_force_ulps = fu;
+      out.first_torque_ulps = tu;
+    }
+    out.force_ulps = std::max(out.force_ulps, fu);
+    out.torque_ulps = std::max(out.torque_ulps, tu);
+    out.contacts = std::max(out.contacts, single.contact_count());
+    out.wall_contacts = std::max<std::size_t>(out.wall_contacts, single.plane_walls()[0].contacts);
   }
-  // the scene exercises what it claims to
-  EXPECT_GE(contacts, 20u);
-  EXPECT_LT(single.intact_bond_count(), bonds);
-  EXPECT_GT(single.intact_bond_count(), 0u);
-  EXPECT_GT(single.plane_walls()[0].contacts, 0u);
-  EXPECT_LE(force_ulps, kMaxForceUlps);
-  EXPECT_LE(torque_ulps, kMaxTorqueUlps);
-  EXPECT_EQ(single.cracks().size(), general.cracks().size());
-  const auto es = single.energy(), eg = general.energy();
-  EXPECT_NEAR(es.contact_strain, eg.contact_strain, kEnergyRelative * es.contact_strain);
-  EXPECT_NEAR(es.bond_strain, eg.bond_strain, kEnergyRelative * es.bond_strain);
-  EXPECT_NEAR(es.friction, eg.friction, kEnergyRelative * es.friction);
-  EXPECT_NEAR(es.dashpot, eg.dashpot, kEnergyRelative * es.dashpot);
+  out.bonds_after = single.intact_bond_count();
+  out.single_energy = single.energy();
+  out.general_energy = general.energy();
+  out.single_cracks = single.cracks().size();
+  out.general_cracks = general.cracks().size();
+  return out;
+}
+
+TEST(PathEquivalence, BondedSpheresGiveBitwiseEqualForcesTorquesAndEnergyOnBothPaths) {
+  const PathRun r = run_both_paths(false);
+  // the scene exercises what it claims to: bonds that hold, bonds that break, a wall
+  EXPECT_EQ(r.contacts, 0u);
+  EXPECT_LT(r.bonds_after, r.bonds_before);
+  EXPECT_GT(r.bonds_after, 0u);
+  EXPECT_GT(r.wall_contacts, 0u);
+  EXPECT_EQ(r.force_ulps, 0.0);
+  EXPECT_EQ(r.torque_ulps, 0.0);
+  EXPECT_EQ(r.single_cracks, r.general_cracks);
+  EXPECT_EQ(r.single_energy.contact_strain, r.general_energy.contact_strain);
+  EXPECT_EQ(r.single_energy.bond_strain, r.general_energy.bond_strain);
+  EXPECT_EQ(r.single_energy.bond_breakage, r.general_energy.bond_breakage);
+  EXPECT_EQ(r.single_energy.friction, r.general_energy.friction);
+  EXPECT_EQ(r.single_energy.dashpot, r.general_energy.dashpot);
+}
+
+TEST(PathEquivalence, ContactingSpheresGiveEqualForcesAndTorquesWithinStatedUlps) {
+  const PathRun r = run_both_paths(true);
+  EXPECT_GE(r.contacts, 20u);
+  EXPECT_LT(r.bonds_after, r.bonds_before);
+  EXPECT_GT(r.wall_contacts, 0u);
+  EXPECT_EQ(r.first_force_ulps, 0.0);
+  EXPECT_LE(r.first_torque_ulps, kMaxContactTorqueUlps);
+  EXPECT_LE(r.force_ulps, kMaxContactForceUlps);
+  EXPECT_LE(r.torque_ulps, kMaxContactTorqueUlps);
+  EXPECT_EQ(r.single_cracks, r.general_cracks);
+  const double tol = 1e-12;
+  EXPECT_NEAR(r.single_energy.contact_strain, r.general_energy.contact_strain,
+              tol * r.single_energy.contact_strain);
+  EXPECT_NEAR(r.single_energy.friction, r.general_energy.friction, tol * r.single_energy.friction);
 }
 
 // ---- the four-wide kernel against the scalar law -------------------------------------
@@ -178,34 +223,38 @@ KernelScene make_kernel_scene() {
   return s;
 }
 
-/// One bond by the scalar law, with the one-sphere kinematics (spheres at their grains'
-/// centres): force and torque on the owner, on the other grain, the new state and the
-/// failure code.
+/// One bond by the scalar law (ParallelBondLaw's templates with T = double), with the one-sphere
+/// kinematics (spheres at their grains' centres): force and torque on the owner, on the other
+/// grain, the new state and the failure code.
 struct ScalarBond {
   physics::BondState state;
   Vec3 own_force, own_torque, other_force, other_torque;
   int failure = 0;
 };
-ScalarBond scalar_bond(const KernelScene& s, std::uint32_t k, const engine::simd4::BondConstants& c,
-                       double stiffness_ratio) {
+ScalarBond scalar_bond(const KernelScene& s, std::uint32_t k, const physics::ParallelBondLaw& law,
+                       double dt) {
   const auto& A = s.kin[s.a[k]];
   const auto& B = s.kin[s.b[k]];
-  const Vec3 d = B.x - A.x;
-  const double dist = d.norm();
-  const Vec3 n = d / dist;
-  const double overlap = A.r + B.r - dist;
-  const double la = A.r - 0.5 * overlap, lb = dist - la;
-  const Vec3 v = (B.v + B.w.cross(-lb * n)) - (A.v + A.w.cross(la * n));
+  const auto geo = physics::bond_geometry(physics::lanes(B.x - A.x), A.r, B.r);
+  // the one-sphere kinematics in the law's scalar text (physics::V3, no Eigen: its
+  // vectorised products round differently)
+  const auto& n = geo.n;
+  const auto wa = physics::lanes(A.w), wb = physics::lanes(B.w);
+  const auto v =
+      (physics::lanes(B.v) - physics::lanes(A.v)) - physics::cross(geo.lb * wb + geo.la * wa, n);
   const auto sec = physics::BondSection::of_radius(s.radius[k]);
-  const double kn = c.bond_modulus / (A.r + B.r);
+  const double kn = law.normal_stiffness(geo.inv_radius_sum);
   ScalarBond out;
-  out.state = s.state[k];
-  physics::parallel_bond_advance(sec, kn, kn / stiffness_ratio, n, v, B.w - A.w,
-                                 0.5 * (A.w + B.w).dot(n), c.dt, out.state);
-  out.failure = physics::bond_failure(sec, out.state, s.sigma_c[k], s.tau_c[k]);
-  const Vec3 f = physics::bond_force_on_a(out.state, n);
-  const Vec3 m = physics::bond_moment_on_a(out.state, n);
-  const Vec3 ta = (la * n).cross(f) + m, tb = (lb * n).cross(f) - m;
+  auto st = physics::lanes(s.state[k]);
+  law.advance(sec, kn, law.shear_stiffness(kn), n, v, wb - wa, 0.5 * physics::dot(wa + wb, n), dt,
+              st);
+  const auto fail = law.failure(sec, st, s.sigma_c[k], s.tau_c[k]);
+  out.failure = fail.tensile ? 1 : (fail.sheared ? 2 : 0);
+  out.state = physics::bond_state(st);
+  const Vec3 f = physics::vec3(physics::ParallelBondLaw::force_on_a(st, n));
+  const auto m = physics::ParallelBondLaw::moment_on_a(st, n);
+  const auto nxs = physics::cross(n, st.shear_force);
+  const Vec3 ta = physics::vec3(geo.la * nxs + m), tb = physics::vec3(geo.lb * nxs - m);
   const bool a_owns = s.a[k] < s.b[k];
   out.own_force = a_owns ? f : Vec3(-f);
   out.own_torque = a_owns ? ta : tb;
@@ -220,11 +269,11 @@ std::vector<Vec3> flatten(const physics::BondState& st) {
 
 TEST(PathEquivalence, FourWideKernelMatchesTheScalarLawInEveryLaneAndGroup) {
   const model::Material m;
-  const engine::simd4::BondConstants c{2e-8, m.bond_modulus_pa, 1.0 / m.stiffness_ratio};
+  const engine::simd4::BondConstants c{2e-8, physics::ParallelBondLaw(m)};
   const KernelScene base = make_kernel_scene();
   // reference: the scalar law, bond by bond
   std::vector<ScalarBond> ref;
-  for (std::uint32_t k = 0; k < 7; ++k) ref.push_back(scalar_bond(base, k, c, m.stiffness_ratio));
+  for (std::uint32_t k = 0; k < 7; ++k) ref.push_back(scalar_bond(base, k, c.law, c.dt));
   ASSERT_NE(ref[5].failure, 0);
   for (std::uint32_t k = 0; k < 5; ++k) ASSERT_EQ(ref[k].failure, 0);
 
@@ -269,7 +318,7 @@ TEST(PathEquivalence, FourWideKernelMatchesTheScalarLawInEveryLaneAndGroup) {
       EXPECT_EQ(s.other[12], Vec3::Zero());
     }
   }
-  EXPECT_LE(worst, kMaxKernelUlps);
+  EXPECT_EQ(worst, 0.0);
 }
 
 }  // namespace

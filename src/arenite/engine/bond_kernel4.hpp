@@ -1,11 +1,13 @@
 // engine/bond_kernel4.hpp — the parallel-bond step of one-sphere grains, four bonds at a
 // time.
 //
-// Promise: bond_step4 computes, for up to four bonds, exactly what the scalar law of
-// physics/parallel_bond_law.hpp describes (docs/physics.md §3: advance, failure test,
-// force and moments on both sides), with every lane doing the same operations in the
-// same order. A bond's result therefore does not depend on which lane or group it is
-// computed in, nor on the thread count. Lanes past `count` read a copy of the last bond
+// Promise: bond_step4 computes, for up to four bonds, the scalar law of
+// physics/parallel_bond_law.hpp (docs/physics.md §3: geometry, advance, failure test,
+// force and moment) by calling that law's templates with four lanes, so every lane does
+// the operations of the scalar law in the same order; the lever arms of one-sphere grains
+// lie along n. tests/engine/path_equivalence_test.cpp pins the result to the scalar law
+// and to the general path bit for bit. A bond's result therefore does not depend on which lane or
+// group it is computed in, nor on the thread count. Lanes past `count` read a copy of the last bond
 // and store nothing. The vectors are GCC/Clang vector extensions: four doubles (one AVX
 // register with -march=native, two SSE2 registers otherwise).
 #pragma once
@@ -66,6 +68,19 @@ ARENITE_SIMD4_INLINE v4d vabs(const v4d& x) {
                             0x7fffffffffffffffLL});
 }
 
+}  // namespace arenite::engine::simd4
+
+namespace arenite::physics {
+/// The laws' square root and absolute value for four lanes (physics/lanes.hpp).
+template <>
+struct LaneMath<engine::simd4::v4d> {
+  static engine::simd4::v4d sqrt(const engine::simd4::v4d& x) { return engine::simd4::vsqrt(x); }
+  static engine::simd4::v4d abs(const engine::simd4::v4d& x) { return engine::simd4::vabs(x); }
+};
+}  // namespace arenite::physics
+
+namespace arenite::engine::simd4 {
+
 /// Rows r0..r3 (four doubles each) → columns c0..c3.
 ARENITE_SIMD4_INLINE void transpose(const v4d& r0, const v4d& r1, const v4d& r2, const v4d& r3,
                                     v4d& c0, v4d& c1, v4d& c2, v4d& c3) {
@@ -79,24 +94,7 @@ ARENITE_SIMD4_INLINE void transpose(const v4d& r0, const v4d& r1, const v4d& r2,
   c3 = __builtin_shufflevector(t1, t3, 2, 3, 6, 7);
 }
 
-struct V3 {
-  v4d x, y, z;
-};
-ARENITE_SIMD4_INLINE V3 operator+(const V3& a, const V3& b) {
-  return {a.x + b.x, a.y + b.y, a.z + b.z};
-}
-ARENITE_SIMD4_INLINE V3 operator-(const V3& a, const V3& b) {
-  return {a.x - b.x, a.y - b.y, a.z - b.z};
-}
-ARENITE_SIMD4_INLINE V3 operator*(const v4d& s, const V3& a) {
-  return {s * a.x, s * a.y, s * a.z};
-}
-ARENITE_SIMD4_INLINE v4d dot(const V3& a, const V3& b) {
-  return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-ARENITE_SIMD4_INLINE V3 cross(const V3& a, const V3& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
+using V3 = physics::V3<v4d>;
 
 static_assert(sizeof(physics::BondState) == 8 * sizeof(double),
               "BondState must be eight packed doubles");
@@ -112,7 +110,8 @@ struct BondArrays {
 };
 
 struct BondConstants {
-  double dt, bond_modulus, inv_stiffness_ratio;
+  double dt;
+  physics::ParallelBondLaw law;
 };
 
 /// Bonds k0 .. k0 + count − 1 (count 1..4). own[2 i], own[2 i + 1]: force and torque on
@@ -155,46 +154,29 @@ inline bool bond_step4(const BondArrays& B, const BondConstants& C, std::uint32_
   const v4d tau_c{B.tau_c[k[0]], B.tau_c[k[1]], B.tau_c[k[2]], B.tau_c[k[3]]};
   const v4d R{B.radius[k[0]], B.radius[k[1]], B.radius[k[2]], B.radius[k[3]]};
 
-  // geometry: n from a to b, bond centre at la from a (lb from b)
-  const V3 d = xb - xa;
-  const v4d dist = vsqrt(dot(d, d));
-  const v4d rsum = ra + rb;
-  const v4d inv = 1.0 / (dist * rsum);  // one division for 1/dist and 1/(ra + rb)
-  const V3 n = (rsum * inv) * d;
-  const v4d overlap = rsum - dist;
-  const v4d la = ra - 0.5 * overlap;
-  const v4d lb = dist - la;
+  // the law (physics/parallel_bond_law.hpp), written once for double and four lanes:
+  // geometry (n from a to b, bond centre at la from a, lb from b), the springs, failure
+  const physics::ParallelBondLaw& law = C.law;
+  const auto geo = physics::bond_geometry(xb - xa, ra, rb);
+  const V3 n = geo.n;
+  const v4d la = geo.la, lb = geo.lb;
   // velocity of b relative to a at the bond centre (xa = la n, xb = −lb n)
   const V3 v = (vb - va) - cross(lb * wb + la * wa, n);
   const V3 w_rel = wb - wa;
-  // section (BondSection::of_radius) and stiffnesses from the radii
-  const v4d area = physics::kPi * R * R;
-  const v4d inertia = 0.25 * physics::kPi * R * R * R * R;
-  const v4d polar = 0.5 * physics::kPi * R * R * R * R;
-  const v4d kn = C.bond_modulus * (dist * inv);
-  const v4d ks = kn * C.inv_stiffness_ratio;
-  // parallel_bond_advance
-  const v4d twist = (0.5 * dot(wa + wb, n)) * C.dt;
-  s = s - dot(s, n) * n;
-  s = s + twist * cross(n, s);
-  bm = bm - dot(bm, n) * n;
-  bm = bm + twist * cross(n, bm);
-  const v4d vn = dot(v, n);
-  const v4d wn = dot(w_rel, n);
-  const v4d kn_dt = kn * C.dt, ks_dt = ks * C.dt;
-  fn = fn + kn_dt * area * vn;
-  s = s + (ks_dt * area) * (v - vn * n);
-  tw = tw + ks_dt * polar * wn;
-  bm = bm + (kn_dt * inertia) * (w_rel - wn * n);
-  // bond_failure
-  const v4d rhs_t = (sigma_c * area - fn) * inertia;
-  const v4d lhs_t = R * area;
-  const v4i tensile = (rhs_t <= 0.0) | (dot(bm, bm) * lhs_t * lhs_t >= rhs_t * rhs_t);
-  const v4d rhs_s = (tau_c * polar - vabs(tw) * R) * area;
-  const v4i sheared = (rhs_s <= 0.0) | (dot(s, s) * polar * polar >= rhs_s * rhs_s);
+  const auto sec = physics::BondSectionOf<v4d>::of_radius(R);
+  const v4d kn = law.normal_stiffness(geo.inv_radius_sum);
+  const v4d ks = law.shear_stiffness(kn);
+  physics::BondLanes<v4d> state{fn, s, tw, bm};
+  law.advance(sec, kn, ks, n, v, w_rel, 0.5 * dot(wa + wb, n), C.dt, state);
+  const auto failure = law.failure(sec, state, sigma_c, tau_c);
+  const v4i tensile = (v4i)failure.tensile, sheared = (v4i)failure.sheared;
+  fn = state.normal_force;
+  s = state.shear_force;
+  tw = state.twist_moment;
+  bm = state.bending_moment;
   // forces and moments on a; torques about the grain centres
-  const V3 f = fn * n + s;
-  const V3 m = tw * n + bm;
+  const V3 f = physics::ParallelBondLaw::force_on_a(state, n);
+  const V3 m = physics::ParallelBondLaw::moment_on_a(state, n);
   const V3 nxs = cross(n, s);
   const V3 ta = la * nxs + m;
   const V3 tb = lb * nxs - m;

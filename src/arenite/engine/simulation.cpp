@@ -140,6 +140,8 @@ double EnergyBudget::closure_error() const {
 Simulation::Simulation(model::Material material, EngineOptions options)
     : material_(std::move(material)), options_(options) {
   material_.validate();
+  contact_law_ = physics::LinearContactLaw(material_);
+  bond_law_ = physics::ParallelBondLaw(material_);
   if (!(options_.timestep_safety > 0.0 && options_.timestep_safety <= 1.0)) {
     throw std::invalid_argument("engine: timestep_safety must be in (0, 1]");
   }
@@ -231,8 +233,7 @@ std::uint32_t Simulation::add_bond(std::uint32_t sa, std::uint32_t sb, double si
   bond_sigma_c_.push_back(sigma_c);
   bond_tau_c_.push_back(tau_c);
   bond_radius_.push_back(radius_m > 0.0 ? radius_m
-                                        : material_.bond_radius_multiplier *
-                                              std::min(sphere_rad_[sa], sphere_rad_[sb]));
+                                        : bond_law_.radius(sphere_rad_[sa], sphere_rad_[sb]));
   bond_state_.push_back({});
   bond_slot_.push_back(static_cast<std::uint32_t>(bond_other_.size() / 2));
   bond_other_.push_back(Vec3::Zero());
@@ -292,6 +293,15 @@ std::size_t Simulation::add_cylinder_wall(const model::CylinderWall& wall) {
   cylinders_.back().axis.normalize();
   rebuilds_ = 0;
   return cylinders_.size() - 1;
+}
+
+void Simulation::set_contact_law(std::shared_ptr<const physics::ContactLawInterface> law) {
+  if (law) {
+    contact_law_ = physics::UserContactLaw(std::move(law));
+  } else {
+    contact_law_ = physics::LinearContactLaw(material_);
+  }
+  dt_set_ = false;  // the time step follows the law's stiffnesses
 }
 
 void Simulation::set_domain(const Vec3& lo, const Vec3& hi) {
@@ -681,35 +691,39 @@ double Simulation::update_timestep() {
     dt_set_ = true;
     return dt_;
   }
+  return std::visit([&](const auto& law) { return update_timestep_with(law); }, contact_law_);
+}
+
+template <class Law>
+double Simulation::update_timestep_with(const Law& law) {
   const std::size_t ng = grain_count();
   std::vector<double> k_tran(ng, 0.0), k_rot(ng, 0.0);
-  const double E = material_.contact_modulus_pa, K = material_.stiffness_ratio;
   auto lever2 = [&](std::uint32_t s) {
     const double r = sphere_rad_[s];
     return (sphere_pos_[s] - grain_pos_[sphere_grain_[s]]).squaredNorm() + r * r;
   };
   for (std::size_t k = 0; k < pair_a_.size(); ++k) {
     const std::uint32_t a = pair_a_[k], b = pair_b_[k];
-    const double kn = physics::contact_normal_stiffness(sphere_rad_[a], sphere_rad_[b], E);
-    k_tran[sphere_grain_[a]] += kn;
-    k_tran[sphere_grain_[b]] += kn;
-    k_rot[sphere_grain_[a]] += kn / K * lever2(a);
-    k_rot[sphere_grain_[b]] += kn / K * lever2(b);
+    const auto k_c = law.pair_stiffness(sphere_rad_[a], sphere_rad_[b]);
+    k_tran[sphere_grain_[a]] += k_c.normal;
+    k_tran[sphere_grain_[b]] += k_c.normal;
+    k_rot[sphere_grain_[a]] += k_c.shear * lever2(a);
+    k_rot[sphere_grain_[b]] += k_c.shear * lever2(b);
   }
   for (std::size_t k = 0; k < bond_a_.size(); ++k) {
     if (!bond_intact_[k]) continue;
-    const auto sec = physics::BondSection::of_radius(bond_radius(k));
-    const double kn = bond_kn(k) * sec.area;
-    const double krot = bond_kn(k) * sec.inertia + bond_ks(k) * sec.polar;
+    const auto k_b =
+        bond_law_.time_step_stiffness(physics::BondSection::of_radius(bond_radius(k)),
+                                      sphere_rad_[bond_a_[k]], sphere_rad_[bond_b_[k]]);
     for (std::uint32_t s : {bond_a_[k], bond_b_[k]}) {
-      k_tran[sphere_grain_[s]] += kn;
-      k_rot[sphere_grain_[s]] += krot + bond_ks(k) * sec.area * lever2(s);
+      k_tran[sphere_grain_[s]] += k_b.normal;
+      k_rot[sphere_grain_[s]] += k_b.rotational + k_b.shear * lever2(s);
     }
   }
   for (const auto& c : wall_contacts_) {
-    const double kn = physics::wall_normal_stiffness(sphere_rad_[c.sphere], E);
-    k_tran[sphere_grain_[c.sphere]] += kn;
-    k_rot[sphere_grain_[c.sphere]] += kn / K * lever2(c.sphere);
+    const auto k_w = law.wall_stiffness(sphere_rad_[c.sphere]);
+    k_tran[sphere_grain_[c.sphere]] += k_w.normal;
+    k_rot[sphere_grain_[c.sphere]] += k_w.shear * lever2(c.sphere);
   }
   double dt = std::numeric_limits<double>::infinity();
   for (std::size_t g = 0; g < ng; ++g) {
@@ -723,7 +737,7 @@ double Simulation::update_timestep() {
     // no interaction yet: the stiffest possible single contact of the smallest grain
     double mmin = std::numeric_limits<double>::infinity();
     for (std::size_t g = 0; g < ng; ++g) mmin = std::min(mmin, inertial_mass(g));
-    const double kn = physics::wall_normal_stiffness(max_radius_, E);
+    const double kn = law.wall_stiffness(max_radius_).normal;
     dt = std::sqrt(mmin / (12.0 * kn));
   }
   dt_ = options_.timestep_safety * dt;
@@ -741,13 +755,16 @@ Vec3 Simulation::sphere_velocity_at(std::uint32_t s, const Vec3& point, Vec3* gr
 }
 
 void Simulation::compute_forces() {
+  // the law is chosen here, once per pass: the passes below are compiled for each law
+  std::visit([&](const auto& law) { compute_forces_with(law); }, contact_law_);
+}
+
+template <class Law>
+void Simulation::compute_forces_with(const Law& law) {
   const double dt = dt_;
-  const double E = material_.contact_modulus_pa;
-  const double K = material_.stiffness_ratio;
-  const double mu = material_.friction_coefficient;
-  const double beta = material_.contact_damping_ratio;
   const bool energy = options_.track_energy;
-  const double bond_modulus = material_.bond_modulus_pa;
+  const bool needs_meff = law.needs_effective_mass();
+  const physics::ParallelBondLaw& bond_law = bond_law_;
   const std::size_t ng = grain_count();
   const Vec3 gravity = options_.gravity;
   // contact strain, friction, dashpot, max overlap ratio, its pair, a bond broke
@@ -804,19 +821,15 @@ void Simulation::compute_forces() {
         const Vec3& wa = grain_angvel_[ga];
         const Vec3& wb = grain_angvel_[gb];
         const Vec3 v = (grain_vel_[gb] + wb.cross(xb)) - (grain_vel_[ga] + wa.cross(xa));
-        physics::LinearContact law;
-        law.kn = physics::contact_normal_stiffness(ra, rb, E);
-        law.ks = law.kn / K;
-        law.friction = mu;
-        if (beta > 0.0) {
-          const double ma = grain_fixed_[ga] ? 0.0 : inertial_mass(ga);
-          const double mb = grain_fixed_[gb] ? 0.0 : inertial_mass(gb);
-          const double meff = (ma > 0 && mb > 0) ? ma * mb / (ma + mb) : std::max(ma, mb);
-          law.damping = 2.0 * beta * std::sqrt(meff * law.kn);
+        physics::ContactPair cp;
+        cp.ra = ra;
+        cp.rb = rb;
+        if (needs_meff) {
+          cp.effective_mass = physics::effective_mass(grain_fixed_[ga] ? 0.0 : inertial_mass(ga),
+                                                      grain_fixed_[gb] ? 0.0 : inertial_mass(gb));
         }
         const double spin = 0.5 * (wa + wb).dot(n);
-        const auto r =
-            physics::linear_contact_step(law, n, law_overlap, v, spin, dt, pair_shear_[k]);
+        const auto r = law.pair_step(cp, n, law_overlap, v, spin, dt, pair_shear_[k]);
         fg += r.force_on_a;
         tg += xa.cross(r.force_on_a);
         const std::uint32_t e = pair_slot_[k];
@@ -837,27 +850,30 @@ void Simulation::compute_forces() {
       for (std::uint32_t k = bond_owner_start_[g]; k < bond_owner_start_[g + 1]; ++k) {
         if (!bond_intact_[k]) continue;
         const std::uint32_t a = bond_a_[k], b = bond_b_[k];
-        const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
-        const double dist = std::sqrt(d.squaredNorm());
-        const Vec3 n = d * (1.0 / dist);
-        const double ra = sphere_rad_[a], rb = sphere_rad_[b];
-        const double overlap = ra + rb - dist;
-        const double la = ra - 0.5 * overlap;  // centre of a → bond centre
         const std::uint32_t ga = sphere_grain_[a];
         const std::uint32_t gb = sphere_grain_[b];
-        const Vec3& wa = grain_angvel_[ga];
-        const Vec3& wb = grain_angvel_[gb];
-        const Vec3 c = sphere_pos_[a] + la * n;
-        const Vec3 xa = c - grain_pos_[ga];
-        const Vec3 xb = c - grain_pos_[gb];
-        const Vec3 v = (grain_vel_[gb] + wb.cross(xb)) - (grain_vel_[ga] + wa.cross(xa));
-        // stiffnesses from the spheres' radii (as bond_kn())
+        // the law's geometry and springs (physics/parallel_bond_law.hpp, as the four-wide
+        // kernel of one-sphere grains). Lever arms: the sphere's offset from its grain's
+        // centre, oa, plus la n (−lb n from b); the n-parts of the arms go through the
+        // same expressions as the kernel's, so a sphere at its grain's centre (oa = 0)
+        // gives the kernel's bits.
+        const auto geo = physics::bond_geometry(physics::lanes(sphere_pos_[b] - sphere_pos_[a]),
+                                                sphere_rad_[a], sphere_rad_[b]);
+        const physics::V3<double>& n = geo.n;
+        const auto oa = physics::lanes(sphere_pos_[a] - grain_pos_[ga]);
+        const auto ob = physics::lanes(sphere_pos_[b] - grain_pos_[gb]);
+        const auto wa = physics::lanes(grain_angvel_[ga]), wb = physics::lanes(grain_angvel_[gb]);
+        const auto v = ((physics::lanes(grain_vel_[gb]) + physics::cross(wb, ob)) -
+                        (physics::lanes(grain_vel_[ga]) + physics::cross(wa, oa))) -
+                       physics::cross(geo.lb * wb + geo.la * wa, n);
         const auto sec = physics::BondSection::of_radius(bond_radius_[k]);
-        const double kn = bond_modulus / (ra + rb);
-        auto& st = bond_state_[k];
-        physics::parallel_bond_advance(sec, kn, kn / K, n, v, wb - wa, 0.5 * (wa + wb).dot(n), dt,
-                                       st);
-        const int failure = physics::bond_failure(sec, st, bond_sigma_c_[k], bond_tau_c_[k]);
+        const double kn = bond_law.normal_stiffness(geo.inv_radius_sum);
+        auto st = physics::lanes(bond_state_[k]);
+        bond_law.advance(sec, kn, bond_law.shear_stiffness(kn), n, v, wb - wa,
+                         0.5 * physics::dot(wa + wb, n), dt, st);
+        const auto fail = bond_law.failure(sec, st, bond_sigma_c_[k], bond_tau_c_[k]);
+        bond_state_[k] = physics::bond_state(st);
+        const int failure = fail.tensile ? 1 : (fail.sheared ? 2 : 0);
         if (failure) {
           // broken for good: it carries nothing from this step on (booked after the
           // loop, in bond order); the state is kept until then for the crack record
@@ -867,10 +883,12 @@ void Simulation::compute_forces() {
           bond_other_[2 * bond_slot_[k] + 1].setZero();
           continue;
         }
-        const Vec3 f = physics::bond_force_on_a(st, n);
-        const Vec3 m = physics::bond_moment_on_a(st, n);
-        const Vec3 ta = xa.cross(f) + m;
-        const Vec3 tb = -xb.cross(f) - m;
+        const auto f3 = physics::ParallelBondLaw::force_on_a(st, n);
+        const auto m3 = physics::ParallelBondLaw::moment_on_a(st, n);
+        const auto nxs = physics::cross(n, st.shear_force);
+        const Vec3 f = physics::vec3(f3);
+        const Vec3 ta = physics::vec3(physics::cross(oa, f3) + (geo.la * nxs + m3));
+        const Vec3 tb = physics::vec3((geo.lb * nxs - m3) - physics::cross(ob, f3));
         const std::uint32_t e = bond_slot_[k];
         if (a < b) {
           fg += f;
@@ -937,14 +955,13 @@ void Simulation::compute_forces() {
                       grain_force_.data(),
                       grain_torque_.data()};
   const double mass_scale = options_.density_scaling;
-  const double inv_K = 1.0 / K;
   const simd4::BondArrays bonds4{kin_.data(),        bond_a_.data(),      bond_b_.data(),
                                  bond_slot_.data(),  bond_intact_.data(), bond_sigma_c_.data(),
                                  bond_tau_c_.data(), bond_radius_.data(), bond_state_.data(),
                                  bond_other_.data(), bond_broke_.data()};
-  const simd4::BondConstants consts4{dt, bond_modulus, inv_K};
+  const simd4::BondConstants consts4{dt, bond_law};
   const auto nbonds = static_cast<std::uint32_t>(bond_a_.size());
-  auto owned_single = [sp, bonds4, consts4, nbonds, dt, E, K, mu, beta, gravity, mass_scale, this](
+  auto owned_single = [sp, bonds4, consts4, nbonds, dt, law, needs_meff, gravity, mass_scale, this](
                           std::size_t chunk, std::size_t begin, std::size_t end) {
     double strain = 0.0, slip = 0.0, dash = 0.0, worst = 0.0, worst_k = 0.0, any_broke = 0.0;
     // the bonds of kBondBlock grains at a time, four by four (bond_kernel4.hpp); each
@@ -1013,19 +1030,16 @@ void Simulation::compute_forces() {
           const Vec3 c = A.x + (ra - 0.5 * overlap) * n;
           const Vec3 xa = c - A.x, xb = c - B.x;
           const Vec3 v = (B.v + B.w.cross(xb)) - (A.v + A.w.cross(xa));
-          physics::LinearContact law;
-          law.kn = physics::contact_normal_stiffness(ra, rb, E);
-          law.ks = law.kn / K;
-          law.friction = mu;
-          if (beta > 0.0) {
-            const double ma = sp.fixed[a] ? 0.0 : sp.mass[a] * mass_scale;
-            const double mb = sp.fixed[b] ? 0.0 : sp.mass[b] * mass_scale;
-            const double meff = (ma > 0 && mb > 0) ? ma * mb / (ma + mb) : std::max(ma, mb);
-            law.damping = 2.0 * beta * std::sqrt(meff * law.kn);
+          physics::ContactPair cp;
+          cp.ra = ra;
+          cp.rb = rb;
+          if (needs_meff) {
+            cp.effective_mass =
+                physics::effective_mass(sp.fixed[a] ? 0.0 : sp.mass[a] * mass_scale,
+                                        sp.fixed[b] ? 0.0 : sp.mass[b] * mass_scale);
           }
           const double spin = 0.5 * (A.w + B.w).dot(n);
-          const auto r =
-              physics::linear_contact_step(law, n, law_overlap, v, spin, dt, sp.pshear[k]);
+          const auto r = law.pair_step(cp, n, law_overlap, v, spin, dt, sp.pshear[k]);
           fg += r.force_on_a;
           tg += xa.cross(r.force_on_a);
           const std::uint32_t e = sp.pslot[k];
@@ -1101,8 +1115,7 @@ void Simulation::compute_forces() {
       ev.radius_m = bond_radius(k);
       cracks_.push_back(ev);
       if (energy) {
-        energy_.bond_breakage +=
-            physics::bond_strain_energy(sec, bond_kn(k), bond_ks(k), bond_state_[k]);
+        energy_.bond_breakage += bond_strain_energy(k);
       }
       bond_state_[k] = {};
       bond_intact_[k] = 0;
@@ -1157,18 +1170,16 @@ void Simulation::compute_forces() {
     const Vec3 c = x + (r - 0.5 * overlap) * n;
     const Vec3 xg = c - grain_pos_[g];
     const Vec3 v = wall_v - (grain_vel_[g] + grain_angvel_[g].cross(xg));
-    physics::LinearContact law;
-    law.kn = physics::wall_normal_stiffness(r, E);
-    law.ks = law.kn / K;
-    law.friction = wall_mu;
-    if (beta > 0.0 && !grain_fixed_[g])
-      law.damping = 2.0 * beta * std::sqrt(inertial_mass(g) * law.kn);
-    const auto res = physics::linear_contact_step(law, n, overlap, v, 0.5 * grain_angvel_[g].dot(n),
-                                                  dt, wc.shear);
+    physics::ContactPair cp;
+    cp.ra = r;
+    cp.wall_friction = wall_mu;
+    if (needs_meff) cp.effective_mass = grain_fixed_[g] ? 0.0 : inertial_mass(g);
+    const auto res = law.wall_step(cp, n, overlap, v, 0.5 * grain_angvel_[g].dot(n), dt, wc.shear);
+    const double kn = law.wall_stiffness(r).normal;
     wc.touching = true;
     wc.force = res.force_on_a;
     wc.point = c;
-    wc.kn = law.kn;
+    wc.kn = kn;
     grain_force_[g] += res.force_on_a;
     grain_torque_[g] += xg.cross(res.force_on_a);
     contact_strain += res.strain_energy;
@@ -1178,12 +1189,12 @@ void Simulation::compute_forces() {
       auto& p = planes_[wc.wall];
       p.force_on_wall -= res.force_on_a;
       ++p.contacts;
-      p.contact_stiffness_sum += law.kn;
+      p.contact_stiffness_sum += kn;
     } else {
       auto& cyl = cylinders_[wc.wall - planes_.size()];
       cyl.radial_force_n -= res.force_on_a.dot(n);  // outward push of the grain on the wall
       ++cyl.contacts;
-      cyl.contact_stiffness_sum += law.kn;
+      cyl.contact_stiffness_sum += kn;
     }
   }
   if (energy) {
@@ -1547,16 +1558,24 @@ double Simulation::kinetic_energy() const {
 
 const EnergyBudget& Simulation::refresh_energy() {
   energy_.kinetic = kinetic_energy();
+  energy_.contact_strain =
+      std::visit([&](const auto& law) { return contact_strain_energy_with(law); }, contact_law_);
+  energy_.bond_strain = bond_strain_energy();
+  return energy_;
+}
+
+template <class Law>
+double Simulation::contact_strain_energy_with(const Law& law) const {
   double contact = 0.0;
   for (std::size_t k = 0; k < pair_a_.size(); ++k) {
     const std::uint32_t a = pair_a_[k], b = pair_b_[k];
     const double overlap = sphere_rad_[a] + sphere_rad_[b] -
                            (sphere_pos_[b] - sphere_pos_[a]).norm() - pair_ref_overlap_[k];
     if (overlap <= 0.0) continue;
-    const double kn = physics::contact_normal_stiffness(sphere_rad_[a], sphere_rad_[b],
-                                                        material_.contact_modulus_pa);
-    contact += 0.5 * kn * overlap * overlap +
-               0.5 * pair_shear_[k].squaredNorm() * material_.stiffness_ratio / kn;
+    physics::ContactPair cp;
+    cp.ra = sphere_rad_[a];
+    cp.rb = sphere_rad_[b];
+    contact += law.pair_strain_energy(cp, overlap, pair_shear_[k]);
   }
   for (const auto& wc : wall_contacts_) {
     if (!wc.touching || wc.kn <= 0.0) continue;
@@ -1571,13 +1590,11 @@ const EnergyBudget& Simulation::refresh_energy() {
       rho -= rho.dot(cyl.axis) * cyl.axis;
       gap = cyl.radius_m - rho.norm() - r;
     }
-    if (gap < 0.0)
-      contact += 0.5 * wc.kn * gap * gap +
-                 0.5 * wc.shear.squaredNorm() * material_.stiffness_ratio / wc.kn;
+    physics::ContactPair cp;
+    cp.ra = r;
+    if (gap < 0.0) contact += law.wall_strain_energy(cp, -gap, wc.shear);
   }
-  energy_.contact_strain = contact;
-  energy_.bond_strain = bond_strain_energy();
-  return energy_;
+  return contact;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1615,8 +1632,7 @@ double Simulation::bond_strain_energy() const {
     double e = 0.0;
     for (std::size_t k = begin; k < end; ++k) {
       if (!bond_intact_[k]) continue;
-      e += physics::bond_strain_energy(physics::BondSection::of_radius(bond_radius(k)), bond_kn(k),
-                                       bond_ks(k), bond_state_[k]);
+      e += bond_strain_energy(k);
     }
     partial[chunk] = e;
   });

@@ -15,13 +15,16 @@
 #include <algorithm>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "arenite/engine/grain_kin.hpp"
 #include "arenite/math/vec.hpp"
 #include "arenite/model/material.hpp"
 #include "arenite/model/walls.hpp"
+#include "arenite/physics/contact_law.hpp"
 #include "arenite/physics/parallel_bond_law.hpp"
 
 namespace arenite::engine {
@@ -139,9 +142,16 @@ class Simulation {
   std::size_t bond_count() const { return bond_a_.size(); }
   std::size_t intact_bond_count() const { return intact_bonds_; }
   std::size_t contact_count() const;  ///< sphere pairs touching now (walls excluded)
+  /// The Material the laws were built from (fixed for the simulation's life).
   const model::Material& material() const { return material_; }
-  model::Material& material() { return material_; }
   const EngineOptions& options() const { return options_; }
+
+  // ---- laws (physics/) ------------------------------------------------------------------
+  /// Replaces the contact law of sphere pairs and walls by one defined outside the engine
+  /// (docs/extending.md, "Adding a contact law"); nullptr restores the Material's linear
+  /// law. Not part of the serialized state: a restored simulation has the linear law.
+  void set_contact_law(std::shared_ptr<const physics::ContactLawInterface> law);
+  const physics::ParallelBondLaw& bond_law() const { return bond_law_; }
 
   // grains (index order changes on spatial re-sorts; `grain_id` is stable)
   const std::vector<Vec3>& grain_positions() const { return grain_pos_; }
@@ -254,6 +264,12 @@ class Simulation {
   void sort_bonds();
   void build_grain_interaction_index();
   void compute_forces();
+  template <class Law>
+  void compute_forces_with(const Law& law);
+  template <class Law>
+  double update_timestep_with(const Law& law);
+  template <class Law>
+  double contact_strain_energy_with(const Law& law) const;
   void integrate();
   void move_walls();
   void check_stability();
@@ -262,6 +278,11 @@ class Simulation {
 
   model::Material material_;
   EngineOptions options_;
+  /// The contact law, chosen once per pass (compute_forces, update_timestep,
+  /// refresh_energy), never per contact; the parallel-bond law. Both built from material_.
+  using ContactLawModel = std::variant<physics::LinearContactLaw, physics::UserContactLaw>;
+  ContactLawModel contact_law_;
+  physics::ParallelBondLaw bond_law_;
   double dt_ = 0.0;
   double time_ = 0.0;
   std::uint64_t steps_ = 0;
@@ -308,13 +329,14 @@ class Simulation {
   std::vector<double> bond_sigma_c_, bond_tau_c_;
   /// R̄ of each bond: λ̄·min(Ra, Rb) or the radius the builder gave (add_bond)
   std::vector<double> bond_radius_;
-  // A bond's stiffnesses follow from its spheres' radii and the material
-  // (docs/physics.md §3); not stored, which saves 16 B per bond in the step.
+  // A bond's stiffnesses follow from its spheres' radii and the law (docs/physics.md §3);
+  // not stored, which saves 16 B per bond in the step.
   double bond_radius(std::size_t k) const { return bond_radius_[k]; }
-  double bond_kn(std::size_t k) const {
-    return material_.bond_modulus_pa / (sphere_rad_[bond_a_[k]] + sphere_rad_[bond_b_[k]]);
+  double bond_strain_energy(std::size_t k) const {
+    return bond_law_.strain_energy(physics::BondSection::of_radius(bond_radius(k)),
+                                   sphere_rad_[bond_a_[k]], sphere_rad_[bond_b_[k]],
+                                   bond_state_[k]);
   }
-  double bond_ks(std::size_t k) const { return bond_kn(k) / material_.stiffness_ratio; }
   std::vector<physics::BondState> bond_state_;
   /// per slot (see bond_slot_): [2e] force on the grain of the bond's higher sphere
   /// (the owner, the grain of the lower sphere, sums its own side in the bond loop),

@@ -320,6 +320,9 @@ void Simulation::deserialize(const unsigned char* data, std::size_t size) {
   kin_stale_ = true;
   huge_pages_ = false;
   if (!ok) throw InputError("engine state is inconsistent (array sizes or indices do not match)");
+  // the laws interpret the restored material (a law set by set_contact_law is not state)
+  contact_law_ = physics::LinearContactLaw(material_);
+  bond_law_ = physics::ParallelBondLaw(material_);
 }
 
 }  // namespace arenite::engine
