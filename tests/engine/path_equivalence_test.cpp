@@ -37,11 +37,12 @@ namespace {
 /// largest torque apart after 40 steps.
 ///
 /// Sphere-pair contacts: both passes call the same contact law with the same values
-/// (forces agree bit for bit on the first step), but GCC compiles the torque's cross
-/// product xa × F differently in the two passes (with -march=native it vectorises the x
-/// and y components and fuses multiply-adds there; z agrees), which leaves torques up to
-/// a few hundred ulps of the largest torque apart (measured 631.5 on the first step);
-/// the drift this starts moves the forces by 1 ulp within 40 steps.
+/// (forces agree bit for bit on the first step) and compute the lever arm c − X and the
+/// torque (c − X) × F with the same expressions, yet the torques' x and y components
+/// differ while z agrees: the compiler contracts and vectorises that arithmetic
+/// differently in the two loops (-march=native fuses multiply-adds). Measured: 631.5 ulps
+/// of the largest torque on the first step; the drift this starts moves the forces by
+/// 1 ulp within 40 steps.
 constexpr double kMaxContactTorqueUlps = 1024.0;
 constexpr double kMaxContactForceUlps = 4.0;
 
