@@ -51,8 +51,8 @@ std::uint32_t le32(const Bytes& b, std::size_t at) {
          static_cast<std::uint32_t>(b[at + 2]) << 16 | static_cast<std::uint32_t>(b[at + 3]) << 24;
 }
 std::uint64_t le64(const Bytes& b, std::size_t at) {
-  return static_cast<std::uint64_t>(le32(b, at)) |
-         static_cast<std::uint64_t>(le32(b, at + 4)) << 32;
+  return static_cast<std::uint64_t>(le32(b, at)) | static_cast<std::uint64_t>(le32(b, at + 4))
+                                                       << 32;
 }
 void set32(Bytes& b, std::size_t at, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) b[at + i] = static_cast<unsigned char>(v >> (8 * i));
@@ -230,15 +230,15 @@ TEST(CheckpointRefusal, AFlippedByteNamesItsSection) {
     for (std::size_t offset : {std::size_t{12}, std::size_t{13}, std::size_t{40}}) {
       Bytes bad = good;
       bad[at[s] + offset] ^= 0x20;  // a payload byte
-      EXPECT_THAT(refusal(bad), AllOf(HasSubstr("checksum mismatch in section '" +
-                                                std::string(names[s]) + "'"),
-                                      HasSubstr("run/ckpt.arck")));
+      EXPECT_THAT(refusal(bad),
+                  AllOf(HasSubstr("checksum mismatch in section '" + std::string(names[s]) + "'"),
+                        HasSubstr("run/ckpt.arck")));
     }
     if (s < 3) {  // the last byte before the next section is this section's checksum
       Bytes bad_crc = good;
       bad_crc[at[s + 1] - 1] ^= 1;
-      EXPECT_THAT(refusal(bad_crc), HasSubstr("checksum mismatch in section '" +
-                                              std::string(names[s]) + "'"));
+      EXPECT_THAT(refusal(bad_crc),
+                  HasSubstr("checksum mismatch in section '" + std::string(names[s]) + "'"));
     }
     Bytes bad_tag = good;
     bad_tag[at[s]] = 'X';
@@ -271,9 +271,9 @@ TEST(CheckpointRefusal, TruncationAtAnyOffsetIsRefusedWithBothSizes) {
                              HasSubstr("found " + std::to_string(n))))
           << n;
     } else {
-      ASSERT_THAT(why, AllOf(HasSubstr("truncated: expected " + std::to_string(good.size()) +
-                                       " bytes"),
-                             HasSubstr("found " + std::to_string(n))))
+      ASSERT_THAT(why,
+                  AllOf(HasSubstr("truncated: expected " + std::to_string(good.size()) + " bytes"),
+                        HasSubstr("found " + std::to_string(n))))
           << n;
     }
   }
@@ -301,8 +301,7 @@ TEST(CheckpointRefusal, FutureOrZeroVersionNamesTheVersionsUnderstood) {
   set32(b, 13, 2);
   reseal(b);  // a well-formed file of a newer arenite
   EXPECT_THAT(refusal(b), AllOf(HasSubstr("unknown checkpoint format version 2"),
-                                HasSubstr("understands version 1"),
-                                HasSubstr("newer arenite")));
+                                HasSubstr("understands version 1"), HasSubstr("newer arenite")));
   set32(b, 13, 0xFFFFFFFFu);
   reseal(b);
   EXPECT_THAT(refusal(b), HasSubstr("unknown checkpoint format version 4294967295"));
@@ -322,8 +321,8 @@ TEST(CheckpointRefusal, HugeOrWrongLengthFieldsAreRefusedBeforeAllocating) {
   const char* names[] = {"config_toml", "run_metadata_json", "controller_state", "engine_state"};
   for (int s = 0; s < 4; ++s) {
     SCOPED_TRACE(names[s]);
-    for (std::uint64_t huge : {~std::uint64_t{0}, std::uint64_t{1} << 62,
-                               static_cast<std::uint64_t>(good.size())}) {
+    for (std::uint64_t huge :
+         {~std::uint64_t{0}, std::uint64_t{1} << 62, static_cast<std::uint64_t>(good.size())}) {
       Bytes bad = good;
       set64(bad, at[s] + 4, huge);
       set32(bad, bad.size() - 4, crc32(bad.data(), bad.size() - 4));
@@ -416,7 +415,8 @@ TEST_F(CheckpointDir, ReadingAMissingOrDirectoryPathIsAnInputError) {
 TEST_F(CheckpointDir, ListsByNumericStepAndIgnoresOtherFiles) {
   EXPECT_TRUE(list_checkpoints(dir_).empty());  // no checkpoints/ folder yet
   EXPECT_TRUE(list_checkpoints(dir_ / "missing").empty());
-  for (std::uint64_t s : {100u, 9u, 10u, 2000u}) write_checkpoint(checkpoint_path(dir_, s), at_step(s));
+  for (std::uint64_t s : {100u, 9u, 10u, 2000u})
+    write_checkpoint(checkpoint_path(dir_, s), at_step(s));
   const fs::path folder = dir_ / "checkpoints";
   spit(folder / "ckpt-5000.arck.tmp.4242", encode_checkpoint(at_step(5000)));
   spit(folder / "ckpt-.arck", {});
@@ -441,7 +441,8 @@ TEST_F(CheckpointDir, LatestValidSkipsCorruptNewerFilesAndSaysWhy) {
   std::string why;
   EXPECT_EQ(latest_valid_checkpoint(dir_, &why), fs::path());
   EXPECT_EQ(why, "");
-  for (std::uint64_t s : {10u, 20u, 30u, 40u}) write_checkpoint(checkpoint_path(dir_, s), at_step(s));
+  for (std::uint64_t s : {10u, 20u, 30u, 40u})
+    write_checkpoint(checkpoint_path(dir_, s), at_step(s));
   EXPECT_EQ(latest_valid_checkpoint(dir_, &why), checkpoint_path(dir_, 40));
   EXPECT_EQ(why, "");
   // 40 truncated by a full disk, 30 with a flipped bit in the engine state
@@ -472,7 +473,8 @@ TEST_F(CheckpointDir, LatestValidSkipsCorruptNewerFilesAndSaysWhy) {
 }
 
 TEST_F(CheckpointDir, PruneKeepsTheNewestAndTheNewestValidAndDropsStrayTemps) {
-  for (std::uint64_t s = 1; s <= 6; ++s) write_checkpoint(checkpoint_path(dir_, s * 100), at_step(s));
+  for (std::uint64_t s = 1; s <= 6; ++s)
+    write_checkpoint(checkpoint_path(dir_, s * 100), at_step(s));
   const fs::path folder = dir_ / "checkpoints";
   spit(folder / "ckpt-700.arck.tmp.999999999", {1, 2, 3});  // a dead writer's leftover
   const fs::path own_temp = folder / ("ckpt-800.arck.tmp." + std::to_string(::getpid()));

@@ -34,7 +34,8 @@ TEST(StrainGauges, LateralAndVolumetricStrain) {
 
 TEST(StrainGauges, InertialNumberHandValue) {
   // I = 2 /s × 2 mm × sqrt(2120 / 50e6) = 2.6046e-5
-  EXPECT_NEAR(inertial_number(2.0, 0.002, 2120.0, 50e6), 2.0 * 0.002 * std::sqrt(2120.0 / 50e6), 1e-18);
+  EXPECT_NEAR(inertial_number(2.0, 0.002, 2120.0, 50e6), 2.0 * 0.002 * std::sqrt(2120.0 / 50e6),
+              1e-18);
   EXPECT_NEAR(inertial_number(2.0, 0.002, 2120.0, 50e6), 2.6046e-5, 1e-8);
   EXPECT_NEAR(strain_rate_for_inertial_number(2.6046e-5, 0.002, 2120.0, 50e6), 2.0, 1e-4);
   EXPECT_THROW(inertial_number(1.0, 0.002, 2120.0, 0.0), std::invalid_argument);
@@ -46,7 +47,8 @@ TEST(StrainGauges, LateralGaugeReadsRadialMotionOfOuterGrains) {
   // a ring of 12 grains at r = 10 mm at mid-height, an inner grain and one far above
   for (int i = 0; i < 12; ++i) {
     const double a = 2 * 3.14159265358979323846 * i / 12;
-    sim.add_grain(engine::sphere_grain(Vec3(0.01 * std::cos(a), 0.01 * std::sin(a), 0.02), 5e-4, 2120));
+    sim.add_grain(
+        engine::sphere_grain(Vec3(0.01 * std::cos(a), 0.01 * std::sin(a), 0.02), 5e-4, 2120));
   }
   sim.add_grain(engine::sphere_grain(Vec3(0, 0, 0.02), 5e-4, 2120));
   sim.add_grain(engine::sphere_grain(Vec3(0.01, 0, 0.039), 5e-4, 2120));
@@ -64,8 +66,8 @@ TEST(StrainGauges, LateralGaugeReadsRadialMotionOfOuterGrains) {
   EXPECT_NEAR(gauge.read(sim), -2e-3, 1e-6);
 }
 
-std::vector<Vec3> plane_cloud(const Vec3& normal, std::size_t n_plane, std::size_t n_noise, double jitter,
-                              std::uint64_t seed) {
+std::vector<Vec3> plane_cloud(const Vec3& normal, std::size_t n_plane, std::size_t n_noise,
+                              double jitter, std::uint64_t seed) {
   // points on the plane through (0, 0, 45 mm) inside a 38 × 90 mm cylinder, plus uniform noise
   std::vector<Vec3> pts;
   const Vec3 nrm = normal.normalized();
@@ -76,7 +78,8 @@ std::vector<Vec3> plane_cloud(const Vec3& normal, std::size_t n_plane, std::size
   };
   const Vec3 c(0, 0, 0.045);
   while (pts.size() < n_plane) {
-    const Vec3 p = c + (rnd() - 0.5) * 0.1 * u + (rnd() - 0.5) * 0.1 * v + (rnd() - 0.5) * 2 * jitter * nrm;
+    const Vec3 p =
+        c + (rnd() - 0.5) * 0.1 * u + (rnd() - 0.5) * 0.1 * v + (rnd() - 0.5) * 2 * jitter * nrm;
     if (std::hypot(p.x(), p.y()) < 0.019 && p.z() > 0 && p.z() < 0.09) pts.push_back(p);
   }
   for (std::size_t i = 0; i < n_noise; ++i) {
@@ -107,8 +110,12 @@ TEST(FailurePlane, RecoversAKnownInclinedPlaneDespiteOutliers) {
 TEST(FailurePlane, HorizontalAndVerticalPlanesAndTooFewPoints) {
   PlaneFitOptions o;
   o.inlier_distance_m = 0.002;
-  EXPECT_NEAR(fit_failure_plane(plane_cloud(Vec3::UnitZ(), 200, 20, 0.0003, 5), o).angle_to_horizontal_deg, 0.0, 1.0);
-  EXPECT_NEAR(fit_failure_plane(plane_cloud(Vec3::UnitX(), 200, 20, 0.0003, 6), o).angle_to_horizontal_deg, 90.0, 1.0);
+  EXPECT_NEAR(
+      fit_failure_plane(plane_cloud(Vec3::UnitZ(), 200, 20, 0.0003, 5), o).angle_to_horizontal_deg,
+      0.0, 1.0);
+  EXPECT_NEAR(
+      fit_failure_plane(plane_cloud(Vec3::UnitX(), 200, 20, 0.0003, 6), o).angle_to_horizontal_deg,
+      90.0, 1.0);
   EXPECT_NEAR(plane_angle_to_horizontal_deg(Vec3(1, 0, 1)), 45.0, 1e-12);
   const auto few = fit_failure_plane({Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY()}, o);
   EXPECT_FALSE(few.valid);
@@ -159,7 +166,7 @@ TEST(Fields, LoveWeberStressOfACompressedPair) {
   const auto s = grain_stresses(sim, 0.0);
   ASSERT_EQ(s.size(), 2u);
   for (const auto& t : s) {
-    EXPECT_GT(t(2, 2), 0.0);                      // compression positive
+    EXPECT_GT(t(2, 2), 0.0);                        // compression positive
     EXPECT_LT(std::fabs(t(0, 0)), 1e-6 * t(2, 2));  // nothing sideways
     EXPECT_NEAR(t(0, 2), t(2, 0), 1e-9 * t(2, 2));  // symmetric
   }

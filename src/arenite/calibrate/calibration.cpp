@@ -25,7 +25,6 @@ using nlohmann::json;
 
 namespace {
 
-
 struct ParameterInfo {
   ParameterKind kind;
   const char* name;
@@ -148,18 +147,22 @@ io::Schema calibration_schema() {
     c.description = "what to calibrate: fixed inputs, base run configs, resolution, budget";
     c.keys = {
         io::string_key("material", std::nullopt, {},
-             "material file with the fixed (measured) inputs, relative to this file", true),
-        io::string_key("run_config", std::nullopt, {},
-             "base `arenite run` config (UCS targets; also triaxial unless triaxial_run_config)",
-             true),
+                       "material file with the fixed (measured) inputs, relative to this file",
+                       true),
+        io::string_key(
+            "run_config", std::nullopt, {},
+            "base `arenite run` config (UCS targets; also triaxial unless triaxial_run_config)",
+            true),
         io::string_key("triaxial_run_config", "", {},
-             "base `arenite run` config for the triaxial targets (default: run_config)"),
-        io::integer_key("grains", 300, 50, 1e8, "specimen resolution: sample.grains of every simulation"),
+                       "base `arenite run` config for the triaxial targets (default: run_config)"),
+        io::integer_key("grains", 300, 50, 1e8,
+                        "specimen resolution: sample.grains of every simulation"),
         io::integer_key("max_simulations", 12, 1, 10000, "budget: `arenite run` processes at most"),
         io::integer_key("jobs", 2, 1, 64, "simulations run at once (each one thread)"),
-        io::bool_key("verify", true,
-             "re-run run-<test>.toml with the written material.toml at the end (outside the "
-             "budget)"),
+        io::bool_key(
+            "verify", true,
+            "re-run run-<test>.toml with the written material.toml at the end (outside the "
+            "budget)"),
     };
     s.sections.push_back(c);
   }
@@ -169,20 +172,22 @@ io::Schema calibration_schema() {
     c.name = "search";
     c.description = "search settings";
     c.keys = {
-        io::string_key("jacobian", "prior", {"prior", "probe"},
-             "prior: E ∝ modulus scale, strengths ∝ strength scale, probe the rest; probe: probe "
-             "every column"),
+        io::string_key(
+            "jacobian", "prior", {"prior", "probe"},
+            "prior: E ∝ modulus scale, strengths ∝ strength scale, probe the rest; probe: probe "
+            "every column"),
         io::float_key("probe_log_step", d.probe_log_step, 0.01, false, 1.0, false,
-             "finite-difference step in ln(parameter)"),
+                      "finite-difference step in ln(parameter)"),
         io::float_key("max_log_step", d.max_log_step, 0.05, false, 5.0, false,
-             "trust region: largest step in ln(parameter)"),
+                      "trust region: largest step in ln(parameter)"),
         io::bool_key("sensitivity_probes", d.sensitivity_probes,
-             "once converged, probe each parameter around the optimum (inside the budget)"),
+                     "once converged, probe each parameter around the optimum (inside the budget)"),
         io::string_key("fallback", "nelder_mead", {"nelder_mead", "bobyqa", "none"},
-             "derivative-free optimiser (NLopt) when the secant step stalls"),
-        io::float_key("conflict_tolerances", d.conflict_tolerances, 1.0, false, 1000.0, false,
-             "stop early as conflicting when the measured linear model misses a target by this "
-             "many tolerances"),
+                       "derivative-free optimiser (NLopt) when the secant step stalls"),
+        io::float_key(
+            "conflict_tolerances", d.conflict_tolerances, 1.0, false, 1000.0, false,
+            "stop early as conflicting when the measured linear model misses a target by this "
+            "many tolerances"),
     };
     s.sections.push_back(c);
   }
@@ -191,10 +196,10 @@ io::Schema calibration_schema() {
     c.name = std::string("parameters.") + p.name;
     c.description = std::string("free parameter: ") + p.description;
     c.keys = {
-        io::float_key("initial", p.scale ? std::optional<double>(1.0) : std::nullopt, 0.0, true, p.hard_max,
-             false,
-             p.scale ? "starting value (factor on the material file's values)"
-                     : "starting value (default: the material file's)"),
+        io::float_key("initial", p.scale ? std::optional<double>(1.0) : std::nullopt, 0.0, true,
+                      p.hard_max, false,
+                      p.scale ? "starting value (factor on the material file's values)"
+                              : "starting value (default: the material file's)"),
         io::float_key("min", p.min_default, 0.0, true, p.hard_max, false, "lower bound"),
         io::float_key("max", p.max_default, 0.0, true, p.hard_max, false, "upper bound"),
     };
@@ -205,9 +210,11 @@ io::Schema calibration_schema() {
     c.name = std::string("targets.") + t.name;
     c.description = std::string("target: ") + t.description;
     c.keys = {
-        io::float_key("value", std::nullopt, 0.0, true, std::string(t.name) == "poisson_ratio" ? 0.5 : 1e6,
-             std::string(t.name) == "poisson_ratio", "target value (lab result)", true),
-        io::float_key("tolerance", 0.05, 0.0, true, 1.0, true, "relative tolerance |sim/target - 1|"),
+        io::float_key("value", std::nullopt, 0.0, true,
+                      std::string(t.name) == "poisson_ratio" ? 0.5 : 1e6,
+                      std::string(t.name) == "poisson_ratio", "target value (lab result)", true),
+        io::float_key("tolerance", 0.05, 0.0, true, 1.0, true,
+                      "relative tolerance |sim/target - 1|"),
     };
     s.sections.push_back(c);
   }
@@ -217,9 +224,10 @@ io::Schema calibration_schema() {
     c.repeated = true;
     c.description = "target: peak deviator stress of a triaxial test at a confining pressure";
     c.keys = {
-        io::float_key("confining_pressure_mpa", std::nullopt, 0.0, true, 1000.0, false, "sigma3, MPa", true),
+        io::float_key("confining_pressure_mpa", std::nullopt, 0.0, true, 1000.0, false,
+                      "sigma3, MPa", true),
         io::float_key("peak_deviator_stress_mpa", std::nullopt, 0.0, true, 1e6, false,
-             "target peak q = sigma1 - sigma3, MPa", true),
+                      "target peak q = sigma1 - sigma3, MPa", true),
         io::float_key("tolerance", 0.05, 0.0, true, 1.0, true, "relative tolerance"),
     };
     s.sections.push_back(c);

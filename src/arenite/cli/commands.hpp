@@ -5,10 +5,9 @@
 // mapping (io/errors.hpp). Adding a command never touches main.cpp.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 namespace arenite::cli {
 
@@ -24,5 +23,7 @@ struct CommandRegistration {
 
 }  // namespace arenite::cli
 
-#define ARENITE_COMMAND(fn) \
-  static const ::arenite::cli::CommandRegistration arenite_command_registration_##fn{fn}
+#define ARENITE_COMMAND(fn)                                                            \
+  static const ::arenite::cli::CommandRegistration arenite_command_registration_##fn { \
+    fn                                                                                 \
+  }

@@ -20,9 +20,9 @@ namespace arenite::io {
 
 struct CsvTable {
   std::filesystem::path file;
-  std::vector<std::string> header;             ///< trimmed column names, in file order
-  std::vector<std::vector<double>> columns;    ///< columns[c][r], same order as header
-  std::vector<int> source_rows;                ///< 1-based file row of each data row
+  std::vector<std::string> header;           ///< trimmed column names, in file order
+  std::vector<std::vector<double>> columns;  ///< columns[c][r], same order as header
+  std::vector<int> source_rows;              ///< 1-based file row of each data row
   std::size_t rows() const { return columns.empty() ? 0 : columns.front().size(); }
   /// Column by name; throws InputError naming the file and the available columns.
   const std::vector<double>& column(std::string_view name) const;

@@ -36,7 +36,8 @@ class InstabilityError : public std::runtime_error {
 /// where the checkpoint is and how to resume.
 class InterruptedError : public std::runtime_error {
  public:
-  InterruptedError(int signal_number, const std::string& what) : std::runtime_error(what), signal_(signal_number) {}
+  InterruptedError(int signal_number, const std::string& what)
+      : std::runtime_error(what), signal_(signal_number) {}
   int signal_number() const { return signal_; }
   int exit_code() const { return 128 + signal_; }
 

@@ -31,10 +31,17 @@ struct CurvePoint {
 };
 
 inline const std::vector<std::string>& curve_columns() {
-  static const std::vector<std::string> c = {
-      "time_s",           "step",           "axial_strain",        "lateral_strain",
-      "volumetric_strain", "axial_stress_mpa", "confining_stress_mpa", "deviator_stress_mpa",
-      "cracks_tensile",   "cracks_shear",   "kinetic_energy_j"};
+  static const std::vector<std::string> c = {"time_s",
+                                             "step",
+                                             "axial_strain",
+                                             "lateral_strain",
+                                             "volumetric_strain",
+                                             "axial_stress_mpa",
+                                             "confining_stress_mpa",
+                                             "deviator_stress_mpa",
+                                             "cracks_tensile",
+                                             "cracks_shear",
+                                             "kinetic_energy_j"};
   return c;
 }
 std::vector<double> curve_row(const CurvePoint& p);

@@ -1,12 +1,12 @@
 // measure/failure_plane.cpp — see failure_plane.hpp.
 #include "arenite/measure/failure_plane.hpp"
 
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-
-#include <Eigen/Eigenvalues>
-#include <fmt/format.h>
 
 namespace arenite::measure {
 namespace {
@@ -46,7 +46,8 @@ double plane_angle_to_horizontal_deg(const Vec3& normal) {
 }
 
 FailurePlane fit_failure_plane(const std::vector<Vec3>& positions, const PlaneFitOptions& o) {
-  if (!(o.inlier_distance_m > 0.0)) throw std::invalid_argument("fit_failure_plane: inlier_distance_m must be > 0");
+  if (!(o.inlier_distance_m > 0.0))
+    throw std::invalid_argument("fit_failure_plane: inlier_distance_m must be > 0");
   FailurePlane out;
   out.points = positions.size();
   if (positions.size() < std::max<std::size_t>(o.min_points, 3)) {
@@ -66,7 +67,8 @@ FailurePlane fit_failure_plane(const std::vector<Vec3>& positions, const PlaneFi
     if (!(len > 0.0)) continue;
     nn /= len;
     std::size_t count = 0;
-    for (const auto& p : positions) count += std::fabs((p - positions[i]).dot(nn)) <= o.inlier_distance_m;
+    for (const auto& p : positions)
+      count += std::fabs((p - positions[i]).dot(nn)) <= o.inlier_distance_m;
     if (count > best_count) {
       best_count = count;
       best_n = nn;
@@ -84,7 +86,8 @@ FailurePlane fit_failure_plane(const std::vector<Vec3>& positions, const PlaneFi
     }
     Vec3 c2, n2;
     if (!weighted_plane(positions, w, c2, n2)) break;
-    const bool converged = (c2 - c).norm() < 1e-9 * cut && std::fabs(std::fabs(n2.dot(nrm)) - 1.0) < 1e-12;
+    const bool converged =
+        (c2 - c).norm() < 1e-9 * cut && std::fabs(std::fabs(n2.dot(nrm)) - 1.0) < 1e-12;
     c = c2;
     nrm = n2;
     if (converged) break;

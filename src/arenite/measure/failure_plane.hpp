@@ -30,11 +30,11 @@ struct PlaneFitOptions {
 struct FailurePlane {
   bool valid = false;
   std::string note;
-  Vec3 point = Vec3::Zero();   ///< a point on the plane (weighted centroid)
-  Vec3 normal = Vec3::UnitZ(); ///< unit, n_z ≥ 0
+  Vec3 point = Vec3::Zero();    ///< a point on the plane (weighted centroid)
+  Vec3 normal = Vec3::UnitZ();  ///< unit, n_z ≥ 0
   double angle_to_horizontal_deg = 0.0;
-  std::size_t points = 0;   ///< cracks offered
-  std::size_t inliers = 0;  ///< within inlier_distance_m of the final plane
+  std::size_t points = 0;       ///< cracks offered
+  std::size_t inliers = 0;      ///< within inlier_distance_m of the final plane
   double rms_distance_m = 0.0;  ///< over the inliers
 };
 

@@ -26,19 +26,20 @@ struct SectionSnapshot {
   double time_s = 0.0;
   double axial_strain = 0.0;
   double axial_stress_pa = 0.0;
-  std::vector<double> x_m, z_m;         ///< grain centres in the section plane
-  std::vector<double> vx_m_s, vz_m_s;   ///< in-plane velocity components
-  std::vector<double> speed_m_s;        ///< resultant |v| (3D)
-  std::vector<double> ux_m, uz_m;       ///< in-plane displacement components
-  std::vector<double> displacement_m;   ///< resultant |u| (3D)
+  std::vector<double> x_m, z_m;        ///< grain centres in the section plane
+  std::vector<double> vx_m_s, vz_m_s;  ///< in-plane velocity components
+  std::vector<double> speed_m_s;       ///< resultant |v| (3D)
+  std::vector<double> ux_m, uz_m;      ///< in-plane displacement components
+  std::vector<double> displacement_m;  ///< resultant |u| (3D)
   std::size_t size() const { return x_m.size(); }
   double max_speed_m_s() const;
   double max_displacement_m() const;
 };
 
 /// `reference_by_id[id]` is each grain's position at the reference stage.
-SectionSnapshot capture_section(const engine::Simulation& sim, const std::vector<Vec3>& reference_by_id,
-                                double y0_m, double half_thickness_m);
+SectionSnapshot capture_section(const engine::Simulation& sim,
+                                const std::vector<Vec3>& reference_by_id, double y0_m,
+                                double half_thickness_m);
 
 /// Positions of every grain indexed by stable id.
 std::vector<Vec3> positions_by_id(const engine::Simulation& sim);

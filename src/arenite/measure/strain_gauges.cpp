@@ -1,11 +1,11 @@
 // measure/strain_gauges.cpp — see strain_gauges.hpp.
 #include "arenite/measure/strain_gauges.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 namespace arenite::measure {
 
@@ -37,7 +37,8 @@ double strain_rate_for_inertial_number(double target, double grain_diameter_m, d
 double lateral_strain(const std::vector<double>& r0, const std::vector<double>& r,
                       double specimen_radius_m) {
   if (r0.size() != r.size() || r0.empty()) {
-    throw std::invalid_argument("lateral_strain: need equally many (> 0) initial and current radii");
+    throw std::invalid_argument(
+        "lateral_strain: need equally many (> 0) initial and current radii");
   }
   if (!(specimen_radius_m > 0.0)) throw std::invalid_argument("lateral_strain: radius must be > 0");
   double sum = 0.0;
@@ -45,8 +46,9 @@ double lateral_strain(const std::vector<double>& r0, const std::vector<double>& 
   return -sum / static_cast<double>(r.size()) / specimen_radius_m;
 }
 
-LateralGauge::LateralGauge(const engine::Simulation& sim, double ax, double ay, double specimen_radius_m,
-                           double mid_height_z, double radial_band_m, double half_height_m)
+LateralGauge::LateralGauge(const engine::Simulation& sim, double ax, double ay,
+                           double specimen_radius_m, double mid_height_z, double radial_band_m,
+                           double half_height_m)
     : axis_x(ax), axis_y(ay), radius_(specimen_radius_m) {
   if (!(specimen_radius_m > 0.0) || !(radial_band_m > 0.0) || !(half_height_m > 0.0)) {
     throw std::invalid_argument("LateralGauge: radius, band and half height must be > 0");
@@ -85,6 +87,8 @@ double LateralGauge::read(const engine::Simulation& sim) const {
   return lateral_strain(r0_, radii_now(sim), radius_);
 }
 
-void LateralGauge::rezero(const engine::Simulation& sim) { r0_ = radii_now(sim); }
+void LateralGauge::rezero(const engine::Simulation& sim) {
+  r0_ = radii_now(sim);
+}
 
 }  // namespace arenite::measure

@@ -24,15 +24,21 @@ namespace arenite::measure {
 
 double axial_strain(double initial_gap_m, double gap_m);
 double axial_stress_pa(double top_force_n, double bottom_force_n, double initial_area_m2);
-inline double volumetric_strain(double axial, double lateral) { return axial + 2.0 * lateral; }
-inline double deviator_stress_pa(double sigma1_pa, double sigma3_pa) { return sigma1_pa - sigma3_pa; }
-inline double mean_stress_pa(double sigma1_pa, double sigma3_pa) { return (sigma1_pa + 2.0 * sigma3_pa) / 3.0; }
+inline double volumetric_strain(double axial, double lateral) {
+  return axial + 2.0 * lateral;
+}
+inline double deviator_stress_pa(double sigma1_pa, double sigma3_pa) {
+  return sigma1_pa - sigma3_pa;
+}
+inline double mean_stress_pa(double sigma1_pa, double sigma3_pa) {
+  return (sigma1_pa + 2.0 * sigma3_pa) / 3.0;
+}
 /// I = ε̇·d·√(ρ/p); throws for p ≤ 0, d ≤ 0 or ρ ≤ 0.
 double inertial_number(double strain_rate_per_s, double grain_diameter_m, double density_kg_m3,
                        double pressure_pa);
 /// The strain rate that gives inertial number `target` (inverse of inertial_number).
-double strain_rate_for_inertial_number(double target, double grain_diameter_m,
-                                       double density_kg_m3, double pressure_pa);
+double strain_rate_for_inertial_number(double target, double grain_diameter_m, double density_kg_m3,
+                                       double pressure_pa);
 
 /// ε_l = −mean(r_i − r0_i)/R0 over the given horizontal radii (pure function).
 double lateral_strain(const std::vector<double>& initial_radii_m,
@@ -43,8 +49,9 @@ class LateralGauge {
   LateralGauge() = default;
   /// Selects the gauge grains of `sim` now (their positions become the reference).
   /// axis_x, axis_y: the specimen axis; mid_height_z: the gauge centre.
-  LateralGauge(const engine::Simulation& sim, double axis_x, double axis_y, double specimen_radius_m,
-               double mid_height_z, double radial_band_m, double half_height_m);
+  LateralGauge(const engine::Simulation& sim, double axis_x, double axis_y,
+               double specimen_radius_m, double mid_height_z, double radial_band_m,
+               double half_height_m);
   /// Current ε_l of `sim` (grains found by stable id).
   double read(const engine::Simulation& sim) const;
   /// Resets the reference radii to the current positions (start of axial loading).

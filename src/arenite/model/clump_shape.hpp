@@ -9,10 +9,9 @@
 // x, y, z. Templates are the grain shapes the specimen builder mixes.
 #pragma once
 
+#include <Eigen/Dense>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
 
 namespace arenite::model {
 
@@ -22,11 +21,11 @@ struct MemberSphere {
 };
 
 struct MassProperties {
-  double volume = 0.0;                 ///< of the union
-  Eigen::Vector3d centre_of_mass;      ///< in the input frame
-  Eigen::Matrix3d inertia_per_density; ///< about the centre of mass, input frame axes
+  double volume = 0.0;                            ///< of the union
+  Eigen::Vector3d centre_of_mass;                 ///< in the input frame
+  Eigen::Matrix3d inertia_per_density;            ///< about the centre of mass, input frame axes
   Eigen::Vector3d principal_moments_per_density;  ///< ascending
-  Eigen::Matrix3d principal_axes;      ///< columns = principal directions (right-handed)
+  Eigen::Matrix3d principal_axes;                 ///< columns = principal directions (right-handed)
 };
 
 /// Throws std::invalid_argument for an empty list, a non-positive or non-finite radius,
@@ -49,12 +48,12 @@ int octree_leaf_level(const std::vector<MemberSphere>& spheres, double relative_
 MassProperties two_sphere_union_exact(double radius_a, double radius_b, double distance);
 
 struct ClumpTemplate {
-  std::string name;                    ///< e.g. "sphere", "doublet", "triplet"
-  std::vector<MemberSphere> spheres;   ///< in the principal frame, COM at origin
-  double volume = 0.0;                 ///< union volume
+  std::string name;                               ///< e.g. "sphere", "doublet", "triplet"
+  std::vector<MemberSphere> spheres;              ///< in the principal frame, COM at origin
+  double volume = 0.0;                            ///< union volume
   Eigen::Vector3d principal_moments_per_density;  ///< I/ρ about principal axes
-  double bounding_radius = 0.0;        ///< max |c|+r over members
-  double equivalent_radius = 0.0;      ///< radius of the sphere of the same volume
+  double bounding_radius = 0.0;                   ///< max |c|+r over members
+  double equivalent_radius = 0.0;                 ///< radius of the sphere of the same volume
   /// Scales lengths by s (volume s^3, moments s^5).
   ClumpTemplate scaled(double s) const;
 };

@@ -17,8 +17,8 @@ namespace arenite::model {
 
 struct ServoControl {
   bool enabled = false;
-  double target = 0.0;      ///< plane: compressive force, N; cylinder: pressure, Pa
-  double gain = 0.0;        ///< m/s per N (plane) or per Pa·m² (cylinder); <= 0: automatic
+  double target = 0.0;  ///< plane: compressive force, N; cylinder: pressure, Pa
+  double gain = 0.0;    ///< m/s per N (plane) or per Pa·m² (cylinder); <= 0: automatic
   double max_speed_m_s = 0.1;
   double relaxation = 0.3;  ///< automatic gain = relaxation / (Σ k_contacts · dt)
 };
@@ -26,15 +26,15 @@ struct ServoControl {
 struct PlaneWall {
   std::string name;
   Vec3 point = Vec3::Zero();
-  Vec3 normal = Vec3::UnitZ();  ///< unit, pointing into the specimen
-  Vec3 velocity = Vec3::Zero(); ///< prescribed velocity (when not servo-controlled)
+  Vec3 normal = Vec3::UnitZ();   ///< unit, pointing into the specimen
+  Vec3 velocity = Vec3::Zero();  ///< prescribed velocity (when not servo-controlled)
   double friction_coefficient = 0.0;
   ServoControl servo;  ///< moves along `normal` to hold servo.target
   // outputs, refreshed every step
   Vec3 force_on_wall = Vec3::Zero();
   std::size_t contacts = 0;
   double contact_stiffness_sum = 0.0;  ///< Σ kn of touching grains, N/m
-  Vec3 displacement = Vec3::Zero();     ///< since creation
+  Vec3 displacement = Vec3::Zero();    ///< since creation
   double normal_force() const { return -force_on_wall.dot(normal); }
 };
 
@@ -43,7 +43,7 @@ struct CylinderWall {
   Vec3 axis_point = Vec3::Zero();  ///< a point on the axis
   Vec3 axis = Vec3::UnitZ();       ///< unit
   double radius_m = 0.0;
-  double height_m = 0.0;       ///< for pressure = radial force / (2πR·height)
+  double height_m = 0.0;             ///< for pressure = radial force / (2πR·height)
   double radial_velocity_m_s = 0.0;  ///< prescribed dR/dt (negative = closing)
   double friction_coefficient = 0.0;
   ServoControl servo;  ///< target pressure, Pa

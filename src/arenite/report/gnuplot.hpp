@@ -14,7 +14,7 @@ namespace arenite::report {
 
 /// One named inline data block: `$name << EOD ... EOD`, columns separated by spaces.
 struct DataBlock {
-  std::string name;  ///< without the '$'
+  std::string name;                          ///< without the '$'
   std::vector<std::vector<double>> columns;  ///< columns[c][r]
 };
 

@@ -1,30 +1,33 @@
 // report/lab_test_plots.cpp — see lab_test_plots.hpp.
 #include "arenite/report/lab_test_plots.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 #include "arenite/report/gnuplot.hpp"
 
 namespace arenite::report {
 
-void plot_curves(const std::filesystem::path& png, const std::string& title, const std::string& xlabel,
-                 const std::string& ylabel, const std::vector<CurveSeries>& series) {
+void plot_curves(const std::filesystem::path& png, const std::string& title,
+                 const std::string& xlabel, const std::string& ylabel,
+                 const std::vector<CurveSeries>& series) {
   std::vector<DataBlock> blocks;
   std::string plot;
   for (std::size_t i = 0; i < series.size(); ++i) {
     const auto& s = series[i];
-    if (s.x.size() != s.y.size()) throw std::invalid_argument("plot_curves: x and y differ in length in " + s.label);
+    if (s.x.size() != s.y.size())
+      throw std::invalid_argument("plot_curves: x and y differ in length in " + s.label);
     if (s.x.empty()) continue;
     const std::string name = fmt::format("s{}", i);
     blocks.push_back({name, {s.x, s.y}});
-    plot += fmt::format("{}${} using 1:2 with {} title \"{}\" noenhanced", plot.empty() ? "plot " : ", ", name, s.style,
-                        gnuplot_quote(s.label));
+    plot += fmt::format("{}${} using 1:2 with {} title \"{}\" noenhanced",
+                        plot.empty() ? "plot " : ", ", name, s.style, gnuplot_quote(s.label));
   }
-  if (blocks.empty()) throw std::invalid_argument("plot_curves: nothing to plot for " + png.string());
+  if (blocks.empty())
+    throw std::invalid_argument("plot_curves: nothing to plot for " + png.string());
   const std::string body = fmt::format(
       "set title \"{}\"\nset xlabel \"{}\"\nset ylabel \"{}\"\nset grid\nset key left top\n{}\n",
       gnuplot_quote(title), gnuplot_quote(xlabel), gnuplot_quote(ylabel), plot);
@@ -37,7 +40,8 @@ void plot_arrow_fields(const std::filesystem::path& png, const std::string& titl
   std::string panels;
   int count = 0;
   for (const auto& f : fields) count += f.x_mm.empty() ? 0 : 1;
-  if (count == 0) throw std::invalid_argument("plot_arrow_fields: no grains to draw for " + png.string());
+  if (count == 0)
+    throw std::invalid_argument("plot_arrow_fields: no grains to draw for " + png.string());
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const auto& f = fields[i];
     const std::size_t n = f.x_mm.size();
@@ -59,12 +63,14 @@ void plot_arrow_fields(const std::filesystem::path& png, const std::string& titl
     const std::string name = fmt::format("f{}", i);
     blocks.push_back({name, {f.x_mm, f.z_mm, ux, uz, f.magnitude}});
     panels += fmt::format(
-        "set title \"{}\\nmax {:.3g} {}\"\nplot ${} using 1:2:3:4:5 with vectors head size 0.6,20 filled lc palette "
+        "set title \"{}\\nmax {:.3g} {}\"\nplot ${} using 1:2:3:4:5 with vectors head size 0.6,20 "
+        "filled lc palette "
         "notitle\n",
         gnuplot_quote(f.title), mmax, gnuplot_quote(f.unit), name);
   }
   const std::string body = fmt::format(
-      "set multiplot layout 1,{} title \"{}\"\nset size ratio -1\nset xlabel \"x (mm)\"\nset ylabel \"z (mm)\"\n"
+      "set multiplot layout 1,{} title \"{}\"\nset size ratio -1\nset xlabel \"x (mm)\"\nset "
+      "ylabel \"z (mm)\"\n"
       "set palette rgbformulae 22,13,-31\nunset colorbox\n{}unset multiplot\n",
       count, gnuplot_quote(title), panels);
   render_png(png, blocks, body, fmt::format("{},700", 360 * count + 80));

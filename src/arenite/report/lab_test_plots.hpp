@@ -23,15 +23,16 @@ struct CurveSeries {
   std::string style = "lines lw 2";  ///< gnuplot "with" clause
 };
 
-void plot_curves(const std::filesystem::path& png, const std::string& title, const std::string& xlabel,
-                 const std::string& ylabel, const std::vector<CurveSeries>& series);
+void plot_curves(const std::filesystem::path& png, const std::string& title,
+                 const std::string& xlabel, const std::string& ylabel,
+                 const std::vector<CurveSeries>& series);
 
 struct ArrowField {
   std::string title;
-  std::vector<double> x_mm, z_mm;   ///< arrow tails
-  std::vector<double> dx, dz;       ///< direction (any units; scaled per panel)
-  std::vector<double> magnitude;    ///< colour value
-  std::string unit;                 ///< of magnitude, for the title
+  std::vector<double> x_mm, z_mm;  ///< arrow tails
+  std::vector<double> dx, dz;      ///< direction (any units; scaled per panel)
+  std::vector<double> magnitude;   ///< colour value
+  std::string unit;                ///< of magnitude, for the title
 };
 
 void plot_arrow_fields(const std::filesystem::path& png, const std::string& title,

@@ -21,15 +21,16 @@ enum class VtkCellKind { Vertex = 1, Line = 3, Quad = 9 };
 
 struct VtkArray {
   std::string name;
-  int components = 1;           ///< 1, 3 or 9
-  std::vector<double> values;   ///< size = components × count
-  bool integer = false;         ///< written as Int32 (flags, modes)
+  int components = 1;          ///< 1, 3 or 9
+  std::vector<double> values;  ///< size = components × count
+  bool integer = false;        ///< written as Int32 (flags, modes)
 };
 
 struct VtkMesh {
   std::vector<std::array<double, 3>> points;
   VtkCellKind cell_kind = VtkCellKind::Vertex;
-  std::vector<std::vector<long>> cells;  ///< point indices per cell (empty for Vertex: one per point)
+  std::vector<std::vector<long>>
+      cells;  ///< point indices per cell (empty for Vertex: one per point)
   std::vector<VtkArray> point_data;
   std::vector<VtkArray> cell_data;
 };

@@ -1,13 +1,13 @@
 // sample/lattice_pack.cpp — see lattice_pack.hpp.
 #include "arenite/sample/lattice_pack.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
 #include <vector>
-
-#include <fmt/format.h>
 
 namespace arenite::sample {
 
@@ -33,9 +33,12 @@ double standard_normal(std::uint64_t& state) {
 
 LatticePackInfo build_lattice_pack(engine::Simulation& sim, const LatticePackOptions& opt) {
   if (opt.grains < 2) throw std::invalid_argument("lattice pack: need at least 2 grains");
-  if (!(opt.radius_min_m > 0.0)) throw std::invalid_argument("lattice pack: radius_min_m must be > 0");
-  if (!(opt.radius_ratio >= 1.0)) throw std::invalid_argument("lattice pack: radius_ratio must be >= 1");
-  if (!(opt.spacing_factor >= 1.0)) throw std::invalid_argument("lattice pack: spacing_factor must be >= 1");
+  if (!(opt.radius_min_m > 0.0))
+    throw std::invalid_argument("lattice pack: radius_min_m must be > 0");
+  if (!(opt.radius_ratio >= 1.0))
+    throw std::invalid_argument("lattice pack: radius_ratio must be >= 1");
+  if (!(opt.spacing_factor >= 1.0))
+    throw std::invalid_argument("lattice pack: spacing_factor must be >= 1");
   if (!(opt.coordination_number > 0.0 && opt.coordination_number <= 12.0)) {
     throw std::invalid_argument("lattice pack: coordination_number must be in (0, 12]");
   }
@@ -45,7 +48,8 @@ LatticePackInfo build_lattice_pack(engine::Simulation& sim, const LatticePackOpt
   const double d = (1.0 + opt.radius_ratio) * opt.radius_min_m * opt.spacing_factor;
   const double a = d * std::sqrt(2.0);  // cubic cell edge
   // a near-cubic block of cells holding at least N sites (4 per cell)
-  const auto cells = static_cast<std::size_t>(std::ceil(std::cbrt(static_cast<double>(opt.grains) / 4.0)));
+  const auto cells =
+      static_cast<std::size_t>(std::ceil(std::cbrt(static_cast<double>(opt.grains) / 4.0)));
   const std::size_t nx = cells, ny = cells;
   const std::size_t nz = (opt.grains + 4 * nx * ny - 1) / (4 * nx * ny);
   static const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
@@ -82,7 +86,8 @@ LatticePackInfo build_lattice_pack(engine::Simulation& sim, const LatticePackOpt
       const std::size_t p = order[u], q = order[v];
       if (centres[q].x() - centres[p].x() > cell) break;
       if ((centres[q] - centres[p]).squaredNorm() < reach2) {
-        pairs.push_back({0.0, static_cast<std::uint32_t>(std::min(p, q)), static_cast<std::uint32_t>(std::max(p, q))});
+        pairs.push_back({0.0, static_cast<std::uint32_t>(std::min(p, q)),
+                         static_cast<std::uint32_t>(std::max(p, q))});
       }
     }
   }
@@ -94,14 +99,16 @@ LatticePackInfo build_lattice_pack(engine::Simulation& sim, const LatticePackOpt
     neighbours[p.b].push_back(p.a);
   }
   for (std::size_t g = 0; g < centres.size(); ++g) {
-    for (auto j : neighbours[g]) radii[g] = std::min(radii[g], (centres[j] - centres[g]).norm() - radii[j]);
+    for (auto j : neighbours[g])
+      radii[g] = std::min(radii[g], (centres[j] - centres[g]).norm() - radii[j]);
   }
   for (auto& p : pairs) p.gap = (centres[p.b] - centres[p.a]).norm() - radii[p.a] - radii[p.b];
   LatticePackInfo info;
   info.lo = Vec3::Constant(1e300);
   info.hi = Vec3::Constant(-1e300);
   for (std::size_t g = 0; g < centres.size(); ++g) {
-    const auto id = sim.add_grain(engine::sphere_grain(centres[g], radii[g], mat.grain_density_kg_m3));
+    const auto id =
+        sim.add_grain(engine::sphere_grain(centres[g], radii[g], mat.grain_density_kg_m3));
     sphere_of.push_back(sim.grain_first_sphere(id));
     info.lo = info.lo.cwiseMin(centres[g] - Vec3::Constant(radii[g]));
     info.hi = info.hi.cwiseMax(centres[g] + Vec3::Constant(radii[g]));
@@ -109,11 +116,14 @@ LatticePackInfo build_lattice_pack(engine::Simulation& sim, const LatticePackOpt
   std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
     return x.gap < y.gap || (x.gap == y.gap && (x.a < y.a || (x.a == y.a && x.b < y.b)));
   });
-  const auto wanted = static_cast<std::size_t>(std::llround(opt.coordination_number * static_cast<double>(centres.size()) / 2.0));
+  const auto wanted = static_cast<std::size_t>(
+      std::llround(opt.coordination_number * static_cast<double>(centres.size()) / 2.0));
   const std::size_t nb = std::min(wanted, pairs.size());
   for (std::size_t k = 0; k < nb; ++k) {
-    const double sc = std::max(1e3, mat.bond_normal_strength_mean_pa + mat.bond_normal_strength_sd_pa * standard_normal(rng));
-    const double tc = std::max(1e3, mat.bond_shear_strength_mean_pa + mat.bond_shear_strength_sd_pa * standard_normal(rng));
+    const double sc = std::max(1e3, mat.bond_normal_strength_mean_pa +
+                                        mat.bond_normal_strength_sd_pa * standard_normal(rng));
+    const double tc = std::max(1e3, mat.bond_shear_strength_mean_pa +
+                                        mat.bond_shear_strength_sd_pa * standard_normal(rng));
     sim.add_bond(sphere_of[pairs[k].a], sphere_of[pairs[k].b], sc, tc);
   }
   info.bonds = nb;
