@@ -12,6 +12,7 @@ option(ARENITE_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 option(ARENITE_TESTS "Build the test suite" ON)
 option(ARENITE_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 option(ARENITE_PYTHON "Build the Python module (pybind11, Debian's python3)" ON)
+option(ARENITE_WERROR "Treat compiler warnings as errors (CI)" OFF)
 if(ARENITE_SANITIZE OR ARENITE_FUZZ)
   set(ARENITE_PYTHON OFF)  # a sanitized module would need the sanitizer runtime preloaded
 endif()
@@ -25,6 +26,9 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(NLopt 2.7 REQUIRED CONFIG NAMES nlopt_cxx CONFIGS NLoptConfig.cmake)  # libnlopt-cxx-dev: NLopt::nlopt_cxx
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(ARENITE_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(ARENITE_PYTHON)
   # The stage libraries go into the Python module (a shared object) as well as into the
   # executable: one set of objects, position-independent, so that both run the same code.

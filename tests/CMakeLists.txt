@@ -3,6 +3,21 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# A label matching `slow` marks the end-to-end cases that run whole simulations: seconds
+# in Release, minutes under ASan+UBSan (~30x slower). `make asan` leaves them out
+# (`ctest -LE slow`); the Release suite and `make asan-full` run them. GoogleTest cases
+# matching the filter below are labelled `<stage>.slow` (one label: the discovery script
+# cannot pass a list), the others `<stage>`; script tests take the labels of a
+# `# ctest-labels: slow` line in the script itself.
+set(ARENITE_SLOW_GTESTS
+  CalibrateCli.ATiny* CalibrateCli.ARunThatStops* CalibrateCli.FixedModuli*
+  Determinism.OneAndTwoThreads*
+  RunCli.Summary* RunCli.Vtk* RunCliRandomPacking.*
+  Skeleton.* SkeletonCheck.*
+  Ucs.* Triaxial.* LatticeBlockUniaxial.*
+  VNotchRun.* VNotchSpecimen.* LabTestProtocol.TheGenericDriver*)
+list(JOIN ARENITE_SLOW_GTESTS ":" ARENITE_SLOW_FILTER)
+
 file(GLOB ARENITE_TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${ARENITE_TEST_DIRS})
   if(IS_DIRECTORY ${dir})
@@ -24,7 +39,9 @@ foreach(dir ${ARENITE_TEST_DIRS})
       # Every suite may drive the binary through ARENITE_BINARY: build it first.
       add_dependencies(test_${stage} arenite)
       gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 60
-        PROPERTIES LABELS ${stage})
+        TEST_FILTER "${ARENITE_SLOW_FILTER}" PROPERTIES LABELS ${stage}.slow)
+      gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 60
+        TEST_FILTER "-${ARENITE_SLOW_FILTER}" PROPERTIES LABELS ${stage})
     endif()
   endif()
 endforeach()
@@ -34,7 +51,10 @@ file(GLOB ARENITE_SCRIPT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli
 foreach(script ${ARENITE_SCRIPT_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:arenite> ${CMAKE_SOURCE_DIR})
-  set_tests_properties(cli.${name} PROPERTIES LABELS cli)
+  file(STRINGS ${script} script_labels REGEX "^# ctest-labels: ")
+  string(REGEX REPLACE "^# ctest-labels: *" "" script_labels "${script_labels}")
+  string(REPLACE " " ";" script_labels "${script_labels}")
+  set_tests_properties(cli.${name} PROPERTIES LABELS "cli;${script_labels}")
 endforeach()
 
 # The Python module's suites (tests/python/test_*.py, Debian's python3-pytest), one CTest

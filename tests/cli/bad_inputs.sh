@@ -6,7 +6,7 @@
 # overrides, CSV files (lab data, a user's lab curve), saved specimens and checkpoints.
 # PART "reliability" (tests/cli/bad_inputs_reliability.sh) runs instead the cases of issue
 # 22 (bad --out, devices and FIFOs, absurd values, wrong specimen shapes, a curve without a
-# peak, ...): they run in Release only (ASAN_SLOW), the sanitizers would make them minutes.
+# peak, ...): they run in Release only (label `slow`), the sanitizers would make them minutes.
 # Usage: bad_inputs.sh ARENITE SOURCE_DIR [PART]
 set -uo pipefail
 bin=$1

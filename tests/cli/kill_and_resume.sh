@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# ctest-labels: slow  (minutes under the sanitizers: `make asan` leaves it out)
 # tests/cli/kill_and_resume.sh — a run killed with SIGKILL mid-way and resumed from its last
 # checkpoint ends bitwise identical to the run that was never stopped (summary except its
 # performance block, curve.csv, cracks.csv, VTK files, plots and the final engine state);

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# ctest-labels: slow  (minutes under the sanitizers: `make asan` leaves it out)
 # tests/cli/reproduce_small.sh — `arenite reproduce` end to end on a tiny builder specimen
 # (150 grains in a 12 x 24 mm cylinder, porosity 0.28: the smallest the builder packs in
 # seconds): ten runs, every one with its summary; report.md with the findings section, both

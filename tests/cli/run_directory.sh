@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# ctest-labels: slow  (minutes under the sanitizers: `make asan` leaves it out)
 # tests/cli/run_directory.sh — one owner per run directory, and nothing of an old run mixed
 # into a new one (issue 22, defects 1, 2, 7, 10 and 13):
 #   - a second `arenite run` or `arenite resume` on a directory another process is writing is

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# ctest-labels: slow  (minutes under the sanitizers: `make asan` leaves it out)
 # tests/cli/stop_checks.sh — a run acts on SIGTERM within a second however long its record
 # interval is, and stops at max_steps exactly (issue 22, defect 6: at 1e-4 /s SIGTERM took
 # 44 s, `max_steps = 1` ran 56 steps):

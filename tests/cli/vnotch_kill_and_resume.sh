@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# ctest-labels: slow  (minutes under the sanitizers: `make asan` leaves it out)
 # tests/cli/vnotch_kill_and_resume.sh — a V-notch run killed with SIGKILL mid-way and resumed
 # with `arenite resume DIR` ends bitwise identical to the run that was never stopped
 # (curve.csv, cracks.csv, summary.json but its performance block, the PSA load steps, the
