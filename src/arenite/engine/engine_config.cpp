@@ -10,20 +10,9 @@ io::SectionSpec engine_schema() {
   s.description = "numerical settings of the DEM engine";
   auto num = [&](const char* name, double def, double lo, bool lo_ex, double hi, bool hi_ex,
                  const char* desc, io::ValueType type = io::ValueType::Float) {
-    io::KeySpec k;
-    k.name = name;
-    k.type = type;
-    if (type == io::ValueType::Integer) {
-      k.default_value = static_cast<std::int64_t>(def);
-    } else {
-      k.default_value = def;
-    }
-    k.min = lo;
-    k.min_exclusive = lo_ex;
-    k.max = hi;
-    k.max_exclusive = hi_ex;
-    k.description = desc;
-    s.keys.push_back(k);
+    s.keys.push_back(type == io::ValueType::Integer
+                         ? io::integer_key(name, static_cast<std::int64_t>(def), lo, hi, desc)
+                         : io::float_key(name, def, lo, lo_ex, hi, hi_ex, desc));
   };
   num("timestep_safety", d.timestep_safety, 0.01, false, 1.0, false,
       "time step = safety x min sqrt(m/k) over the grains");
@@ -38,12 +27,9 @@ io::SectionSpec engine_schema() {
       "overlap / smaller radius that stops the run as unstable");
   num("check_every_steps", d.check_every_steps, 1, false, 1e9, false,
       "instability checks every N steps", io::ValueType::Integer);
-  io::KeySpec energy;
-  energy.name = "track_energy";
-  energy.type = io::ValueType::Boolean;
-  energy.default_value = d.track_energy;
-  energy.description = "keep the energy budget (boundary work, dissipation, stored energy)";
-  s.keys.push_back(energy);
+  s.keys.push_back(io::bool_key(
+      "track_energy", d.track_energy,
+      "keep the energy budget (boundary work, dissipation, stored energy)"));
   return s;
 }
 

@@ -98,31 +98,10 @@ void visit(Ar& ar, EnergyBudget& e) {
 }
 template <class Ar>
 void visit(Ar& ar, model::Material& m) {
-  static_assert(sizeof(model::Material) == sizeof(std::string) + 20 * sizeof(double),
-                "Material changed: update the engine state format");
+  // The name, then model::material_fields() in order: a new Material field changes this
+  // layout (bump the engine state format).
   ar(m.name);
-  for (double* f : {&m.grain_density_kg_m3,
-                    &m.contact_modulus_pa,
-                    &m.stiffness_ratio,
-                    &m.friction_coefficient,
-                    &m.contact_damping_ratio,
-                    &m.local_damping,
-                    &m.bond_modulus_pa,
-                    &m.bond_radius_multiplier,
-                    &m.bond_normal_strength_mean_pa,
-                    &m.bond_normal_strength_sd_pa,
-                    &m.bond_shear_strength_mean_pa,
-                    &m.bond_shear_strength_sd_pa,
-                    &m.porosity,
-                    &m.coordination_number,
-                    &m.radius_ratio,
-                    &m.grain_diameter_min_m,
-                    &m.grain_diameter_max_m,
-                    &m.youngs_modulus_pa,
-                    &m.poisson_ratio,
-                    &m.bulk_density_kg_m3}) {
-    ar(*f);
-  }
+  for (const auto& field : model::material_fields()) ar(m.*field.field);
 }
 template <class Ar>
 void visit(Ar& ar, EngineOptions& o) {

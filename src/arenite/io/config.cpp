@@ -641,7 +641,7 @@ std::string did_you_mean(std::string_view word, const std::vector<std::string>& 
   return {};
 }
 
-KeySpec float_key(std::string name, std::optional<double> default_value, double min,
+KeySpec float_key(std::string name, std::optional<double> default_value, std::optional<double> min,
                   bool min_exclusive, std::optional<double> max, bool max_exclusive,
                   std::string description, bool required) {
   KeySpec k;

@@ -165,7 +165,7 @@ std::string did_you_mean(std::string_view word, const std::vector<std::string>& 
 /// Builders for one schema key each (a section's schema then reads one line per key).
 /// Numeric ranges: min/max with exclusivity; no default (std::nullopt) means the key has
 /// none (required or simply optional).
-KeySpec float_key(std::string name, std::optional<double> default_value, double min,
+KeySpec float_key(std::string name, std::optional<double> default_value, std::optional<double> min,
                   bool min_exclusive, std::optional<double> max, bool max_exclusive,
                   std::string description, bool required = false);
 KeySpec integer_key(std::string name, std::int64_t default_value, double min, double max,

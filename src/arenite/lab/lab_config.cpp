@@ -23,16 +23,9 @@ KeySpec number(std::string name, std::string description, std::optional<double> 
                bool min_exclusive = false, std::optional<double> max = {},
                bool max_exclusive = false, io::ConfigValue default_value = {},
                bool required = false) {
-  KeySpec k;
-  k.name = std::move(name);
-  k.type = ValueType::Float;
-  k.description = std::move(description);
-  k.min = min;
-  k.min_exclusive = min_exclusive;
-  k.max = max;
-  k.max_exclusive = max_exclusive;
+  KeySpec k = io::float_key(std::move(name), std::nullopt, min, min_exclusive, max,
+                            max_exclusive, std::move(description), required);
   k.default_value = std::move(default_value);
-  k.required = required;
   return k;
 }
 
@@ -44,23 +37,14 @@ KeySpec required_number(std::string name, std::string description, double min, b
 
 KeySpec text(std::string name, std::string description, io::ConfigValue default_value = {},
              bool required = false, std::vector<std::string> allowed = {}) {
-  KeySpec k;
-  k.name = std::move(name);
-  k.type = ValueType::String;
-  k.description = std::move(description);
+  KeySpec k = io::string_key(std::move(name), std::nullopt, std::move(allowed),
+                             std::move(description), required);
   k.default_value = std::move(default_value);
-  k.required = required;
-  k.allowed = std::move(allowed);
   return k;
 }
 
 KeySpec flag(std::string name, std::string description, bool default_value) {
-  KeySpec k;
-  k.name = std::move(name);
-  k.type = ValueType::Boolean;
-  k.description = std::move(description);
-  k.default_value = default_value;
-  return k;
+  return io::bool_key(std::move(name), default_value, std::move(description));
 }
 
 const std::vector<std::string> kSources = {"auto", "ultrasound_micromechanical",

@@ -5,26 +5,14 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <iterator>
 #include <stdexcept>
 
 namespace arenite::model {
 namespace {
 
 // One row per key: the file's name, the SI field, the factor from file unit to SI.
-struct MaterialKey {
-  const char* name;
-  double Material::*field;
-  double to_si;
-  double min;
-  bool min_exclusive;
-  double max;
-  bool max_exclusive;
-  const char* description;
-};
-
-constexpr double kInf = INFINITY;
-
-const MaterialKey kKeys[] = {
+const MaterialField kKeys[] = {
     {"grain_density_kg_m3", &Material::grain_density_kg_m3, 1.0, 100.0, false, 30000.0, false,
      "grain (solid) density, kg/m^3"},
     {"contact_modulus_gpa", &Material::contact_modulus_pa, 1e9, 1e-3, false, 2000.0, false,
@@ -65,6 +53,8 @@ const MaterialKey kKeys[] = {
     {"bulk_density_kg_m3", &Material::bulk_density_kg_m3, 1.0, 100.0, false, 30000.0, false,
      "measured bulk density, kg/m^3"},
 };
+static_assert(sizeof(Material) == sizeof(std::string) + std::size(kKeys) * sizeof(double),
+              "every numeric Material field has its row in kKeys");
 
 void require(bool ok, const char* field, double value, const char* allowed) {
   if (!ok) {
@@ -75,6 +65,8 @@ void require(bool ok, const char* field, double value, const char* allowed) {
 
 }  // namespace
 
+std::span<const MaterialField> material_fields() { return kKeys; }
+
 void Material::validate() const {
   for (const auto& k : kKeys) {
     const double v = this->*k.field / k.to_si;
@@ -84,7 +76,7 @@ void Material::validate() const {
       throw std::invalid_argument(fmt::format(
           "material: {} = {} is impossible (allowed: {} {} "
           "value {} {})",
-          k.name, v, k.min, k.min_exclusive ? "<" : "<=", k.max_exclusive ? "<" : "<=", k.max));
+          k.key, v, k.min, k.min_exclusive ? "<" : "<=", k.max_exclusive ? "<" : "<=", k.max));
     }
   }
   require(grain_diameter_max_m >= grain_diameter_min_m, "grain_diameter_max_um",
@@ -97,31 +89,20 @@ io::SectionSpec material_schema() {
   section.includable = true;
   section.description = "grain, contact and cement parameters (Table 1 defaults)";
   const Material defaults;
-  io::KeySpec name_key;
-  name_key.name = "name";
-  name_key.type = io::ValueType::String;
-  name_key.default_value = defaults.name;
-  name_key.description = "material name";
-  section.keys.push_back(name_key);
+  section.keys.push_back(io::string_key("name", defaults.name, {}, "material name"));
   for (const auto& k : kKeys) {
-    io::KeySpec spec;
-    spec.name = k.name;
-    spec.type = io::ValueType::Float;
-    spec.default_value = defaults.*k.field / k.to_si;
-    spec.min = k.min;
-    spec.min_exclusive = k.min_exclusive;
-    if (std::isfinite(k.max)) spec.max = k.max;
-    spec.max_exclusive = k.max_exclusive;
-    spec.description = k.description;
-    section.keys.push_back(spec);
+    section.keys.push_back(io::float_key(
+        k.key, defaults.*k.field / k.to_si, k.min, k.min_exclusive,
+        std::isfinite(k.max) ? std::optional<double>(k.max) : std::nullopt, k.max_exclusive,
+        k.description));
   }
   return section;
 }
 
 namespace {
-const MaterialKey& material_key(std::string_view key) {
+const MaterialField& material_key(std::string_view key) {
   for (const auto& k : kKeys)
-    if (key == k.name) return k;
+    if (key == k.key) return k;
   throw std::invalid_argument(fmt::format("material: no key '{}'", key));
 }
 }  // namespace
@@ -139,7 +120,7 @@ void set_material_key_value(Material& m, std::string_view key, double value) {
 Material material_from_config(const io::ConfigSection& section) {
   Material m;
   m.name = section.get_string("name");
-  for (const auto& k : kKeys) m.*k.field = section.get_float(k.name) * k.to_si;
+  for (const auto& k : kKeys) m.*k.field = section.get_float(k.key) * k.to_si;
   try {
     m.validate();
   } catch (const std::invalid_argument& e) {
@@ -172,7 +153,7 @@ std::string material_to_toml(const Material& m,
     // stays a TOML float.
     std::string v = fmt::format("{:.15g}", m.*k.field / k.to_si);
     if (v.find_first_of(".eEn") == std::string::npos) v += ".0";
-    line(k.name, v);
+    line(k.key, v);
   }
   return out;
 }

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <functional>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -24,7 +25,7 @@ struct Material {
   double contact_damping_ratio = 0.0;  ///< dashpot, fraction of critical
   double local_damping = 0.7;          ///< alpha, non-viscous (PFC)
   // parallel bond (Potyondy & Cundall 2004)
-  double bond_modulus_pa = 18.6e9;  ///< Ē in k̄n = Ē/(Ra+Rb)
+  double bond_modulus_pa = 18.6e9;      ///< Ē in k̄n = Ē/(Ra+Rb)
   double bond_radius_multiplier = 1.0;  ///< λ̄: R̄ = λ̄ min(Ra,Rb)
   double bond_normal_strength_mean_pa = 120e6;
   double bond_normal_strength_sd_pa = 10e6;
@@ -44,6 +45,24 @@ struct Material {
   void validate() const;
   static Material niger_delta_sandstone() { return Material{}; }
 };
+
+/// One numeric Material field: its [material] key (unit in the name), the SI member, the
+/// factor from the key's unit to SI, the allowed range and what it is.
+struct MaterialField {
+  const char* key;
+  double Material::*field;
+  double to_si;
+  double min;
+  bool min_exclusive;
+  double max;
+  bool max_exclusive;
+  const char* description;
+};
+/// Every numeric field of Material, once, in the order the schema lists them and every
+/// binary format (specimen.bin, engine state) stores them after the name. The schema,
+/// validation, TOML writing and both serialisations iterate this list; adding a field
+/// here changes those formats, so bump their versions.
+std::span<const MaterialField> material_fields();
 
 /// The [material] section: keys with units in their names, ranges, Table 1 defaults.
 io::SectionSpec material_schema();

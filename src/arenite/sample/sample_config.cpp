@@ -10,23 +10,12 @@ namespace arenite::sample {
 
 namespace {
 
+// Shorthand over the io builders for this section's numeric keys.
 io::KeySpec num(const char* name, double def, double lo, bool lo_ex, double hi, bool hi_ex,
                 const char* desc, bool integer = false, bool with_default = true) {
-  io::KeySpec k;
-  k.name = name;
-  k.type = integer ? io::ValueType::Integer : io::ValueType::Float;
-  if (with_default) {
-    if (integer)
-      k.default_value = static_cast<std::int64_t>(def);
-    else
-      k.default_value = def;
-  }
-  k.min = lo;
-  k.min_exclusive = lo_ex;
-  k.max = hi;
-  k.max_exclusive = hi_ex;
-  k.description = desc;
-  return k;
+  if (integer) return io::integer_key(name, static_cast<std::int64_t>(def), lo, hi, desc);
+  return io::float_key(name, with_default ? std::optional<double>(def) : std::nullopt, lo, lo_ex,
+                       hi, hi_ex, desc);
 }
 
 }  // namespace
@@ -85,34 +74,20 @@ io::SectionSpec sample_schema() {
       "radius_ratio", 1.66, 1, false, 10, false,
       "grain radius ratio: largest / smallest equivalent-volume radius (default: the material's)",
       false, false));
-  {
-    io::KeySpec k;
-    k.name = "cementation";
-    k.type = io::ValueType::String;
-    k.default_value = std::string(to_string(d.cementation));
-    k.allowed = {"overlap", "overgrowth"};
-    k.description =
-        "how the jammed grains reach the porosity: overlap (spheres inflated into their "
-        "neighbours, the overlaps are the cement, contacts force-free from their reference "
-        "overlaps) or overgrowth (members grown into the pores: a diagnostic, the grains "
-        "interlock)";
-    s.keys.push_back(k);
-  }
+  s.keys.push_back(io::string_key(
+      "cementation", std::string(to_string(d.cementation)), {"overlap", "overgrowth"},
+      "how the jammed grains reach the porosity: overlap (spheres inflated into their "
+      "neighbours, the overlaps are the cement, contacts force-free from their reference "
+      "overlaps) or overgrowth (members grown into the pores: a diagnostic, the grains "
+      "interlock)"));
   s.keys.push_back(num("bond_installation_gap_fraction", d.bond_installation_gap_fraction, 0, false,
                        0.5, false,
                        "overlap: grain pairs within this gap are bonded besides the overlapping "
                        "ones, fraction of the mean sphere radius"));
-  {
-    io::KeySpec k;
-    k.name = "bond_radius";
-    k.type = io::ValueType::String;
-    k.default_value = std::string(to_string(d.bond_radius));
-    k.allowed = {"smaller_sphere", "neck"};
-    k.description =
-        "overlap: bond radius = bond_radius_multiplier x (the smaller sphere's radius, or the "
-        "neck radius of the overlap lens; neck bonds only overlapping pairs)";
-    s.keys.push_back(k);
-  }
+  s.keys.push_back(io::string_key(
+      "bond_radius", std::string(to_string(d.bond_radius)), {"smaller_sphere", "neck"},
+      "overlap: bond radius = bond_radius_multiplier x (the smaller sphere's radius, or the "
+      "neck radius of the overlap lens; neck bonds only overlapping pairs)"));
   s.keys.push_back(num("max_spheres_per_grain", d.max_spheres_per_grain, 1, false, 24, false,
                        "overgrowth: most overlapping spheres a grain may grow to", true));
   s.keys.push_back(num("min_member_radius_fraction", d.min_member_radius_fraction, 0.2, false, 1,
@@ -127,14 +102,9 @@ io::SectionSpec sample_schema() {
   s.keys.push_back(
       num("max_gap_fraction", d.max_gap_fraction, 0, false, 1, false,
           "overgrowth: largest bond gap tolerance, fraction of the mean sphere radius"));
-  io::KeySpec mix;
-  mix.name = "clump_mix";
-  mix.type = io::ValueType::String;
-  mix.default_value = std::string("auto");
-  mix.allowed = {"auto", "table"};
-  mix.description =
-      "auto: the builder grows clumps to reach the targets; table: use [sample.clump_mix]";
-  s.keys.push_back(mix);
+  s.keys.push_back(io::string_key(
+      "clump_mix", std::string("auto"), {"auto", "table"},
+      "auto: the builder grows clumps to reach the targets; table: use [sample.clump_mix]"));
   return s;
 }
 

@@ -124,30 +124,11 @@ class Reader {
   std::string file_;
 };
 
-// Material fields in a fixed order (the name first). Adding a field to Material means
-// adding it here and bumping kFormatVersion.
+// Material fields in model::material_fields() order (the name first). Adding a field to
+// Material changes this layout: bump kFormatVersion.
 template <class F>
 void for_each_material_field(model::Material& m, F&& f) {
-  f(m.grain_density_kg_m3);
-  f(m.contact_modulus_pa);
-  f(m.stiffness_ratio);
-  f(m.friction_coefficient);
-  f(m.contact_damping_ratio);
-  f(m.local_damping);
-  f(m.bond_modulus_pa);
-  f(m.bond_radius_multiplier);
-  f(m.bond_normal_strength_mean_pa);
-  f(m.bond_normal_strength_sd_pa);
-  f(m.bond_shear_strength_mean_pa);
-  f(m.bond_shear_strength_sd_pa);
-  f(m.porosity);
-  f(m.coordination_number);
-  f(m.radius_ratio);
-  f(m.grain_diameter_min_m);
-  f(m.grain_diameter_max_m);
-  f(m.youngs_modulus_pa);
-  f(m.poisson_ratio);
-  f(m.bulk_density_kg_m3);
+  for (const auto& field : model::material_fields()) f(m.*field.field);
 }
 
 void write_geometry(Writer& w, const SpecimenGeometry& g) {
