@@ -27,9 +27,9 @@ io::SectionSpec engine_schema() {
       "overlap / smaller radius that stops the run as unstable");
   num("check_every_steps", d.check_every_steps, 1, false, 1e9, false,
       "instability checks every N steps", io::ValueType::Integer);
-  s.keys.push_back(io::bool_key(
-      "track_energy", d.track_energy,
-      "keep the energy budget (boundary work, dissipation, stored energy)"));
+  s.keys.push_back(
+      io::bool_key("track_energy", d.track_energy,
+                   "keep the energy budget (boundary work, dissipation, stored energy)"));
   return s;
 }
 

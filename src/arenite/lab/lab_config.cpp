@@ -23,8 +23,8 @@ KeySpec number(std::string name, std::string description, std::optional<double> 
                bool min_exclusive = false, std::optional<double> max = {},
                bool max_exclusive = false, io::ConfigValue default_value = {},
                bool required = false) {
-  KeySpec k = io::float_key(std::move(name), std::nullopt, min, min_exclusive, max,
-                            max_exclusive, std::move(description), required);
+  KeySpec k = io::float_key(std::move(name), std::nullopt, min, min_exclusive, max, max_exclusive,
+                            std::move(description), required);
   k.default_value = std::move(default_value);
   return k;
 }

@@ -65,7 +65,9 @@ void require(bool ok, const char* field, double value, const char* allowed) {
 
 }  // namespace
 
-std::span<const MaterialField> material_fields() { return kKeys; }
+std::span<const MaterialField> material_fields() {
+  return kKeys;
+}
 
 void Material::validate() const {
   for (const auto& k : kKeys) {
@@ -91,10 +93,10 @@ io::SectionSpec material_schema() {
   const Material defaults;
   section.keys.push_back(io::string_key("name", defaults.name, {}, "material name"));
   for (const auto& k : kKeys) {
-    section.keys.push_back(io::float_key(
-        k.key, defaults.*k.field / k.to_si, k.min, k.min_exclusive,
-        std::isfinite(k.max) ? std::optional<double>(k.max) : std::nullopt, k.max_exclusive,
-        k.description));
+    section.keys.push_back(
+        io::float_key(k.key, defaults.*k.field / k.to_si, k.min, k.min_exclusive,
+                      std::isfinite(k.max) ? std::optional<double>(k.max) : std::nullopt,
+                      k.max_exclusive, k.description));
   }
   return section;
 }
