@@ -7,12 +7,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <fstream>
 #include <map>
 #include <stdexcept>
+#include <thread>
 
 extern char** environ;
 
@@ -108,18 +110,33 @@ SimulationOutcome collect(const SimulationJob& job, int status, double wall_s) {
 
 std::vector<SimulationOutcome> run_simulations(
     const fs::path& exe, const std::vector<SimulationJob>& jobs, int parallel,
-    const std::function<void(std::size_t, const SimulationOutcome&)>& on_done) {
+    const std::function<void(std::size_t, const SimulationOutcome&)>& on_done,
+    const PoolProgress& progress) {
   if (parallel < 1) throw std::invalid_argument("run_simulations: parallel must be >= 1");
   const auto env = child_environment();
   std::vector<SimulationOutcome> out(jobs.size());
   std::map<pid_t, std::pair<std::size_t, Clock::time_point>> running;
   std::size_t next = 0;
+  auto last_progress = Clock::now();
+  // Polls (WNOHANG, 0.2 s) so that the progress hook runs while every job is still busy.
   auto reap_one = [&] {
     int status = 0;
     pid_t pid = -1;
-    do {
-      pid = waitpid(-1, &status, 0);
-    } while (pid < 0 && errno == EINTR);
+    for (;;) {
+      pid = waitpid(-1, &status, WNOHANG);
+      if (pid < 0 && errno == EINTR) continue;
+      if (pid != 0) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      if (progress.on_wait && Clock::now() - last_progress >= progress.every) {
+        last_progress = Clock::now();
+        std::vector<std::pair<Clock::time_point, std::size_t>> by_start;
+        for (const auto& [p, info] : running) by_start.push_back({info.second, info.first});
+        std::sort(by_start.begin(), by_start.end());
+        std::vector<std::size_t> ids;
+        for (const auto& [t, i] : by_start) ids.push_back(i);
+        progress.on_wait(ids);
+      }
+    }
     if (pid < 0) throw std::runtime_error(fmt::format("waitpid: {}", std::strerror(errno)));
     auto it = running.find(pid);
     if (it == running.end()) return;  // not ours
@@ -133,6 +150,7 @@ std::vector<SimulationOutcome> run_simulations(
       while (next < jobs.size() && static_cast<int>(running.size()) < parallel) {
         fs::create_directories(jobs[next].log_file.parent_path());
         running[spawn(exe, jobs[next], env)] = {next, Clock::now()};
+        if (progress.on_start) progress.on_start(next);
         ++next;
       }
       reap_one();

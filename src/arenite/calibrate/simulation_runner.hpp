@@ -1,4 +1,5 @@
-// calibrate/simulation_runner.hpp — independent `arenite run` processes, several at a time.
+// calibrate/simulation_runner.hpp — independent `arenite run` processes, several at a time:
+// the one process pool of `arenite calibrate` and `arenite reproduce`.
 //
 // Promise: run_simulations starts each job as its own process (posix_spawn of `exe` with
 // `run CONFIG --out DIR --threads 1 --set ...`, OMP_NUM_THREADS=1 in its environment,
@@ -8,6 +9,7 @@
 // command-line interface and its summary.json, never on the specimen or engine code.
 #pragma once
 
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -37,10 +39,20 @@ std::filesystem::path self_executable();
 /// The argument vector of one job (without argv[0]).
 std::vector<std::string> simulation_arguments(const SimulationJob& job);
 
-/// Runs the jobs, at most `parallel` at once; `on_done(i, outcome)` is called as each
-/// finishes (in completion order). Throws std::runtime_error when a process cannot start.
+/// Optional hooks for progress lines: `on_start(i)` as job i starts; `on_wait(running)`
+/// every `every` while jobs run, with the indices of the running ones (start order).
+struct PoolProgress {
+  std::function<void(std::size_t)> on_start;
+  std::function<void(const std::vector<std::size_t>&)> on_wait;
+  std::chrono::milliseconds every{30000};
+};
+
+/// Runs the jobs in their order, at most `parallel` at once; `on_done(i, outcome)` is
+/// called as each finishes (in completion order). Throws std::runtime_error when a process
+/// cannot start (the running ones are then stopped).
 std::vector<SimulationOutcome> run_simulations(
     const std::filesystem::path& exe, const std::vector<SimulationJob>& jobs, int parallel,
-    const std::function<void(std::size_t, const SimulationOutcome&)>& on_done = {});
+    const std::function<void(std::size_t, const SimulationOutcome&)>& on_done = {},
+    const PoolProgress& progress = {});
 
 }  // namespace arenite::calibrate

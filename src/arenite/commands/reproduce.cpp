@@ -10,12 +10,9 @@
 // passes builder keys, --specimen DIR reuses a saved specimen. Runs start longest first;
 // a progress line every 30 s names each running run's state; the report gives wall and
 // CPU time with the machine's load.
-#include <fcntl.h>
 #include <fmt/format.h>
 #include <omp.h>
-#include <spawn.h>
 #include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -31,9 +28,9 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
+#include "arenite/calibrate/simulation_runner.hpp"
 #include "arenite/commands/commands.hpp"
 #include "arenite/io/atomic_file.hpp"
 #include "arenite/io/config.hpp"
@@ -46,8 +43,6 @@
 #include "arenite/report/lab_test_plots.hpp"
 #include "arenite/report/reproduce_report.hpp"
 #include "arenite/sample/specimen.hpp"
-
-extern char** environ;
 
 namespace arenite::commands {
 namespace fs = std::filesystem;
@@ -63,26 +58,9 @@ struct Job {
   std::string name, kind;
   double k = 2.5, sigma3 = 0.0;
   fs::path dir;
-  pid_t pid = -1;
   int rc = -1;
+  nlohmann::json summary;  ///< DIR/summary.json, null when the run wrote none
 };
-
-pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int err = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (err != 0)
-    throw std::runtime_error(
-        fmt::format("reproduce: cannot start {}: {}", args[0], std::strerror(err)));
-  return pid;
-}
 
 /// How often reproduce prints where its running runs are.
 constexpr auto kProgressEvery = std::chrono::seconds(30);
@@ -152,12 +130,10 @@ CommandResult reproduce(const ReproduceRequest& o) {
              (out / "specimen").string());
   std::vector<Job> jobs;
   for (const double k : {2.5, 1.0}) {
-    jobs.push_back({fmt::format("ucs_K{:g}", k), "ucs", k, 0.0, {}, -1, -1});
+    jobs.push_back({fmt::format("ucs_K{:g}", k), "ucs", k, 0.0, {}, -1, {}});
     for (const double s3 : {5.0, 10.0, 15.0, 20.0})
-      jobs.push_back({fmt::format("triaxial_{:g}MPa_K{:g}", s3, k), "triaxial", k, s3, {}, -1, -1});
+      jobs.push_back({fmt::format("triaxial_{:g}MPa_K{:g}", s3, k), "triaxial", k, s3, {}, -1, {}});
   }
-  // "/proc/self/exe" itself for the command line (calibrate/simulation_runner.hpp)
-  const std::string self = o.executable.empty() ? "/proc/self/exe" : o.executable.string();
   std::deque<std::size_t> queue;
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     auto& j = jobs[i];
@@ -185,48 +161,45 @@ CommandResult reproduce(const ReproduceRequest& o) {
     const auto key = [&](const Job& j) { return std::pair{-j.sigma3, j.k}; };
     return key(jobs[a]) < key(jobs[b]);
   });
-  std::map<pid_t, std::size_t> running;
+  // the one process pool (calibrate/simulation_runner): `arenite run CONFIG --out DIR
+  // --threads 1`, one OpenMP thread per process, at most --jobs at once
+  std::vector<calibrate::SimulationJob> pool_jobs;
+  for (const std::size_t i : queue) {
+    const auto& j = jobs[i];
+    pool_jobs.push_back(
+        {j.name, out / "runs" / (j.name + ".toml"), {}, j.dir, out / "runs" / (j.name + ".log")});
+  }
   std::size_t done = 0;
-  auto last_progress = std::chrono::steady_clock::now();
-  while (!queue.empty() || !running.empty()) {
-    while (!queue.empty() && static_cast<int>(running.size()) < o.jobs) {
-      auto& j = jobs[queue.front()];
-      j.pid = spawn({self, "run", (out / "runs" / (j.name + ".toml")).string(), "--out",
-                     j.dir.string(), "--threads", "1"},
-                    out / "runs" / (j.name + ".log"));
-      fmt::print("  started {}\n", j.name);
-      std::fflush(stdout);
-      running[j.pid] = queue.front();
-      queue.pop_front();
-    }
-    int status = 0;
-    const pid_t pid = waitpid(-1, &status, WNOHANG);
-    if (pid < 0) break;
-    if (pid == 0) {  // still running: a progress line now and then
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
-      const auto now = std::chrono::steady_clock::now();
-      if (now - last_progress >= kProgressEvery) {
-        last_progress = now;
-        std::string line =
-            fmt::format("  [{:.1f} min] {}/{} runs done;",
-                        std::chrono::duration<double>(now - t0).count() / 60.0, done, jobs.size());
-        for (const auto& [p, idx] : running)
-          line += fmt::format(" {}: {};", jobs[idx].name,
-                              last_progress_line(out / "runs" / (jobs[idx].name + ".log")));
-        line.pop_back();
-        fmt::print("{}\n", line);
-        std::fflush(stdout);
-      }
-      continue;
-    }
-    auto it = running.find(pid);
-    if (it == running.end()) continue;
-    auto& j = jobs[it->second];
-    j.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-    ++done;
-    fmt::print("  finished {} (exit {}), {}/{} done\n", j.name, j.rc, done, jobs.size());
+  calibrate::PoolProgress progress;
+  progress.every = kProgressEvery;
+  progress.on_start = [&](std::size_t q) {
+    fmt::print("  started {}\n", pool_jobs[q].label);
     std::fflush(stdout);
-    running.erase(it);
+  };
+  progress.on_wait = [&](const std::vector<std::size_t>& running) {
+    std::string line = fmt::format(
+        "  [{:.1f} min] {}/{} runs done;",
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60.0, done,
+        jobs.size());
+    for (const std::size_t q : running)
+      line +=
+          fmt::format(" {}: {};", pool_jobs[q].label, last_progress_line(pool_jobs[q].log_file));
+    line.pop_back();
+    fmt::print("{}\n", line);
+    std::fflush(stdout);
+  };
+  const auto outcomes = calibrate::run_simulations(
+      o.executable.empty() ? calibrate::self_executable() : o.executable, pool_jobs, o.jobs,
+      [&](std::size_t q, const calibrate::SimulationOutcome& r) {
+        ++done;
+        fmt::print("  finished {} (exit {}), {}/{} done\n", pool_jobs[q].label, r.exit_code, done,
+                   jobs.size());
+        std::fflush(stdout);
+      },
+      progress);
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    jobs[queue[q]].rc = outcomes[q].exit_code;
+    jobs[queue[q]].summary = outcomes[q].summary;
   }
   // collect
   std::vector<report::ReproduceRun> rows;
@@ -238,9 +211,8 @@ CommandResult reproduce(const ReproduceRequest& o) {
     r.stiffness_ratio = j.k;
     r.confining_pressure_mpa = j.sigma3;
     r.status = j.rc == 0 ? "ok" : fmt::format("failed (exit {}, see runs/{}.log)", j.rc, j.name);
-    if (j.rc == 0 && fs::exists(j.dir / "summary.json")) {
-      std::ifstream in(j.dir / "summary.json");
-      const auto s = nlohmann::json::parse(in);
+    if (j.rc == 0 && j.summary.is_object()) {
+      const auto& s = j.summary;
       const auto& res = s["results"];
       r.peak_axial_stress_mpa = opt(res, "peak_axial_stress_mpa");
       r.peak_deviator_stress_mpa = opt(res, "peak_deviator_stress_mpa");
