@@ -17,7 +17,7 @@
 
 #include "arenite/calibrate/calibration.hpp"
 #include "arenite/commands/commands.hpp"
-#include "arenite/engine/engine_config.hpp"
+#include "arenite/commands/sample_inputs.hpp"
 #include "arenite/io/config.hpp"
 #include "arenite/io/errors.hpp"
 #include "arenite/io/input_file.hpp"
@@ -107,25 +107,13 @@ CheckResult check(const CheckRequest& o) {
         in.material.name);
     effective = in.config_toml;
   } else if (kind == "sample") {
-    io::Schema schema;
-    schema.sections.push_back(model::material_schema());
-    schema.add(sample::sample_config_schema());
-    schema.sections.push_back(engine::engine_schema());
-    const io::Config cfg = io::Config::load(file, schema, o.overrides);
-    const model::Material material = cfg.has_section("material")
-                                         ? model::material_from_config(cfg.section("material"))
-                                         : model::Material::niger_delta_sandstone();
-    try {
-      material.validate();
-    } catch (const std::invalid_argument& e) {
-      throw InputError(fmt::format("{}: [material]: {}", file.string(), e.what()));
-    }
-    const auto so = sample::sample_options_from_config(cfg, material);
+    const auto in = read_sample_inputs(file, o.overrides);
+    const auto& so = in.options;
     description = fmt::format(
         "an `arenite sample` configuration: {} grains in a {}, porosity {:.3f}, coordination "
         "{:.2f}",
         so.grains, so.geometry->describe(), so.target_porosity, so.target_coordination_number);
-    effective = cfg.to_toml();
+    effective = in.config.to_toml();
   } else if (kind == "lab") {
     const auto in = lab::read_lab_input(file, o.overrides);
     (void)in;
@@ -142,12 +130,7 @@ CheckResult check(const CheckRequest& o) {
     io::Schema schema;
     schema.sections.push_back(model::material_schema());
     const io::Config cfg = io::Config::load(file, schema, o.overrides);
-    const model::Material material = model::material_from_config(cfg.section("material"));
-    try {
-      material.validate();
-    } catch (const std::invalid_argument& e) {
-      throw InputError(fmt::format("{}: [material]: {}", file.string(), e.what()));
-    }
+    const model::Material material = material_of(cfg, file);
     description = fmt::format("a material file: \"{}\", K = {:g}, porosity {:g}", material.name,
                               material.stiffness_ratio, material.porosity);
     effective = cfg.to_toml();

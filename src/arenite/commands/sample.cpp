@@ -13,8 +13,7 @@
 #include <limits>
 
 #include "arenite/commands/commands.hpp"
-#include "arenite/engine/engine_config.hpp"
-#include "arenite/io/config.hpp"
+#include "arenite/commands/sample_inputs.hpp"
 #include "arenite/io/errors.hpp"
 #include "arenite/io/output_dir.hpp"
 #include "arenite/lab_tests/resource_guard.hpp"
@@ -27,21 +26,9 @@ namespace arenite::commands {
 
 nlohmann::json sample(const SampleRequest& o) {
   io::check_output_dir(o.out_dir, "--out");  // before any work
-  io::Schema schema;
-  io::SectionSpec mat = model::material_schema();
-  schema.sections.push_back(mat);
-  schema.add(sample::sample_config_schema());
-  schema.sections.push_back(engine::engine_schema());
-  const io::Config cfg = io::Config::load(o.config, schema, o.overrides);
-  const model::Material material = cfg.has_section("material")
-                                       ? model::material_from_config(cfg.section("material"))
-                                       : model::Material::niger_delta_sandstone();
-  try {
-    material.validate();
-  } catch (const std::invalid_argument& e) {
-    throw InputError(fmt::format("{}: {}", o.config, e.what()));
-  }
-  sample::SampleOptions so = sample::sample_options_from_config(cfg, material);
+  auto inputs = read_sample_inputs(o.config, o.overrides);
+  const model::Material& material = inputs.material;
+  sample::SampleOptions& so = inputs.options;
   if (o.threads > 0) {
     so.threads = o.threads;
     omp_set_num_threads(o.threads);

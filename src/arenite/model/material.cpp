@@ -59,7 +59,7 @@ static_assert(sizeof(Material) == sizeof(std::string) + std::size(kKeys) * sizeo
 void require(bool ok, const char* field, double value, const char* allowed) {
   if (!ok) {
     throw std::invalid_argument(
-        fmt::format("material: {} = {} is impossible (allowed: {})", field, value, allowed));
+        fmt::format("material: {} = {:.12g} is impossible (allowed: {})", field, value, allowed));
   }
 }
 
