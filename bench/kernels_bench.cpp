@@ -54,10 +54,11 @@ void BM_BondKernel(benchmark::State& state) {
 BENCHMARK(BM_BondKernel);
 
 std::unique_ptr<arenite::engine::Simulation> make_block(std::size_t grains) {
-  auto sim = std::make_unique<arenite::engine::Simulation>(arenite::model::Material{});
+  const arenite::model::Material material;
   arenite::sample::LatticePackOptions o;
   o.grains = grains;
-  arenite::sample::build_lattice_pack(*sim, o);
+  auto sim = std::make_unique<arenite::engine::Simulation>(
+      arenite::sample::lattice_pack_specimen(material, o).make_simulation(material, {}));
   sim->step();
   return sim;
 }

@@ -38,14 +38,14 @@ int run_bench(const BenchOptions& o) {
   engine::EngineOptions eo;
   eo.threads = o.threads;
   auto t0 = std::chrono::steady_clock::now();
-  engine::Simulation sim(mat, eo);
   sample::LatticePackOptions po;
   po.grains = o.grains;
   po.radius_min_m = 0.5e-3;
   po.radius_ratio = mat.radius_ratio;
   po.coordination_number = mat.coordination_number;
   po.seed = o.seed;
-  const auto info = sample::build_lattice_pack(sim, po);
+  sample::LatticePackInfo info;
+  engine::Simulation sim = sample::lattice_pack_specimen(mat, po, &info).make_simulation(mat, eo);
   model::PlaneWall bottom, top;
   bottom.name = "bottom";
   bottom.point = Vec3(0, 0, info.lo.z());

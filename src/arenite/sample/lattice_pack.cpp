@@ -31,7 +31,8 @@ double standard_normal(std::uint64_t& state) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
 }
 
-LatticePackInfo build_lattice_pack(engine::Simulation& sim, const LatticePackOptions& opt) {
+Specimen lattice_pack_specimen(const model::Material& mat, const LatticePackOptions& opt,
+                               LatticePackInfo* info_out) {
   if (opt.grains < 2) throw std::invalid_argument("lattice pack: need at least 2 grains");
   if (!(opt.radius_min_m > 0.0))
     throw std::invalid_argument("lattice pack: radius_min_m must be > 0");
@@ -42,7 +43,6 @@ LatticePackInfo build_lattice_pack(engine::Simulation& sim, const LatticePackOpt
   if (!(opt.coordination_number > 0.0 && opt.coordination_number <= 12.0)) {
     throw std::invalid_argument("lattice pack: coordination_number must be in (0, 12]");
   }
-  const auto& mat = sim.material();
   std::uint64_t rng = opt.seed * 0x2545F4914F6CDD1DULL + 1;
   // nearest-neighbour distance = r_min + r_max: a large and a small sphere just touch
   const double d = (1.0 + opt.radius_ratio) * opt.radius_min_m * opt.spacing_factor;
@@ -53,7 +53,6 @@ LatticePackInfo build_lattice_pack(engine::Simulation& sim, const LatticePackOpt
   const std::size_t nx = cells, ny = cells;
   const std::size_t nz = (opt.grains + 4 * nx * ny - 1) / (4 * nx * ny);
   static const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  std::vector<std::uint32_t> sphere_of;
   std::vector<Vec3> centres;
   std::vector<double> radii;
   for (std::size_t k = 0; k < nz && centres.size() < opt.grains; ++k)
@@ -103,13 +102,15 @@ LatticePackInfo build_lattice_pack(engine::Simulation& sim, const LatticePackOpt
       radii[g] = std::min(radii[g], (centres[j] - centres[g]).norm() - radii[j]);
   }
   for (auto& p : pairs) p.gap = (centres[p.b] - centres[p.a]).norm() - radii[p.a] - radii[p.b];
+  Specimen spec;
+  spec.material = mat;
+  spec.stats.seed = opt.seed;
   LatticePackInfo info;
   info.lo = Vec3::Constant(1e300);
   info.hi = Vec3::Constant(-1e300);
   for (std::size_t g = 0; g < centres.size(); ++g) {
-    const auto id =
-        sim.add_grain(engine::sphere_grain(centres[g], radii[g], mat.grain_density_kg_m3));
-    sphere_of.push_back(sim.grain_first_sphere(id));
+    // one sphere per grain: grain g is sphere g, the index the bonds name
+    spec.grains.push_back(engine::sphere_grain(centres[g], radii[g], mat.grain_density_kg_m3));
     info.lo = info.lo.cwiseMin(centres[g] - Vec3::Constant(radii[g]));
     info.hi = info.hi.cwiseMax(centres[g] + Vec3::Constant(radii[g]));
   }
@@ -120,15 +121,20 @@ LatticePackInfo build_lattice_pack(engine::Simulation& sim, const LatticePackOpt
       std::llround(opt.coordination_number * static_cast<double>(centres.size()) / 2.0));
   const std::size_t nb = std::min(wanted, pairs.size());
   for (std::size_t k = 0; k < nb; ++k) {
-    const double sc = std::max(1e3, mat.bond_normal_strength_mean_pa +
-                                        mat.bond_normal_strength_sd_pa * standard_normal(rng));
-    const double tc = std::max(1e3, mat.bond_shear_strength_mean_pa +
-                                        mat.bond_shear_strength_sd_pa * standard_normal(rng));
-    sim.add_bond(sphere_of[pairs[k].a], sphere_of[pairs[k].b], sc, tc);
+    SpecimenBond b;
+    b.sphere_a = pairs[k].a;
+    b.sphere_b = pairs[k].b;
+    b.normal_strength_deviate = standard_normal(rng);  // normal first, then shear: the
+    b.shear_strength_deviate = standard_normal(rng);   // sequence of every earlier version
+    spec.bonds.push_back(b);
   }
   info.bonds = nb;
   info.coordination_number = 2.0 * static_cast<double>(nb) / static_cast<double>(centres.size());
-  return info;
+  spec.stats.grains = spec.stats.spheres = centres.size();
+  spec.stats.bonds = nb;
+  spec.stats.coordination_number = info.coordination_number;
+  if (info_out) *info_out = info;
+  return spec;
 }
 
 }  // namespace arenite::sample

@@ -5,14 +5,17 @@
 // they would overlap a neighbour (so none overlaps and many nearly touch), the block's
 // base at z ≈ 0; the pairs with the smallest gaps are bonded until the average
 // coordination number (2·bonds/grains) reaches the target (at most 12, the FCC neighbour
-// count), with strengths drawn from the material's normal distributions. Reproducible
-// from the seed. This is not the specimen builder (sample/builder): its structure is a
-// lattice; it serves benchmarks and tests that need a quick bonded block.
+// count), with strength deviates for the material's normal distributions. Reproducible
+// from the seed. The block is a Specimen, so Specimen::make_simulation (the one way from a
+// specimen to an engine state) sets its strengths and bond radii. This is not the specimen
+// builder (sample/builder): its structure is a lattice; it serves benchmarks and tests
+// that need a quick bonded block.
 #pragma once
 
 #include <cstdint>
 
-#include "arenite/engine/simulation.hpp"
+#include "arenite/model/material.hpp"
+#include "arenite/sample/specimen.hpp"
 
 namespace arenite::sample {
 
@@ -31,8 +34,11 @@ struct LatticePackInfo {
   double coordination_number = 0.0;
 };
 
-/// Adds the grains and bonds to `sim`. Throws std::invalid_argument for impossible options.
-LatticePackInfo build_lattice_pack(engine::Simulation& sim, const LatticePackOptions& opt);
+/// The block for `material` (no geometry: its walls are the caller's); `info`, when given,
+/// receives its bounding box and bond count. Throws std::invalid_argument for impossible
+/// options.
+Specimen lattice_pack_specimen(const model::Material& material, const LatticePackOptions& opt,
+                               LatticePackInfo* info = nullptr);
 
 /// Normal deviate from a 64-bit generator, independent of the standard library's
 /// distribution implementations (Box–Muller on 53-bit uniforms), for reproducible strengths.
