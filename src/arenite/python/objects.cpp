@@ -383,8 +383,10 @@ void bind_simulation(py::module_& m) {
              return std::make_unique<Sim>(s, mat, o);
            }),
            py::arg("specimen"), py::arg("material") = py::none(), py::arg("threads") = 1,
-           py::arg("timestep_safety") = 0.3, py::arg("fixed_timestep_s") = 0.0,
-           py::arg("track_energy") = true)
+           // the engine's own defaults ([engine] in a config file), not copies of them
+           py::arg("timestep_safety") = engine::EngineOptions{}.timestep_safety,
+           py::arg("fixed_timestep_s") = engine::EngineOptions{}.fixed_timestep_s,
+           py::arg("track_energy") = engine::EngineOptions{}.track_energy)
       .def("step", &step, py::arg("n") = 1, py::arg("callback") = py::none(), py::arg("every") = 0,
            "Advance n steps (GIL released); callback(sim) every `every` steps, False stops")
       .def_property_readonly("time", [](const Sim& s) { return s.sim.time(); })
