@@ -14,6 +14,14 @@
 
 #include "arenite/math/vec.hpp"
 
+// Instantiated for the four-lane vector type (engine/bond_kernel4.hpp), these templates
+// pass and return 32-byte vectors by value; without AVX GCC notes that this ABI changed
+// (GCC 4.6). They are inline code of one translation unit, never an interface.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
 namespace arenite::physics {
 
 template <class T>
@@ -63,3 +71,7 @@ struct LaneMath<double> {
 };
 
 }  // namespace arenite::physics
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif

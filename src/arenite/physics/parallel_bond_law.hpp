@@ -23,6 +23,14 @@
 #include "arenite/model/material.hpp"
 #include "arenite/physics/lanes.hpp"
 
+// Instantiated for the four-lane vector type (engine/bond_kernel4.hpp), these templates
+// pass and return 32-byte vectors by value; without AVX GCC notes that this ABI changed
+// (GCC 4.6). They are inline code of one translation unit, never an interface.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
 namespace arenite::physics {
 
 inline constexpr double kPi = 3.14159265358979323846;
@@ -229,3 +237,7 @@ inline Vec3 bond_moment_on_a(const BondState& st, const Vec3& n) {
 }
 
 }  // namespace arenite::physics
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
