@@ -43,9 +43,9 @@ stiffness_ratio = 2.5
 packing = "lattice"
 grains = 250
 seed = 5
-block_width_mm = 30.0
+width_mm = 30.0
 block_height_mm = 30.0
-block_thickness_mm = 8.0
+thickness_mm = 8.0
 notch_depth_mm = 5.0
 [test]
 type = "vnotch"
@@ -162,13 +162,13 @@ TEST(VNotchSpecimen, SavedVNotchSpecimenIsUsedAndOtherKindsRefused) {
       cfg, {"test.specimen_dir=\"" + (scratch() / "saved_vnotch").string() + "\""});
   ASSERT_EQ(in.test_type, "vnotch");
   const auto loaded = al::make_specimen(in);
-  EXPECT_EQ(loaded.geometry->kind(), "v_notch_block");
+  EXPECT_EQ(loaded.geometry->kind(), "vnotch");
   EXPECT_EQ(loaded.grains.size(), vn.grains.size());
   in.specimen_dir = (scratch() / "saved_cylinder").string();
   try {
     al::make_specimen(in);
     FAIL() << "a cylinder specimen was accepted for the V-notch test";
   } catch (const arenite::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("v_notch_block"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("vnotch specimen"), std::string::npos) << e.what();
   }
 }

@@ -331,7 +331,7 @@ TEST(SampleConfig, KeysScriptsRelyOnAndMaterialDefaults) {
   EXPECT_THROW(io::Config::parse("[sample]\ntarget_porosity = 1.5\n", "t.toml", schema),
                InputError);
   const auto v = io::Config::parse("[sample]\ngeometry = \"vnotch\"\n", "t.toml", schema);
-  EXPECT_EQ(sample_options_from_config(v, m).geometry->kind(), "v_notch_block");
+  EXPECT_EQ(sample_options_from_config(v, m).geometry->kind(), "vnotch");
 }
 
 }  // namespace

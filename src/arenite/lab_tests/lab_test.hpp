@@ -117,6 +117,9 @@ class LabTest {
 struct LabTestType {
   std::string_view type;         ///< test.type, e.g. "ucs"
   std::string_view description;  ///< one line for the schema's help
+  /// The sample.geometry word of the specimen it loads ("cylinder", "vnotch"; "" = any):
+  /// a config that sets sample.geometry to another is refused.
+  std::string_view specimen_geometry;
   /// Keys this test adds to [test] and [sample] (the run schema is the union over every
   /// registered test; a key two tests share is declared once, by the first row).
   std::vector<io::KeySpec> (*test_keys)() = nullptr;

@@ -93,51 +93,29 @@ io::SectionSpec output_schema() {
 
 namespace {
 
-/// The run's own [sample] keys: packing, grains, the cylinder, the seed, the V-notch block.
-std::vector<io::KeySpec> run_own_sample_keys() {
-  std::vector<io::KeySpec> keys = {
-      io::string_key("packing", "random", {"random", "lattice"},
-                     "random: the specimen builder (docs/specimen.md: jammed clumps grown to the "
-                     "target porosity and "
-                     "coordination); lattice: the FCC development specimen (porosity about 0.50, "
-                     "fast, for tests)"),
-      io::integer_key("grains", 2000, 50, 1e8, "number of grains (about)"),
-      fkey("diameter_mm", 38.0, 0.0, true, 1e4, "cylinder diameter, mm (paper: 38)"),
-      fkey("height_mm", 90.0, 0.0, true, 1e4, "cylinder height, mm (paper: 90)"),
-      io::integer_key("seed", 42, 0, 9e18, "random seed"),
-  };
-  for (const auto& row : lab_test_types())
-    if (row.sample_keys) add_keys(keys, row.sample_keys());  // e.g. the V-notch block
-  return keys;
-}
+/// The [sample] keys that choose the packing and shape the specimen (the lattice reads
+/// them too); every other key of the schema is the builder's alone.
+constexpr std::array<std::string_view, 11> kShapeKeys{
+    "geometry",     "packing",         "grains",        "seed",
+    "diameter_mm",  "height_mm",       "width_mm",      "block_height_mm",
+    "thickness_mm", "notch_angle_deg", "notch_depth_mm"};
 
-/// The builder's structure keys (targets, tolerances, clump growth) as `arenite sample`
-/// reads them, minus those the run has itself and minus the builder's geometry keys (the
-/// test decides the shape): the keys that only the random packing uses.
-std::vector<io::KeySpec> builder_only_sample_keys(const std::vector<io::KeySpec>& own) {
-  static const std::array<std::string_view, 3> builder_geometry_keys{"geometry", "width_mm",
-                                                                     "thickness_mm"};
+/// The builder's structure keys (targets, tolerances, clump growth): the keys that only
+/// the random packing uses.
+std::vector<io::KeySpec> builder_only_sample_keys() {
   std::vector<io::KeySpec> keys;
-  for (const auto& k : sample::sample_schema().keys) {
-    if (std::none_of(own.begin(), own.end(),
-                     [&](const io::KeySpec& x) { return x.name == k.name; }) &&
-        std::find(builder_geometry_keys.begin(), builder_geometry_keys.end(), k.name) ==
-            builder_geometry_keys.end())
+  for (const auto& k : sample::sample_schema().keys)
+    if (std::find(kShapeKeys.begin(), kShapeKeys.end(), k.name) == kShapeKeys.end())
       keys.push_back(k);
-  }
   return keys;
 }
 
 }  // namespace
 
 io::SectionSpec run_sample_schema() {
-  io::SectionSpec s;
-  s.name = "sample";
-  s.description =
-      "the specimen: the builder's random clumped packing (default) or the lattice development "
-      "cylinder";
-  s.keys = run_own_sample_keys();
-  for (auto& k : builder_only_sample_keys(s.keys)) s.keys.push_back(std::move(k));
+  io::SectionSpec s = sample::sample_schema();  // the one [sample] schema of every command
+  for (const auto& row : lab_test_types())
+    if (row.sample_keys) add_keys(s.keys, row.sample_keys());
   return s;
 }
 
@@ -211,7 +189,7 @@ RunInputs inputs_from_config(const io::Config& cfg, const fs::path& file, const 
     in.output.checkpoint_every_minutes = out.get_float("checkpoint_every_minutes");
     in.output.checkpoints_kept = static_cast<std::size_t>(out.get_int("checkpoints_kept"));
   }
-  in.sample_grains = 2000;
+  in.sample_grains = sample::kDefaultGrains;
   if (cfg.has_section("sample")) {
     const auto& sm = cfg.section("sample");
     in.sample_grains = static_cast<std::size_t>(sm.get_int("grains"));
@@ -232,7 +210,7 @@ RunInputs inputs_from_config(const io::Config& cfg, const fs::path& file, const 
           return sm.get_string(k.name) != *t;
         return true;  // no default: given means set
       };
-      for (const auto& k : builder_only_sample_keys(run_own_sample_keys())) {
+      for (const auto& k : builder_only_sample_keys()) {
         if (differs_from_default(k))
           throw InputError(fmt::format(
               "{}: sample.{} applies to the builder's random packing only, but sample.packing = "
@@ -265,6 +243,16 @@ RunInputs inputs_from_config(const io::Config& cfg, const fs::path& file, const 
   if (!row)  // the schema allows registered words only: a row removed since the check
     throw InputError(fmt::format("{}: test.type = \"{}\" is not a registered lab test",
                                  t.origin("type"), in.test_type));
+  if (cfg.has_section("sample") && cfg.section("sample").given("geometry") &&
+      !row->specimen_geometry.empty() &&
+      cfg.section("sample").get_string("geometry") != row->specimen_geometry) {
+    const auto& sm = cfg.section("sample");
+    throw InputError(fmt::format(
+        "{}: sample.geometry = \"{}\", but test.type = \"{}\" loads a {} (remove the key or "
+        "set it to \"{}\")",
+        sm.origin("geometry"), sm.get_string("geometry"), in.test_type, row->specimen_geometry,
+        row->specimen_geometry));
+  }
   in.lab_test = row->parse(cfg, in);
   return in;
 }

@@ -56,7 +56,7 @@ struct RunInputs {
   OutputOptions output;
   std::size_t sample_grains = 0;
   double sample_diameter_m = 0.038, sample_height_m = 0.090;
-  std::uint64_t sample_seed = 42;
+  std::uint64_t sample_seed = sample::kDefaultSeed;
   std::string sample_packing = "random";  ///< "random" (the builder) or "lattice"
   sample::SampleOptions builder;          ///< the builder's options (packing = "random")
   std::string specimen_dir;               ///< load this saved specimen instead of building one

@@ -677,6 +677,7 @@ LabTestType ucs_lab_test() {
   LabTestType row;
   row.type = "ucs";
   row.description = "unconfined compression between rigid platens";
+  row.specimen_geometry = "cylinder";
   row.test_keys = compression_keys;
   row.parse = [](const io::Config& cfg, const RunInputs& in) {
     return parse_compression(cfg, in, TestKind::Ucs);
@@ -688,6 +689,7 @@ LabTestType triaxial_lab_test() {
   LabTestType row;
   row.type = "triaxial";
   row.description = "consolidation to sigma3, then axial loading";
+  row.specimen_geometry = "cylinder";
   row.test_keys = compression_keys;
   row.parse = [](const io::Config& cfg, const RunInputs& in) {
     return parse_compression(cfg, in, TestKind::Triaxial);

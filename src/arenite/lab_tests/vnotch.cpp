@@ -144,22 +144,6 @@ std::vector<io::KeySpec> vnotch_test_keys() {
   };
 }
 
-std::vector<io::KeySpec> vnotch_sample_keys() {
-  const sample::VNotchBlockDimensions d;
-  return {
-      io::float_key("block_width_mm", 1e3 * d.width_m, 0.0, true, 1e4, false,
-                    "vnotch block width (x), mm"),
-      io::float_key("block_height_mm", 1e3 * d.height_m, 0.0, true, 1e4, false,
-                    "vnotch block height (z), mm"),
-      io::float_key("block_thickness_mm", 1e3 * d.thickness_m, 0.0, true, 1e4, false,
-                    "vnotch block thickness (y, along the line load), mm"),
-      io::float_key("notch_angle_deg", d.notch_angle_deg, 0.0, true, 180.0, true,
-                    "vnotch notch angle, degrees (paper: 50)"),
-      io::float_key("notch_depth_mm", 1e3 * d.notch_depth_m, 0.0, true, 1e4, false,
-                    "vnotch notch depth, mm"),
-  };
-}
-
 VNotchInputs parse_vnotch_inputs(const io::Config& cfg, const fs::path& file) {
   VNotchInputs v;
   const auto& t = cfg.section("test");
@@ -192,9 +176,9 @@ VNotchInputs parse_vnotch_inputs(const io::Config& cfg, const fs::path& file) {
   }
   if (cfg.has_section("sample")) {
     const auto& s = cfg.section("sample");
-    v.block.width_m = s.get_float("block_width_mm") * 1e-3;
+    v.block.width_m = s.get_float("width_mm") * 1e-3;
     v.block.height_m = s.get_float("block_height_mm") * 1e-3;
-    v.block.thickness_m = s.get_float("block_thickness_mm") * 1e-3;
+    if (s.has("thickness_mm")) v.block.thickness_m = s.get_float("thickness_mm") * 1e-3;
     v.block.notch_angle_deg = s.get_float("notch_angle_deg");
     v.block.notch_depth_m = s.get_float("notch_depth_mm") * 1e-3;
     try {
@@ -202,7 +186,8 @@ VNotchInputs parse_vnotch_inputs(const io::Config& cfg, const fs::path& file) {
       (void)check;
     } catch (const std::invalid_argument& e) {
       throw InputError(fmt::format(
-          "{}: [sample] (block_width_mm, block_height_mm, notch_angle_deg, notch_depth_mm): {}",
+          "{}: [sample] (width_mm, block_height_mm, thickness_mm, notch_angle_deg, "
+          "notch_depth_mm): {}",
           s.origin("notch_depth_mm") == "default" ? file.string() : s.origin("notch_depth_mm"),
           e.what()));
     }
@@ -213,11 +198,12 @@ VNotchInputs parse_vnotch_inputs(const io::Config& cfg, const fs::path& file) {
 sample::Specimen make_vnotch_specimen(const RunInputs& in, const VNotchInputs& v) {
   if (!in.specimen_dir.empty()) {
     auto s = sample::load_specimen(in.specimen_dir);
-    if (!s.geometry || s.geometry->kind() != "v_notch_block") {
-      throw InputError(fmt::format(
-          "specimen '{}' is a {}, but test.type = \"vnotch\" needs a v_notch_block specimen",
-          in.specimen_dir,
-          s.geometry ? s.geometry->kind() : std::string("specimen without geometry")));
+    if (!s.geometry || s.geometry->kind() != "vnotch") {
+      throw InputError(
+          fmt::format("specimen '{}' is a {}, but test.type = \"vnotch\" needs a vnotch specimen "
+                      "(arenite sample with sample.geometry = \"vnotch\")",
+                      in.specimen_dir,
+                      s.geometry ? s.geometry->kind() : std::string("specimen without geometry")));
     }
     return s;
   }
@@ -390,7 +376,10 @@ class VNotchLabTest final : public LabTest {
 void VNotchLabTest::start(engine::Simulation& sim, const SpecimenFacts& specimen,
                           RecordSink& sink) {
   const auto* block = dynamic_cast<const sample::VNotchBlock*>(specimen.geometry);
-  if (!block) throw InputError("test.type = \"vnotch\" needs a v_notch_block specimen");
+  if (!block)
+    throw InputError(
+        "test.type = \"vnotch\" needs a vnotch specimen (arenite sample with sample.geometry = "
+        "\"vnotch\")");
   const auto dims = block->dimensions();
   const auto& o = v_.test;
   const auto& m = m_;
@@ -1078,8 +1067,8 @@ LabTestType vnotch_lab_test() {
   LabTestType row;
   row.type = "vnotch";
   row.description = "V-notch line loading with photo-stress analysis";
+  row.specimen_geometry = "vnotch";
   row.test_keys = vnotch_test_keys;
-  row.sample_keys = vnotch_sample_keys;
   row.parse = parse_vnotch;
   return row;
 }

@@ -3,7 +3,7 @@
 //
 // Promise:
 //   Loading: a V-notch block (sample::VNotchBlock: the lattice stand-in or a saved
-//     builder specimen of kind v_notch_block) rests with its two top shoulders against a
+//     builder specimen of geometry vnotch) rests with its two top shoulders against a
 //     fixed rigid platen; a rigid indenter — the specimen's bottom-layer grains within
 //     ±width/2 of x = 0, across the whole thickness, moved kinematically — pushes +z at a
 //     constant speed (given, or automatic: the speed that takes `wave_transits_to_peak`
@@ -82,15 +82,15 @@ struct VNotchInputs {
 /// The registration row (lab_test_registry.cpp).
 LabTestType vnotch_lab_test();
 
-/// Keys added to [test] and [sample] by the V-notch test (the run schema).
+/// Keys added to [test] by the V-notch test (the block's keys are the [sample] schema's:
+/// width_mm, block_height_mm, thickness_mm, notch_angle_deg, notch_depth_mm).
 std::vector<io::KeySpec> vnotch_test_keys();
-std::vector<io::KeySpec> vnotch_sample_keys();
 /// Reads and checks the V-notch keys of a validated run config (InputError naming the key).
 VNotchInputs parse_vnotch_inputs(const io::Config& cfg, const std::filesystem::path& file);
 /// The V-notch options of a vnotch run; InputError when the run is another test.
 const VNotchInputs& vnotch_inputs(const RunInputs& in);
 
-/// The specimen: in.specimen_dir (must be a v_notch_block) or the lattice stand-in.
+/// The specimen: in.specimen_dir (must be a vnotch block) or the lattice stand-in.
 sample::Specimen make_vnotch_specimen(const RunInputs& in, const VNotchInputs& v);
 
 }  // namespace arenite::lab_tests

@@ -104,7 +104,8 @@ using Interval = std::pair<double, double>;
 class SpecimenGeometry {
  public:
   virtual ~SpecimenGeometry() = default;
-  /// "cylinder", "cuboid", "v_notch_block" or "brazilian_disc".
+  /// "cylinder", "cuboid", "vnotch" or "brazilian": the words of sample.geometry (a
+  /// specimen file of an older arenite may say "v_notch_block" or "brazilian_disc": read too).
   virtual std::string kind() const = 0;
   virtual bool contains(const Eigen::Vector3d& p) const = 0;
   virtual BoundaryDistance boundary_distance(const Eigen::Vector3d& p) const = 0;
@@ -213,7 +214,7 @@ class VNotchBlock final : public SpecimenGeometry {
   double notch_half_angle_rad() const;
   double notch_mouth_half_width_m() const;
   Eigen::Vector3d notch_tip() const;  ///< at y = 0
-  std::string kind() const override { return "v_notch_block"; }
+  std::string kind() const override { return "vnotch"; }
   bool contains(const Eigen::Vector3d& p) const override;
   BoundaryDistance boundary_distance(const Eigen::Vector3d& p) const override;
   double volume_m3() const override;
@@ -246,7 +247,7 @@ class BrazilianDisc final : public SpecimenGeometry {
   explicit BrazilianDisc(BrazilianDiscDimensions d = {});
   const BrazilianDiscDimensions& dimensions() const { return d_; }
   double radius_m() const { return 0.5 * d_.diameter_m; }
-  std::string kind() const override { return "brazilian_disc"; }
+  std::string kind() const override { return "brazilian"; }
   bool contains(const Eigen::Vector3d& p) const override;
   BoundaryDistance boundary_distance(const Eigen::Vector3d& p) const override;
   double volume_m3() const override;

@@ -1,6 +1,8 @@
 // sample/sample_config.cpp — [sample] keys (units in the names), ranges and defaults.
 #include "arenite/sample/sample_config.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 
 #include "arenite/io/errors.hpp"
@@ -38,10 +40,23 @@ io::SectionSpec sample_schema() {
   io::KeySpec geom;
   geom.name = "geometry";
   geom.type = io::ValueType::String;
-  geom.default_value = std::string("cylinder");
-  geom.allowed = {"cylinder", "vnotch", "brazilian"};
-  geom.description = "specimen shape";
+  geom.allowed = {"cylinder", "vnotch", "brazilian"};  // no default: the test's own shape
+  geom.description =
+      "specimen shape (arenite sample: cylinder when not given; arenite run: the lab test's "
+      "own, cylinder for ucs and triaxial, vnotch for vnotch)";
   s.keys.push_back(geom);
+  {
+    io::KeySpec k;
+    k.name = "packing";
+    k.type = io::ValueType::String;
+    k.default_value = std::string("random");
+    k.allowed = {"random", "lattice"};
+    k.description =
+        "random: the specimen builder (docs/specimen.md: jammed clumps grown to the target "
+        "porosity and coordination); lattice: the FCC development specimen of arenite run "
+        "(porosity about 0.50, fast, for tests)";
+    s.keys.push_back(k);
+  }
   s.keys.push_back(num("diameter_mm", cyl.diameter_m * 1e3, 0, true, 1e4, false,
                        "cylinder or disc diameter, mm (cylinder default 38, disc 38)"));
   s.keys.push_back(num("height_mm", cyl.height_m * 1e3, 0, true, 1e4, false,
@@ -58,7 +73,7 @@ io::SectionSpec sample_schema() {
   s.keys.push_back(
       num("notch_depth_mm", vn.notch_depth_m * 1e3, 0, true, 1e4, false, "V-notch depth, mm"));
   (void)bd;
-  s.keys.push_back(num("grains", static_cast<double>(d.grains), 10, false, 5e7, false,
+  s.keys.push_back(num("grains", static_cast<double>(kDefaultGrains), 50, false, 1e8, false,
                        "target number of grains (resolution; the builder upscales)", true));
   s.keys.push_back(num("target_porosity", 0.22, 0, true, 1, true,
                        "target porosity, fraction (default: the material's)", false, false));
@@ -68,7 +83,7 @@ io::SectionSpec sample_schema() {
                        "allowed |achieved - target| porosity, absolute"));
   s.keys.push_back(num("coordination_tolerance", d.coordination_tolerance, 0, true, 3, false,
                        "allowed |achieved - target| coordination number"));
-  s.keys.push_back(num("seed", static_cast<double>(d.seed), 0, false, 9.2e18, false,
+  s.keys.push_back(num("seed", static_cast<double>(kDefaultSeed), 0, false, 9.2e18, false,
                        "random seed (placement, sizes, orientations, strengths)", true));
   s.keys.push_back(num(
       "radius_ratio", 1.66, 1, false, 10, false,
@@ -172,7 +187,12 @@ void read_structure_options(const io::Config& config, const model::Material& m, 
 SampleOptions sample_options_from_config(const io::Config& config, const model::Material& m) {
   SampleOptions o;
   const auto& s = config.section("sample");
-  const std::string g = s.get_string("geometry");
+  if (s.get_string("packing") != "random")
+    throw InputError(fmt::format(
+        "{}: sample.packing = \"{}\": arenite sample builds the random packing only (the lattice "
+        "is arenite run's development specimen)",
+        s.origin("packing"), s.get_string("packing")));
+  const std::string g = s.has("geometry") ? s.get_string("geometry") : std::string("cylinder");
   if (g == "cylinder") {
     o.geometry = std::make_shared<CylinderSpecimen>(
         CylinderDimensions{s.get_float("diameter_mm") * 1e-3, s.get_float("height_mm") * 1e-3});

@@ -3,7 +3,9 @@
 //
 // Promise: sample_schema() lists every [sample] key with its unit, range and default (the
 // paper's specimen: a 38 mm x 90 mm cylinder, targets from the material: porosity 0.22,
-// coordination number 9, radius ratio 1.66); sample_options_from_config() turns a
+// coordination number 9, radius ratio 1.66; kDefaultGrains grains, seed kDefaultSeed):
+// the one [sample] schema of every command (`arenite sample`, `arenite run`, reproduce,
+// calibrate's runs); sample_options_from_config() turns a
 // validated section into SampleOptions, taking the targets and radius ratio from the
 // material when the keys are absent. Keys relied on by scripts: sample.grains,
 // sample.target_porosity, sample.target_coordination_number, sample.seed.
@@ -36,6 +38,10 @@ enum class BondRadiusRule : std::uint8_t {
   SmallerSphere = 0,  ///< R̄ = λ̄·min(Ra, Rb) (Potyondy & Cundall 2004)
   Neck = 1,           ///< R̄ = λ̄ × the neck radius of the overlap lens
 };
+
+/// sample.grains and sample.seed when the config does not give them (every command).
+inline constexpr std::size_t kDefaultGrains = 2000;
+inline constexpr std::uint64_t kDefaultSeed = 42;
 
 struct SampleOptions {
   std::shared_ptr<const SpecimenGeometry> geometry = std::make_shared<CylinderSpecimen>();

@@ -170,7 +170,7 @@ std::shared_ptr<const SpecimenGeometry> read_geometry(Reader& r) {
       d.height_m = r.f64();
       return std::make_shared<CuboidSpecimen>(d);
     }
-    if (kind == "v_notch_block") {
+    if (kind == "vnotch" || kind == "v_notch_block") {  // v_notch_block: older files
       VNotchBlockDimensions d;
       d.width_m = r.f64();
       d.height_m = r.f64();
@@ -179,7 +179,7 @@ std::shared_ptr<const SpecimenGeometry> read_geometry(Reader& r) {
       d.notch_depth_m = r.f64();
       return std::make_shared<VNotchBlock>(d);
     }
-    if (kind == "brazilian_disc") {
+    if (kind == "brazilian" || kind == "brazilian_disc") {  // brazilian_disc: older files
       BrazilianDiscDimensions d;
       d.diameter_m = r.f64();
       d.thickness_m = r.f64();
