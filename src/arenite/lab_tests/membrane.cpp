@@ -37,7 +37,8 @@ void apply_membrane(engine::Simulation& sim, MembraneState& st, double zb, doubl
     const double th = std::atan2(dy, dx) + kPi;  // [0, 2π]
     const int row = std::clamp(static_cast<int>(std::floor((sp[s].z() - zb) / dz)), 0, nz - 1);
     const int col = std::clamp(static_cast<int>(std::floor(th / dth)), 0, nt - 1);
-    auto& c = cells[static_cast<std::size_t>(row) * static_cast<std::size_t>(nt) + static_cast<std::size_t>(col)];
+    auto& c = cells[static_cast<std::size_t>(row) * static_cast<std::size_t>(nt) +
+                    static_cast<std::size_t>(col)];
     if (e > c.extent) {
       c.extent = e;
       c.theta = th - kPi;
@@ -48,7 +49,8 @@ void apply_membrane(engine::Simulation& sim, MembraneState& st, double zb, doubl
   std::vector<std::uint8_t> loaded(sim.grain_count(), 0);
   for (int row = 0; row < nz; ++row) {
     int filled = 0;
-    for (int col = 0; col < nt; ++col) filled += cells[static_cast<std::size_t>(row * nt + col)].extent > 0;
+    for (int col = 0; col < nt; ++col)
+      filled += cells[static_cast<std::size_t>(row * nt + col)].extent > 0;
     if (filled == 0) continue;
     const double share = static_cast<double>(nt) / filled;
     for (int col = 0; col < nt; ++col) {

@@ -28,11 +28,12 @@ struct MembraneState {
   std::uint64_t updates = 0;
   std::size_t loaded_grains = 0;
   double total_radial_force_n = 0.0;
-  double lateral_area_m2 = 0.0;   ///< Σ e·Δθ·Δz over the rows (deformed membrane)
-  double outer_radius_m = 0.0;    ///< largest radial extent
+  double lateral_area_m2 = 0.0;  ///< Σ e·Δθ·Δz over the rows (deformed membrane)
+  double outer_radius_m = 0.0;   ///< largest radial extent
 };
 
 /// z_bottom_m, z_top_m: the platen positions (the membrane spans the gap between them).
-void apply_membrane(engine::Simulation& sim, MembraneState& state, double z_bottom_m, double z_top_m);
+void apply_membrane(engine::Simulation& sim, MembraneState& state, double z_bottom_m,
+                    double z_top_m);
 
 }  // namespace arenite::lab_tests
