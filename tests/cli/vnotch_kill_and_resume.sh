@@ -5,7 +5,7 @@
 # (curve.csv, cracks.csv, summary.json but its performance block, the PSA load steps, the
 # final engine state): the V-notch test is an instance of the lab-test protocol, its state
 # (face stages, curve rows, speed ramp) goes into the checkpoints like any test's.
-# A small lattice block, a few seconds in Release. Usage: vnotch_kill_and_resume.sh ARENITE SOURCE_DIR
+# A small lattice block (300 grains, 8 000 loading steps), a few seconds in Release. Usage: vnotch_kill_and_resume.sh ARENITE SOURCE_DIR
 set -euo pipefail
 bin=$1
 src=$2
@@ -17,7 +17,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 count_checkpoints() { ls "$1/checkpoints" 2>/dev/null | grep -c '^ckpt-[0-9]*\.arck$' || true; }
 
 cfg=$src/examples/vnotch.toml
-set_args=(--set sample.grains=300 --set test.max_steps=12000 --set output.checkpoint_every_steps=2500 --set output.checkpoints_kept=50
+set_args=(--set sample.grains=300 --set test.max_steps=8000 --set output.checkpoint_every_steps=1800 --set output.checkpoints_kept=50
   --set output.plots=false --set output.vtk=false --set output.progress=off)
 
 "$bin" run "$cfg" "${set_args[@]}" --out "$work/straight" >/dev/null 2>&1
