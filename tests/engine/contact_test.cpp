@@ -64,8 +64,10 @@ TEST(ContactLaw, BondedPairOscillatesWithTheBondStiffness) {
     sim.step();
     const double rel = sim.grain_velocities()[1].x() - sim.grain_velocities()[0].x();
     if (prev < 0 && rel >= 0) {
-      if (first < 0) first = sim.time();
-      else second = sim.time();
+      if (first < 0)
+        first = sim.time();
+      else
+        second = sim.time();
     }
     prev = rel;
     ASSERT_EQ(sim.contact_count(), 0u);
