@@ -19,33 +19,12 @@
 namespace arenite::commands {
 namespace {
 
-std::string num(const nlohmann::json& j, const char* key, const char* fmtspec) {
-  if (!j.contains(key) || j[key].is_null()) return "n/a";
-  return fmt::format(fmt::runtime(fmtspec), j[key].get<double>());
-}
-
 void print_headline(const nlohmann::json& summary, const std::string& out) {
   const auto& r = summary["results"];
   fmt::print("arenite run: {} ({} grains) — {}\n", summary["test"]["type"].get<std::string>(),
              summary["specimen"]["grains"].get<std::size_t>(), r["stop_reason"].get<std::string>());
-  if (summary["test"]["type"] == "vnotch") {  // lab_tests/vnotch.hpp
-    const auto& k0 = r["psa"]["k0"];
-    fmt::print(
-        "  peak load {} kN at indenter displacement {} mm; PSA K0 = {} (K = {}); crack path to "
-        "max-shear ridge {} d\n",
-        num(r, "peak_load_kn", "{:.3f}"), num(r, "displacement_at_peak_mm", "{:.4f}"),
-        num(k0, "k0", "{:.3f}"), num(r["psa"], "stiffness_ratio_input", "{:.3g}"),
-        r["psa"].contains("crack_path_vs_max_shear")
-            ? num(r["psa"]["crack_path_vs_max_shear"], "mean_distance_crack_to_ridge_diameters",
-                  "{:.2f}")
-            : std::string("n/a"));
-  } else
-    fmt::print(
-        "  peak axial stress {} MPa, deviator {} MPa at axial strain {}, E {} GPa, nu {}, failure "
-        "plane {} deg\n",
-        num(r, "peak_axial_stress_mpa", "{:.2f}"), num(r, "peak_deviator_stress_mpa", "{:.2f}"),
-        num(r, "axial_strain_at_peak", "{:.5f}"), num(r, "youngs_modulus_gpa", "{:.2f}"),
-        num(r, "poisson_ratio", "{:.3f}"), num(r, "failure_plane_angle_deg", "{:.1f}"));
+  // the test's own headline (LabTestReport::headline, lab_tests/lab_test.hpp)
+  if (const auto h = summary.value("headline", std::string()); !h.empty()) fmt::print("  {}\n", h);
   fmt::print(
       "  cracks {} tensile, {} shear; rate {:.3g} /s, inertial number {:.2g}; {:.1f} s wall\n",
       r["cracks_tensile"].get<std::uint64_t>(), r["cracks_shear"].get<std::uint64_t>(),

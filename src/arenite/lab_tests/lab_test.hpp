@@ -13,6 +13,8 @@
 // any other translation unit linked in (the test suite registers a test-only lab test so).
 #pragma once
 
+#include <fmt/format.h>
+
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -57,8 +59,11 @@ struct LabTestReport {
   nlohmann::json specimen = nlohmann::json::object();  ///< added to summary.specimen
   nlohmann::json numerics = nlohmann::json::object();  ///< added to summary.numerics
   std::vector<std::string> notes;                      ///< summary.notes
-  std::vector<std::string> plots;                      ///< files under plots/ (relative)
-  std::vector<std::string> files;                      ///< other outputs (relative), if any
+  /// The headline results as one line for the terminal (summary.headline; `arenite run`
+  /// and `resume` print it under the test's name and stop reason); "" for none.
+  std::string headline;
+  std::vector<std::string> plots;  ///< files under plots/ (relative)
+  std::vector<std::string> files;  ///< other outputs (relative), if any
 };
 
 struct SummaryInputs {
@@ -66,6 +71,13 @@ struct SummaryInputs {
   bool plots = true;  ///< output.plots (gnuplot may still be missing: a note then)
   const RunInputs* run = nullptr;
 };
+
+/// `j[key]` formatted with `fmtspec` ("{:.2f}"), or "n/a" when absent or null: the
+/// numbers of a headline.
+inline std::string headline_number(const nlohmann::json& j, const char* key, const char* fmtspec) {
+  if (!j.is_object() || !j.contains(key) || j[key].is_null()) return "n/a";
+  return fmt::format(fmt::runtime(fmtspec), j[key].get<double>());
+}
 
 /// One running lab test: the options parse() read and the state start() and advance()
 /// evolve. clone() copies the options with the state (the driver runs a copy of the parsed

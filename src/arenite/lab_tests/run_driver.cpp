@@ -377,6 +377,7 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
   summary["test"] = report.test;
   summary["test"]["type"] = std::string(test.type());
   summary["results"] = report.results;
+  summary["headline"] = report.headline;
   summary["specimen"] = {{"grains", sim.grain_count()},
                          {"spheres", sim.sphere_count()},
                          {"bonds", sim.bond_count()},

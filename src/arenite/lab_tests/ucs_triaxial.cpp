@@ -605,6 +605,15 @@ LabTestReport CompressionLabTest::summarize(const engine::Simulation& sim,
                  {"confining_pressure_mpa", o_.confining_pressure_pa * 1e-6},
                  {"stop_stress_fraction", o_.stop_stress_fraction}};
   report.results = results;
+  report.headline = fmt::format(
+      "peak axial stress {} MPa, deviator {} MPa at axial strain {}, E {} GPa, nu {}, failure "
+      "plane {} deg",
+      headline_number(results, "peak_axial_stress_mpa", "{:.2f}"),
+      headline_number(results, "peak_deviator_stress_mpa", "{:.2f}"),
+      headline_number(results, "axial_strain_at_peak", "{:.5f}"),
+      headline_number(results, "youngs_modulus_gpa", "{:.2f}"),
+      headline_number(results, "poisson_ratio", "{:.3f}"),
+      headline_number(results, "failure_plane_angle_deg", "{:.1f}"));
   report.specimen = {{"mean_grain_diameter_m", st.frame.mean_grain_diameter_m},
                      {"diameter_m", 2 * st.frame.radius_m},
                      {"height_m", st.frame.top_z_m - st.frame.bottom_z_m}};

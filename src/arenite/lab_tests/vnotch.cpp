@@ -1043,6 +1043,18 @@ LabTestReport VNotchLabTest::summarize(const engine::Simulation& sim, const Summ
                  {"indenter_grains", s_.indenter_ids.size()},
                  {"indenter_width_mm", o.indenter_width_diameters * d * 1e3}};
   report.results = results;
+  report.headline = fmt::format(
+      "peak load {} kN at indenter displacement {} mm; PSA K0 = {} (K = {}); crack path to "
+      "max-shear ridge {} d",
+      headline_number(results, "peak_load_kn", "{:.3f}"),
+      headline_number(results, "displacement_at_peak_mm", "{:.4f}"),
+      results["psa"].contains("k0") ? headline_number(results["psa"]["k0"], "k0", "{:.3f}")
+                                    : std::string("n/a"),
+      headline_number(results["psa"], "stiffness_ratio_input", "{:.3g}"),
+      results["psa"].contains("crack_path_vs_max_shear")
+          ? headline_number(results["psa"]["crack_path_vs_max_shear"],
+                            "mean_distance_crack_to_ridge_diameters", "{:.2f}")
+          : std::string("n/a"));
   report.specimen = {{"mean_grain_diameter_m", d},
                      {"geometry", block->describe()},
                      {"stiffness_ratio", m.stiffness_ratio}};
