@@ -152,4 +152,18 @@ class ArchiveReader {
   std::size_t at_ = 0;
 };
 
+/// A vector of structs: the count, then each element through `visit_element(element)`
+/// (the struct's own visit). Reading refuses a count that the remaining bytes could not
+/// hold at `min_bytes_each` per element, before allocating.
+template <class Ar, class T, class Visit>
+void visit_vector(Ar& ar, std::vector<T>& v, std::size_t min_bytes_each, Visit&& visit_element) {
+  std::uint64_t n = v.size();
+  ar(n);
+  if constexpr (Ar::reading) {
+    ar.check_count(n, min_bytes_each);
+    v.resize(n);
+  }
+  for (auto& x : v) visit_element(x);
+}
+
 }  // namespace arenite::io

@@ -141,13 +141,8 @@ void visit(Ar& ar, CompressionTestState& s) {
   ar(s.gap_at_loading_start_m);
   ar(s.loading_start_step);
   ar(s.loading_start_time_s);
-  std::uint64_t n = s.curve.size();
-  ar(n);
-  if constexpr (Ar::reading) {
-    ar.check_count(n, sizeof(measure::CurvePoint));
-    s.curve.resize(n);
-  }
-  for (auto& p : s.curve) visit(ar, p);
+  io::visit_vector(ar, s.curve, sizeof(measure::CurvePoint),
+                   [&](measure::CurvePoint& p) { visit(ar, p); });
   ar(s.peak_index);
   ar(s.peak_deviator_pa);
   ar(s.stop_rule_armed);
@@ -183,13 +178,7 @@ template <class Ar>
 void visit(Ar& ar, CompressionRunState& r) {
   visit(ar, r.test);
   ar(r.reference_positions_by_id);
-  std::uint64_t n = r.snapshots.size();
-  ar(n);
-  if constexpr (Ar::reading) {
-    ar.check_count(n, 12 * 8);
-    r.snapshots.resize(n);
-  }
-  for (auto& s : r.snapshots) visit(ar, s);
+  io::visit_vector(ar, r.snapshots, 12 * 8, [&](auto& s) { visit(ar, s); });
   ar(r.snapshot_curve_index);
   ar(r.snapshot_stride);
   ar(r.snapshot_counter);

@@ -58,13 +58,8 @@ void visit(Ar& ar, FaceStage& s) {
   std::uint64_t cracks = s.cracks;
   ar(cracks);
   s.cracks = static_cast<std::size_t>(cracks);
-  std::uint64_t n = s.samples.size();
-  ar(n);
-  if constexpr (Ar::reading) {
-    ar.check_count(n, sizeof(measure::FaceSample));
-    s.samples.resize(n);
-  }
-  for (auto& f : s.samples) visit(ar, f);
+  io::visit_vector(ar, s.samples, sizeof(measure::FaceSample),
+                   [&](measure::FaceSample& f) { visit(ar, f); });
   ar(s.ux_m);
   ar(s.uz_m);
 }
@@ -270,13 +265,7 @@ void visit(Ar& ar, VNotchState& s) {
   ar(s.step0);
   ar(s.ref_by_id);
   ar(s.curve);
-  std::uint64_t n = s.stages.size();
-  ar(n);
-  if constexpr (Ar::reading) {
-    ar.check_count(n, 8 * 8);
-    s.stages.resize(n);
-  }
-  for (auto& st : s.stages) visit(ar, st);
+  io::visit_vector(ar, s.stages, 8 * 8, [&](auto& st) { visit(ar, st); });
   ar(s.peak);
   ar(s.peak_row);
   ar(s.armed);
