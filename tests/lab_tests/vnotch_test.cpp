@@ -81,6 +81,14 @@ TEST(VNotchConfig, BadKeysAreInputErrorsBeforeAnyOutput) {
   EXPECT_THROW(al::parse_run_config(empty, {}), arenite::InputError);
   const auto coat = write_config("coat.toml", base + "coating_thickness_um = -3.0\n");
   EXPECT_THROW(al::parse_run_config(coat, {}), arenite::InputError);
+  for (const char* bad : {"test.psa_displacement=sideways", "test.poi_component=gamma90"}) {
+    try {
+      al::parse_run_config(write_config("reading.toml", base), {bad});
+      FAIL() << bad << " was accepted";
+    } catch (const arenite::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("allowed"), std::string::npos) << e.what();
+    }
+  }
   // a good one parses, with the V-notch inputs attached
   const auto ok = write_config("ok.toml", base + "psa_steps = 4\n");
   const auto in = al::parse_run_config(ok, {"sample.notch_angle_deg=60"});
@@ -145,6 +153,34 @@ TEST(VNotchRun, TinyBlockClosesTheLoopThroughTheLabReduction) {
   // lab.toml carries the specimen's structure
   EXPECT_NEAR(lab_in.photo_stress->parameters.porosity,
               summary["specimen"]["porosity"].get<double>(), 1e-5);
+  // the contact-level truth at the points recovers the built K (it is the definition)
+  const auto& truth = r["psa"]["contact_truth"];
+  EXPECT_NEAR(truth["perp_contact_stiffness_ratio"].get<double>(), 2.5, 0.05 * 2.5);
+  EXPECT_NEAR(truth["par_contact_stiffness_ratio"].get<double>(), 2.5, 0.05 * 2.5);
+  EXPECT_GT(truth["perp_contact_pairs"].get<std::size_t>(), 10u);
+  // every reading is reduced; today's (gamma0, absolute) is the run's own K0
+  const auto& readings = r["psa"]["k0_readings"];
+  ASSERT_EQ(readings.size(), 6u);
+  EXPECT_EQ(readings[0]["poi_component"], "gamma0");
+  EXPECT_EQ(readings[0]["psa_displacement"], "absolute");
+  EXPECT_DOUBLE_EQ(readings[0]["reduction"]["k0"].get<double>(), k0_run);
+  EXPECT_TRUE(readings[1]["reduction"]["k0"].is_number());  // gamma0, relative
+  EXPECT_TRUE(fs::exists(ro.out_dir / "psa" / "k0_readings.csv"));
+}
+
+TEST(VNotchRun, TheRelativeDisplacementReadingClosesTheLoopToo) {
+  const auto cfg = write_config("tiny_relative.toml", kTiny);
+  const auto in = al::parse_run_config(cfg, {"test.psa_displacement=relative"});
+  al::RunOptions ro;
+  ro.out_dir = scratch() / "run_relative";
+  const auto summary = al::run_lab_test(in, ro);
+  const auto& psa = summary["results"]["psa"];
+  const double k0_run = psa["k0"]["k0"].get<double>();
+  EXPECT_DOUBLE_EQ(psa["k0_readings"][1]["reduction"]["k0"].get<double>(), k0_run);
+  const auto lab =
+      arenite::lab::reduce_lab(arenite::lab::read_lab_input(ro.out_dir / "psa" / "lab.toml"));
+  ASSERT_TRUE(lab.photo_stress);
+  EXPECT_NEAR(lab.photo_stress->k0.value, k0_run, 1e-9 * k0_run);
 }
 
 TEST(VNotchSpecimen, SavedVNotchSpecimenIsUsedAndOtherKindsRefused) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <stdexcept>
 
 #include "arenite/io/atomic_file.hpp"
@@ -15,6 +16,7 @@
 #include "arenite/lab/photo_stress.hpp"
 #include "arenite/lab_tests/lattice_block.hpp"
 #include "arenite/lab_tests/ucs_triaxial.hpp"
+#include "arenite/measure/contact_stiffness.hpp"
 #include "arenite/measure/fields.hpp"
 #include "arenite/measure/photo_stress_field.hpp"
 #include "arenite/measure/strain_gauges.hpp"
@@ -69,6 +71,30 @@ struct Fields {
   measure::CoatingField coating;
 };
 
+/// The load-step columns of one reading of the PSA at its two points.
+struct StepColumns {
+  std::vector<std::size_t> stage;
+  std::vector<double> frac, load, dret_perp, dret_par, u_perp, u_par, c_perp, c_par, th_perp,
+      th_par, ux_perp, uz_perp, ux_par, uz_par;
+};
+
+/// At one point: the contact-level truth (kernel-weighted over the truth grains' medians),
+/// the smoothed stress and the fitted strain.
+struct PointTruth {
+  std::size_t pairs = 0;
+  double k = kNaN, kn = kNaN, ks = kNaN;
+  double sxx = kNaN, szz = kNaN, sxz = kNaN;
+  measure::LocalStrain strain;
+};
+
+struct Reading {
+  std::string component, displacement;
+  measure::PointsOfInterest poi;
+  Vec3 e_perp = Vec3::UnitZ(), e_par = Vec3::UnitX();
+  StepColumns cols;
+  PointTruth perp, par;
+};
+
 std::string pct_tag(double f) {
   return fmt::format("P{:03d}", static_cast<int>(std::lround(100 * f)));
 }
@@ -113,10 +139,16 @@ std::vector<io::KeySpec> vnotch_test_keys() {
       io::float_key("psa_max_load_fraction", d.psa_max_load_fraction, 0.0, true, 1.0, false,
                     "vnotch: the PSA load steps are equally spaced in P/Pu up to this"),
       io::string_key(
-          "poi_component", d.poi_component, {"gamma0", "gamma45"},
+          "poi_component", d.poi_component, {"gamma0", "gamma45", "orthogonal"},
           "vnotch: which grey-field component the points of interest maximise (+) and minimise "
           "(-): gamma0 = e_zz - e_xx "
-          "(the paper's vertical/horizontal), gamma45 = shear strain e_xz"),
+          "(the paper's vertical/horizontal), gamma45 = shear strain e_xz, orthogonal = gamma0 "
+          "with the parallel point the most negative e_zz - e_xx within three search radii"),
+      io::string_key("psa_displacement", d.psa_displacement, {"absolute", "relative"},
+                     "vnotch: the grain displacement of the PSA load steps: absolute (the "
+                     "kernel-mean grain displacement along the point's principal direction) or "
+                     "relative (the strain along it times the mean grain diameter: contiguous "
+                     "grains)"),
       io::float_key("poi_reference_load_fraction", d.poi_reference_load_fraction, 0.0, true, 1.0,
                     false, "vnotch: P/Pu of the map on which the points of interest are located"),
       io::float_key(
@@ -157,6 +189,7 @@ VNotchInputs parse_vnotch_inputs(const io::Config& cfg, const fs::path& file) {
   o.psa_max_load_fraction = t.get_float("psa_max_load_fraction");
   o.poi_reference_load_fraction = t.get_float("poi_reference_load_fraction");
   o.poi_component = t.get_string("poi_component");
+  o.psa_displacement = t.get_string("psa_displacement");
   o.poi_search_radius_m = t.get_float("poi_search_radius_mm") * 1e-3;
   o.coating_thickness_m = t.get_float("coating_thickness_um") * 1e-6;
   o.coating_thickness_sd_m = t.get_float("coating_thickness_sd_um") * 1e-6;
@@ -236,7 +269,25 @@ struct VNotchState {
   std::string stop_reason;
   std::uint64_t record_steps_done = 0;  ///< steps of the current record interval already run
   bool ramp_interval = false;           ///< the current record interval is in the speed ramp
+  // the contact-level truth (issue 21): face-layer grains near the notch tip
+  std::vector<std::uint32_t> truth_ids;  ///< stable ids, sorted
+  std::vector<Quat> spin_by_id;          ///< integrated orientations of single-sphere grains
+  measure::PairSnapshot truth_s0;        ///< their sphere pairs at the start of loading
+  /// per stage (parallel to `stages`), per truth grain: pairs, median kn/ks, kn, ks (N/m)
+  std::vector<std::vector<double>> truth_by_stage;
 };
+
+template <class Ar>
+void visit(Ar& ar, measure::PairForce& p) {
+  ar(p.grain_a);
+  ar(p.sphere_a);
+  ar(p.grain_b);
+  ar(p.sphere_b);
+  ar(p.point);
+  ar(p.normal);
+  ar(p.force_on_a);
+  ar(p.bonded);
+}
 
 template <class Ar>
 void visit(Ar& ar, VNotchState& s) {
@@ -272,6 +323,13 @@ void visit(Ar& ar, VNotchState& s) {
   ar(s.stop_reason);
   ar(s.record_steps_done);
   ar(s.ramp_interval);
+  ar(s.truth_ids);
+  ar(s.spin_by_id);
+  io::visit_vector(ar, s.truth_s0.pairs, 4 * 4 + 9 * 8 + 1,
+                   [&](measure::PairForce& p) { visit(ar, p); });
+  ar(s.truth_s0.position_by_id);
+  ar(s.truth_s0.orientation_by_id);
+  ar(s.truth_by_stage);
 }
 
 const std::vector<std::string>& vnotch_curve_columns() {
@@ -303,9 +361,11 @@ class VNotchLabTest final : public LabTest {
   void archive(io::ArchiveWriter& ar) override { visit(ar, s_); }
   void archive(io::ArchiveReader& ar) override {
     visit(ar, s_);
+    truth_flags_.clear();
+    spin_flags_.clear();
     if (s_.indenter_ids.empty() || s_.steps_per_record == 0 ||
         s_.record_steps_done >= s_.steps_per_record || s_.curve.empty() ||
-        s_.peak_row >= s_.curve.size())
+        s_.peak_row >= s_.curve.size() || s_.truth_by_stage.size() != s_.stages.size())
       throw InputError(
           fmt::format("{} is inconsistent: indenter, record or peak bookkeeping", ar.what()));
     for (const auto& r : s_.curve)
@@ -356,11 +416,76 @@ class VNotchLabTest final : public LabTest {
     }
   }
   void record(const engine::Simulation& sim, RecordSink& sink);
+  /// Steps one at a time, integrating the spins of the truth grains (contact_stiffness.hpp).
+  void run_tracked(engine::Simulation& sim, std::uint64_t n) {
+    const auto& flags = spin_flags();
+    for (std::uint64_t i = 0; i < n; ++i) {
+      sim.step();
+      measure::advance_orientations(sim, s_.spin_by_id, flags);
+    }
+  }
+  const std::vector<std::uint8_t>& truth_flags() {
+    if (truth_flags_.empty() && !s_.truth_ids.empty()) {
+      truth_flags_.assign(s_.truth_ids.back() + 1, 0);
+      for (const auto id : s_.truth_ids) truth_flags_[id] = 1;
+    }
+    return truth_flags_;
+  }
+  /// The grains whose spins are integrated: the truth grains and their partners at s0.
+  const std::vector<std::uint8_t>& spin_flags() {
+    if (spin_flags_.empty() && !s_.truth_ids.empty()) {
+      spin_flags_ = truth_flags();
+      for (const auto& p : s_.truth_s0.pairs)
+        for (const auto id : {p.grain_a, p.grain_b}) {
+          if (id >= spin_flags_.size()) spin_flags_.resize(id + 1, 0);
+          spin_flags_[id] = 1;
+        }
+    }
+    return spin_flags_;
+  }
+  /// Per truth grain: pairs, median kn/ks, median kn, median ks since the start of loading.
+  std::vector<double> truth_now(const engine::Simulation& sim);
 
   VNotchInputs v_;
   model::Material m_;
   VNotchState s_;
+  std::vector<std::uint8_t> truth_flags_;  ///< by id: the truth grains (from s_.truth_ids)
+  std::vector<std::uint8_t> spin_flags_;   ///< by id: the grains whose spins are integrated
 };
+
+std::vector<double> VNotchLabTest::truth_now(const engine::Simulation& sim) {
+  const auto s1 = measure::capture_pairs(sim, truth_flags(), s_.spin_by_id);
+  const auto ps = measure::pair_stiffnesses(s_.truth_s0, s1);
+  const std::size_t nt = s_.truth_ids.size();
+  std::vector<std::vector<double>> kr(nt), kn(nt), ks(nt);
+  auto add = [&](std::uint32_t id, const measure::PairStiffness& p) {
+    const auto it = std::lower_bound(s_.truth_ids.begin(), s_.truth_ids.end(), id);
+    if (it == s_.truth_ids.end() || *it != id) return;
+    const auto t = static_cast<std::size_t>(it - s_.truth_ids.begin());
+    kr[t].push_back(p.kn / p.ks);
+    kn[t].push_back(p.kn);
+    ks[t].push_back(p.ks);
+  };
+  for (const auto& p : ps) {
+    add(p.grain_a, p);
+    add(p.grain_b, p);
+  }
+  auto median = [](std::vector<double>& v) {
+    if (v.empty()) return kNaN;
+    std::sort(v.begin(), v.end());
+    const std::size_t m = v.size() / 2;
+    return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+  };
+  std::vector<double> out;
+  out.reserve(4 * nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    out.push_back(static_cast<double>(kr[t].size()));
+    out.push_back(median(kr[t]));
+    out.push_back(median(kn[t]));
+    out.push_back(median(ks[t]));
+  }
+  return out;
+}
 
 void VNotchLabTest::start(engine::Simulation& sim, const SpecimenFacts& specimen,
                           RecordSink& sink) {
@@ -373,6 +498,8 @@ void VNotchLabTest::start(engine::Simulation& sim, const SpecimenFacts& specimen
   const auto& o = v_.test;
   const auto& m = m_;
   s_ = VNotchState{};
+  truth_flags_.clear();
+  spin_flags_.clear();
   s_.block = dims;
   s_.porosity = specimen.porosity;
   s_.coordination_number = specimen.coordination_number;
@@ -433,6 +560,20 @@ void VNotchLabTest::start(engine::Simulation& sim, const SpecimenFacts& specimen
       sim.set_grain_fixed(g, true);
   }
   sim.step();  // fixes the time step (at rest)
+  {
+    // the truth grains: face-layer grains within reach of every point-of-interest reading
+    // (the widest searches 3 radii from the tip) and its kernel
+    const double tip_z = dims.height_m - dims.notch_depth_m;
+    const double reach = 3.0 * o.poi_search_radius_m + 3.0 * o.smoothing_width_diameters * d + d;
+    for (const auto g : face_idx) {
+      const Vec3& x = sim.grain_positions()[g];
+      if (std::hypot(x.x(), x.z() - tip_z) <= reach) s_.truth_ids.push_back(sim.grain_ids()[g]);
+    }
+    std::sort(s_.truth_ids.begin(), s_.truth_ids.end());
+    truth_flags_.clear();
+    spin_flags_.clear();
+    s_.truth_s0 = measure::capture_pairs(sim, truth_flags());
+  }
   const double wave_speed = std::sqrt(m.youngs_modulus_pa / m.bulk_density_kg_m3);
   const double strain_ref = m.bond_normal_strength_mean_pa / m.youngs_modulus_pa;
   const double speed = o.indenter_speed_m_s > 0 ? o.indenter_speed_m_s
@@ -499,6 +640,7 @@ void VNotchLabTest::record(const engine::Simulation& sim, RecordSink& sink) {
       st.uz_m.push_back(u.z());
     }
     s_.stages.push_back(std::move(st));
+    s_.truth_by_stage.push_back(truth_now(sim));
   }
   if (s_.peak > s_.guard_n && ct + cs > 0 && sim.time() - s_.t0 > s_.ramp_s)
     s_.armed = true;  // a failure breaks bonds
@@ -535,7 +677,7 @@ bool VNotchLabTest::advance(engine::Simulation& sim, std::uint64_t step_budget, 
       if (done == 0) set_indenter_speed(sim, s_.speed);
       n = std::min(spr - done, left);
     }
-    sim.run(n);
+    run_tracked(sim, n);
     s_.record_steps_done += n;
     left -= n;
   }
@@ -739,26 +881,48 @@ LabTestReport VNotchLabTest::summarize(const engine::Simulation& sim, const Summ
     draw("psa/maps/gamma0_" + tag + ".png", g0, ov);
   };
 
+  std::vector<Reading> readings;
   std::vector<double> st_frac, st_load, st_dret_perp, st_dret_par, st_u_perp, st_u_par, st_c_perp,
       st_c_par, st_th_perp, st_th_par, st_ux_perp, st_uz_perp, st_ux_par, st_uz_par;
   if (have_stages) {
     // points of interest on the reference map
     const auto& ref_stage = stages[nearest_stage(o.poi_reference_load_fraction)];
     const auto ref_fields = fields_of(ref_stage);
-    // nodes closer than half a grain diameter to an edge of the face are not eligible (the
-    // smoothed field there rests on a cut kernel)
-    measure::CoatingField eligible = ref_fields.coating;
-    if (o.poi_component == "gamma45") eligible.gamma0 = eligible.gamma45;  // the ±45° shear lobes
-    for (std::size_t j = 0; j < grid.nz; ++j)
-      for (std::size_t i = 0; i < grid.nx; ++i)
-        if (block->signed_distance(Eigen::Vector3d(grid.x(i), 0.0, grid.z(j))) > -0.5 * d)
-          eligible.gamma0[grid.index(i, j)] = kNaN;
-    poi = measure::find_points_of_interest(grid, eligible, 0.0, tip_z, o.poi_search_radius_m);
+    // the points of one reading: gamma0 (today's: the largest and smallest εzz − εxx within
+    // the search radius), gamma45 (of γxz), orthogonal (Fig. 4 read as a pair of orthogonal
+    // principal directions: ⊥ as gamma0, ∥ the most negative εzz − εxx — horizontal
+    // dominant — within three search radii; invalid when there is none)
+    auto locate = [&](const std::string& component, measure::PointsOfInterest& p, Vec3& ep,
+                      Vec3& eq) {
+      // nodes closer than half a grain diameter to an edge of the face are not eligible
+      // (the smoothed field there rests on a cut kernel)
+      measure::CoatingField eligible = ref_fields.coating;
+      if (component == "gamma45") eligible.gamma0 = eligible.gamma45;  // the ±45° shear lobes
+      for (std::size_t j = 0; j < grid.nz; ++j)
+        for (std::size_t i = 0; i < grid.nx; ++i)
+          if (block->signed_distance(Eigen::Vector3d(grid.x(i), 0.0, grid.z(j))) > -0.5 * d)
+            eligible.gamma0[grid.index(i, j)] = kNaN;
+      p = measure::find_points_of_interest(grid, eligible, 0.0, tip_z, o.poi_search_radius_m);
+      if (component == "orthogonal" && p.valid) {
+        const auto wide = measure::find_points_of_interest(grid, eligible, 0.0, tip_z,
+                                                           3.0 * o.poi_search_radius_m);
+        p.par_node = wide.par_node;
+        p.par_x_m = wide.par_x_m;
+        p.par_z_m = wide.par_z_m;
+        p.par_gamma0 = wide.par_gamma0;
+        if (!(p.par_gamma0 < 0)) p.valid = false;
+      }
+      ep = Vec3::UnitZ();
+      eq = Vec3::UnitX();
+      if (p.valid) {
+        const double th_perp = ref_fields.coating.theta1_deg[p.perp_node] * kPi / 180.0;
+        const double th_par = ref_fields.coating.theta1_deg[p.par_node] * kPi / 180.0;
+        ep = Vec3(std::cos(th_perp), 0.0, std::sin(th_perp));
+        eq = Vec3(std::cos(th_par), 0.0, std::sin(th_par));
+      }
+    };
+    locate(o.poi_component, poi, e_perp, e_par);
     if (poi.valid) {
-      const double th_perp = ref_fields.coating.theta1_deg[poi.perp_node] * kPi / 180.0;
-      const double th_par = ref_fields.coating.theta1_deg[poi.par_node] * kPi / 180.0;
-      e_perp = Vec3(std::cos(th_perp), 0.0, std::sin(th_perp));
-      e_par = Vec3(std::cos(th_par), 0.0, std::sin(th_par));
       if (o.poi_component == "gamma0" && !(poi.par_gamma0 < 0)) {
         notes.push_back(
             fmt::format("no negative gamma0 (horizontal-dominant) region within {:.1f} mm of the "
@@ -766,61 +930,166 @@ LabTestReport VNotchLabTest::summarize(const engine::Simulation& sim, const Summ
                         "parallel point is the least vertical-dominant node (gamma0 = {:.3g})",
                         o.poi_search_radius_m * 1e3, poi.par_gamma0));
       }
+    } else if (o.poi_component == "orthogonal") {
+      notes.push_back(fmt::format(
+          "poi_component = orthogonal: no negative gamma0 (horizontal-dominant) node within "
+          "{:.1f} mm of the notch tip: no points of interest",
+          3e3 * o.poi_search_radius_m));
     } else {
       notes.push_back(
           "no grid node within poi_search_radius_mm of the notch tip: no points of interest");
     }
-    // load steps
-    std::vector<std::size_t> used;
-    for (int k = 1; k <= o.psa_steps && poi.valid; ++k) {
-      const double target = o.psa_max_load_fraction * k / o.psa_steps;
-      const std::size_t si = nearest_stage(target);
-      if (std::find(used.begin(), used.end(), si) != used.end()) continue;
-      used.push_back(si);
-      const auto& st = stages[si];
-      const auto f = fields_of(st);
-      auto at = [&](const std::vector<double>& fld, bool perp) {
-        return measure::sample_grid(grid, fld, perp ? poi.perp_x_m : poi.par_x_m,
-                                    perp ? poi.perp_z_m : poi.par_z_m);
-      };
-      auto disp_at = [&](double px, double pz, double& ux, double& uz) {
-        double sw = 0.0, sx = 0.0, sz = 0.0;
-        for (std::size_t q = 0; q < face_ids.size(); ++q) {
-          const Vec3& r0 = ref_by_id[face_ids[q]];
-          const double r2 = (r0.x() - px) * (r0.x() - px) + (r0.z() - pz) * (r0.z() - pz);
-          if (r2 > 9 * kernel * kernel) continue;
-          const double w = std::exp(-0.5 * r2 / (kernel * kernel));
-          sw += w;
-          sx += w * st.ux_m[q];
-          sz += w * st.uz_m[q];
+    // load steps of one reading at its points
+    std::map<std::size_t, Fields> field_cache;
+    auto stage_fields = [&](std::size_t si) -> const Fields& {
+      auto it = field_cache.find(si);
+      if (it == field_cache.end()) it = field_cache.emplace(si, fields_of(stages[si])).first;
+      return it->second;
+    };
+    auto steps_for = [&](const measure::PointsOfInterest& p, const Vec3& ep, const Vec3& eq,
+                         const std::string& displacement, StepColumns& c) {
+      std::vector<std::size_t> used;
+      for (int k = 1; k <= o.psa_steps && p.valid; ++k) {
+        const double target = o.psa_max_load_fraction * k / o.psa_steps;
+        const std::size_t si = nearest_stage(target);
+        if (std::find(used.begin(), used.end(), si) != used.end()) continue;
+        used.push_back(si);
+        const auto& st = stages[si];
+        const auto& f = stage_fields(si);
+        auto at = [&](const std::vector<double>& fld, bool perp) {
+          return measure::sample_grid(grid, fld, perp ? p.perp_x_m : p.par_x_m,
+                                      perp ? p.perp_z_m : p.par_z_m);
+        };
+        auto disp_at = [&](double px, double pz, double& ux, double& uz) {
+          double sw = 0.0, sx = 0.0, sz = 0.0;
+          for (std::size_t q = 0; q < face_ids.size(); ++q) {
+            const Vec3& r0 = ref_by_id[face_ids[q]];
+            const double r2 = (r0.x() - px) * (r0.x() - px) + (r0.z() - pz) * (r0.z() - pz);
+            if (r2 > 9 * kernel * kernel) continue;
+            const double w = std::exp(-0.5 * r2 / (kernel * kernel));
+            sw += w;
+            sx += w * st.ux_m[q];
+            sz += w * st.uz_m[q];
+          }
+          ux = sw > 0 ? sx / sw : kNaN;
+          uz = sw > 0 ? sz / sw : kNaN;
+        };
+        // the relative displacement of contiguous grains: the strain along the direction
+        // (fitted to the face grains' displacements, the same kernel) times the grain size
+        auto relative_at = [&](double px, double pz, const Vec3& e) {
+          std::vector<double> x0, z0;
+          for (const auto id : face_ids) {
+            x0.push_back(ref_by_id[id].x());
+            z0.push_back(ref_by_id[id].z());
+          }
+          const auto e_loc = measure::local_strain(x0, z0, st.ux_m, st.uz_m, px, pz, kernel);
+          if (!e_loc.valid) return kNaN;
+          return d * (e_loc.exx * e.x() * e.x() + 2 * e_loc.exz * e.x() * e.z() +
+                      e_loc.ezz * e.z() * e.z());
+        };
+        double uxp, uzp, uxq, uzq;
+        disp_at(p.perp_x_m, p.perp_z_m, uxp, uzp);
+        disp_at(p.par_x_m, p.par_z_m, uxq, uzq);
+        c.stage.push_back(si);
+        c.frac.push_back(st.load_n / pu);
+        c.load.push_back(st.load_n);
+        c.dret_perp.push_back(at(f.coating.retardation_m, true));
+        c.dret_par.push_back(at(f.coating.retardation_m, false));
+        c.c_perp.push_back(2 * cp.thickness_m * cp.strain_optic_coefficient *
+                           std::fabs(at(f.coating.gamma0, true)));
+        c.c_par.push_back(2 * cp.thickness_m * cp.strain_optic_coefficient *
+                          std::fabs(at(f.coating.gamma0, false)));
+        c.th_perp.push_back(at(f.coating.theta1_deg, true));
+        c.th_par.push_back(at(f.coating.theta1_deg, false));
+        c.ux_perp.push_back(uxp);
+        c.uz_perp.push_back(uzp);
+        c.ux_par.push_back(uxq);
+        c.uz_par.push_back(uzq);
+        if (displacement == "relative") {
+          c.u_perp.push_back(relative_at(p.perp_x_m, p.perp_z_m, ep));
+          c.u_par.push_back(relative_at(p.par_x_m, p.par_z_m, eq));
+        } else {
+          c.u_perp.push_back(uxp * ep.x() + uzp * ep.z());
+          c.u_par.push_back(uxq * eq.x() + uzq * eq.z());
         }
-        ux = sw > 0 ? sx / sw : kNaN;
-        uz = sw > 0 ? sz / sw : kNaN;
-      };
-      double uxp, uzp, uxq, uzq;
-      disp_at(poi.perp_x_m, poi.perp_z_m, uxp, uzp);
-      disp_at(poi.par_x_m, poi.par_z_m, uxq, uzq);
-      st_frac.push_back(st.load_n / pu);
-      st_load.push_back(st.load_n);
-      st_dret_perp.push_back(at(f.coating.retardation_m, true));
-      st_dret_par.push_back(at(f.coating.retardation_m, false));
-      st_c_perp.push_back(2 * cp.thickness_m * cp.strain_optic_coefficient *
-                          std::fabs(at(f.coating.gamma0, true)));
-      st_c_par.push_back(2 * cp.thickness_m * cp.strain_optic_coefficient *
-                         std::fabs(at(f.coating.gamma0, false)));
-      st_th_perp.push_back(at(f.coating.theta1_deg, true));
-      st_th_par.push_back(at(f.coating.theta1_deg, false));
-      st_ux_perp.push_back(uxp);
-      st_uz_perp.push_back(uzp);
-      st_ux_par.push_back(uxq);
-      st_uz_par.push_back(uzq);
-      st_u_perp.push_back(uxp * e_perp.x() + uzp * e_perp.z());
-      st_u_par.push_back(uxq * e_par.x() + uzq * e_par.z());
+      }
+      // orient each displacement so that it grows with the load
+      for (auto* u : {&c.u_perp, &c.u_par}) {
+        if (!u->empty() && u->back() < 0)
+          for (auto& x : *u) x = -x;
+      }
+    };
+    {
+      StepColumns c;
+      steps_for(poi, e_perp, e_par, o.psa_displacement, c);
+      st_frac = c.frac;
+      st_load = c.load;
+      st_dret_perp = c.dret_perp;
+      st_dret_par = c.dret_par;
+      st_u_perp = c.u_perp;
+      st_u_par = c.u_par;
+      st_c_perp = c.c_perp;
+      st_c_par = c.c_par;
+      st_th_perp = c.th_perp;
+      st_th_par = c.th_par;
+      st_ux_perp = c.ux_perp;
+      st_uz_perp = c.uz_perp;
+      st_ux_par = c.ux_par;
+      st_uz_par = c.uz_par;
     }
-    // orient each displacement so that it grows with the load
-    for (auto* u : {&st_u_perp, &st_u_par}) {
-      if (!u->empty() && u->back() < 0)
-        for (auto& x : *u) x = -x;
+    // every reading of the method on this one run (post-processing only)
+    for (const std::string comp : {"gamma0", "gamma45", "orthogonal"}) {
+      measure::PointsOfInterest p;
+      Vec3 ep, eq;
+      locate(comp, p, ep, eq);
+      for (const std::string disp : {"absolute", "relative"}) {
+        Reading r;
+        r.component = comp;
+        r.displacement = disp;
+        r.poi = p;
+        r.e_perp = ep;
+        r.e_par = eq;
+        steps_for(p, ep, eq, disp, r.cols);
+        if (p.valid && !r.cols.stage.empty()) {
+          // the truth, the local stress and the local strain at the two points, at the
+          // reading's highest load step
+          const std::size_t si = r.cols.stage.back();
+          const auto& f = stage_fields(si);
+          const auto& tr = s_.truth_by_stage[si];
+          std::vector<double> x0, z0;
+          for (const auto id : face_ids) {
+            x0.push_back(ref_by_id[id].x());
+            z0.push_back(ref_by_id[id].z());
+          }
+          for (int side = 0; side < 2; ++side) {
+            const double px = side == 0 ? p.perp_x_m : p.par_x_m;
+            const double pz = side == 0 ? p.perp_z_m : p.par_z_m;
+            PointTruth& t = side == 0 ? r.perp : r.par;
+            double sw = 0.0, sk = 0.0, skn = 0.0, sks = 0.0;
+            for (std::size_t g = 0; g < s_.truth_ids.size(); ++g) {
+              if (!(tr[4 * g] > 0)) continue;
+              const Vec3& r0 = ref_by_id[s_.truth_ids[g]];
+              const double r2 = (r0.x() - px) * (r0.x() - px) + (r0.z() - pz) * (r0.z() - pz);
+              if (r2 > 9 * kernel * kernel) continue;
+              const double w = std::exp(-0.5 * r2 / (kernel * kernel));
+              sw += w;
+              sk += w * tr[4 * g + 1];
+              skn += w * tr[4 * g + 2];
+              sks += w * tr[4 * g + 3];
+              t.pairs += static_cast<std::size_t>(tr[4 * g]);
+            }
+            t.k = sw > 0 ? sk / sw : kNaN;
+            t.kn = sw > 0 ? skn / sw : kNaN;
+            t.ks = sw > 0 ? sks / sw : kNaN;
+            t.sxx = measure::sample_grid(grid, f.stress.sxx_pa, px, pz);
+            t.szz = measure::sample_grid(grid, f.stress.szz_pa, px, pz);
+            t.sxz = measure::sample_grid(grid, f.stress.sxz_pa, px, pz);
+            t.strain =
+                measure::local_strain(x0, z0, stages[si].ux_m, stages[si].uz_m, px, pz, kernel);
+          }
+        }
+        readings.push_back(std::move(r));
+      }
     }
     // maps
     for (const double f : o.map_load_fractions) {
@@ -947,9 +1216,10 @@ LabTestReport VNotchLabTest::summarize(const engine::Simulation& sim, const Summ
     pp.porosity = porosity;
     pp.coordination_number = cn;
     pp.grain_diameter_m = d;
-    auto reduce = [&](const std::vector<double>& rp,
-                      const std::vector<double>& rq) -> nlohmann::json {
-      lab::PhotoStressSteps steps{st_frac, rp, rq, st_u_perp, st_u_par};
+    auto reduce_steps = [&](const std::vector<double>& frac, const std::vector<double>& rp,
+                            const std::vector<double>& rq, const std::vector<double>& up,
+                            const std::vector<double>& uq) -> nlohmann::json {
+      lab::PhotoStressSteps steps{frac, rp, rq, up, uq};
       try {
         const auto r = lab::reduce_photo_stress(steps, pp);
         return {{"k1_mn_per_m", r.k1_fit.slope * 1e-6},
@@ -963,8 +1233,101 @@ LabTestReport VNotchLabTest::summarize(const engine::Simulation& sim, const Summ
         return {{"k0", nullptr}, {"refused", e.what()}};
       }
     };
+    auto reduce = [&](const std::vector<double>& rp, const std::vector<double>& rq) {
+      return reduce_steps(st_frac, rp, rq, st_u_perp, st_u_par);
+    };
     k0_json = reduce(st_dret_perp, st_dret_par);
     psa["k0_from_retardation_components"] = reduce(st_c_perp, st_c_par);
+    // the readings of the method side by side with the contact-level truth at their points
+    nlohmann::json rj = nlohmann::json::array();
+    std::vector<std::vector<double>> rc(19);
+    std::vector<std::string> rnames;
+    auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+    for (const auto& r : readings) {
+      nlohmann::json k =
+          r.poi.valid && r.cols.frac.size() >= 3
+              ? reduce_steps(r.cols.frac, r.cols.dret_perp, r.cols.dret_par, r.cols.u_perp,
+                             r.cols.u_par)
+              : nlohmann::json({{"k0", nullptr}, {"refused", "no points of interest"}});
+      auto point = [&](const PointTruth& t, double x, double z, const Vec3& e) {
+        return nlohmann::json{
+            {"mm", {x * 1e3, z * 1e3}},
+            {"direction", {e.x(), e.z()}},
+            {"contact_pairs", t.pairs},
+            {"contact_stiffness_ratio", num(t.k)},
+            {"contact_kn_mn_per_m", num(t.kn * 1e-6)},
+            {"contact_ks_mn_per_m", num(t.ks * 1e-6)},
+            {"stress_mpa", {num(t.sxx * 1e-6), num(t.szz * 1e-6), num(t.sxz * 1e-6)}},
+            {"strain", t.strain.valid ? nlohmann::json({t.strain.exx, t.strain.ezz, t.strain.exz})
+                                      : nlohmann::json()}};
+      };
+      rj.push_back({{"poi_component", r.component},
+                    {"psa_displacement", r.displacement},
+                    {"points_valid", r.poi.valid},
+                    {"perp", point(r.perp, r.poi.perp_x_m, r.poi.perp_z_m, r.e_perp)},
+                    {"par", point(r.par, r.poi.par_x_m, r.poi.par_z_m, r.e_par)},
+                    {"reduction", k}});
+      rnames.push_back(r.component + "/" + r.displacement);
+      auto kv = [&](const char* key) {
+        return k.contains(key) && k[key].is_number() ? k[key].get<double>() : kNaN;
+      };
+      const double ci_lo = k.contains("k0_ci95") ? k["k0_ci95"][0].get<double>() : kNaN;
+      const double ci_hi = k.contains("k0_ci95") ? k["k0_ci95"][1].get<double>() : kNaN;
+      const double row[19] = {static_cast<double>(rnames.size()),
+                              r.poi.valid ? r.poi.perp_x_m * 1e3 : kNaN,
+                              r.poi.valid ? r.poi.perp_z_m * 1e3 : kNaN,
+                              r.poi.valid ? r.poi.par_x_m * 1e3 : kNaN,
+                              r.poi.valid ? r.poi.par_z_m * 1e3 : kNaN,
+                              kv("k1_mn_per_m"),
+                              kv("k2_mn_per_m"),
+                              kv("k0"),
+                              ci_lo,
+                              ci_hi,
+                              kv("k1_r_squared"),
+                              kv("k2_r_squared"),
+                              r.perp.k,
+                              r.par.k,
+                              r.perp.kn * 1e-6,
+                              r.perp.ks * 1e-6,
+                              r.par.kn * 1e-6,
+                              r.par.ks * 1e-6,
+                              m.stiffness_ratio};
+      for (int q = 0; q < 19; ++q) rc[static_cast<std::size_t>(q)].push_back(row[q]);
+    }
+    psa["k0_readings"] = rj;
+    {
+      std::string head =
+          "# Arenite V-notch simulation: K0 of every reading of the PSA method beside the\n"
+          "# contact-level stiffness ratio kn/ks measured at its points (docs/vnotch.md).\n# "
+          "readings:";
+      for (std::size_t i = 0; i < rnames.size(); ++i)
+        head += fmt::format(" {}={}", i + 1, rnames[i]);
+      head += "\n";
+      io::write_file_atomic(
+          si.out_dir / "psa" / "k0_readings.csv",
+          head + io::format_csv(
+                     {"reading", "perp_x_mm", "perp_z_mm", "par_x_mm", "par_z_mm", "k1_mn_per_m",
+                      "k2_mn_per_m", "k0", "k0_ci95_low", "k0_ci95_high", "k1_r_squared",
+                      "k2_r_squared", "contact_k_perp", "contact_k_par", "contact_kn_perp_mn_per_m",
+                      "contact_ks_perp_mn_per_m", "contact_kn_par_mn_per_m",
+                      "contact_ks_par_mn_per_m", "stiffness_ratio_input"},
+                     rc));
+      outputs.push_back("psa/k0_readings.csv");
+    }
+    for (const auto& r : readings)
+      if (r.component == o.poi_component && r.displacement == o.psa_displacement)
+        psa["contact_truth"] = {{"perp_contact_stiffness_ratio", num(r.perp.k)},
+                                {"par_contact_stiffness_ratio", num(r.par.k)},
+                                {"perp_contact_pairs", r.perp.pairs},
+                                {"par_contact_pairs", r.par.pairs},
+                                {"truth_grains", s_.truth_ids.size()},
+                                {"definition",
+                                 "per sphere pair of the face-layer grains near the notch tip: kn "
+                                 "= normal force increment / normal relative displacement "
+                                 "increment of the contact point, ks the same tangentially, both "
+                                 "from the start of loading to the reading's highest PSA step; "
+                                 "per grain the median over its pairs, at a point the kernel-"
+                                 "weighted mean over the grains"}};
   }
   psa["k0"] = k0_json.is_null() ? nlohmann::json({{"k0", nullptr}}) : k0_json;
   psa["stiffness_ratio_input"] = m.stiffness_ratio;

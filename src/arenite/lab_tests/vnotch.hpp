@@ -64,7 +64,8 @@ struct VNotchTestOptions {
   double psa_max_load_fraction = 0.5;
   double poi_reference_load_fraction = 0.5;
   std::string poi_component =
-      "gamma0";  ///< gamma0 (⊥ = max, ∥ = min of εzz − εxx) or gamma45 (of γxz)
+      "gamma0";  ///< gamma0 (⊥ = max, ∥ = min of εzz − εxx), gamma45 (of γxz) or orthogonal
+  std::string psa_displacement = "absolute";  ///< absolute or relative (strain × grain size)
   double poi_search_radius_m = 0.006;
   double coating_thickness_m = 300e-6;
   double coating_thickness_sd_m = 20e-6;
