@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -81,7 +82,8 @@ TEST(VNotchConfig, BadKeysAreInputErrorsBeforeAnyOutput) {
   EXPECT_THROW(al::parse_run_config(empty, {}), arenite::InputError);
   const auto coat = write_config("coat.toml", base + "coating_thickness_um = -3.0\n");
   EXPECT_THROW(al::parse_run_config(coat, {}), arenite::InputError);
-  for (const char* bad : {"test.psa_displacement=sideways", "test.poi_component=gamma90"}) {
+  for (const char* bad :
+       {"test.psa_displacement=sideways", "test.poi_component=gamma90", "test.loading=sideways"}) {
     try {
       al::parse_run_config(write_config("reading.toml", base), {bad});
       FAIL() << bad << " was accepted";
@@ -181,6 +183,27 @@ TEST(VNotchRun, TheRelativeDisplacementReadingClosesTheLoopToo) {
       arenite::lab::reduce_lab(arenite::lab::read_lab_input(ro.out_dir / "psa" / "lab.toml"));
   ASSERT_TRUE(lab.photo_stress);
   EXPECT_NEAR(lab.photo_stress->k0.value, k0_run, 1e-9 * k0_run);
+}
+
+TEST(VNotchRun, EdgeSupportsCarryTheLineLoad) {
+  // the other reading of Fig. 1: the block held at the outer edges of its notched face
+  const auto cfg = write_config("tiny_edge.toml", kTiny);
+  const auto in = al::parse_run_config(cfg, {"test.loading=edge_supports"});
+  al::RunOptions ro;
+  ro.out_dir = scratch() / "run_edge";
+  const auto summary = al::run_lab_test(in, ro);
+  EXPECT_EQ(summary["test"]["loading_reading"], "edge_supports");
+  const auto curve = arenite::io::read_numeric_csv(
+      ro.out_dir / "curve.csv", {"indenter_load_n", "platen_reaction_n", "load_n"}, 3);
+  // at the peak the supports carry what the indenter pushes (equilibrium within 10 %)
+  const auto& load = curve.column("load_n");
+  const std::size_t peak =
+      static_cast<std::size_t>(std::max_element(load.begin(), load.end()) - load.begin());
+  EXPECT_GT(load[peak], 0.0);
+  EXPECT_NEAR(curve.column("platen_reaction_n")[peak] / curve.column("indenter_load_n")[peak], 1.0,
+              0.1);
+  const auto& truth = summary["results"]["psa"]["contact_truth"];
+  EXPECT_NEAR(truth["perp_contact_stiffness_ratio"].get<double>(), 2.5, 0.05 * 2.5);
 }
 
 TEST(VNotchSpecimen, SavedVNotchSpecimenIsUsedAndOtherKindsRefused) {

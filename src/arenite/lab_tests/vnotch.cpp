@@ -144,6 +144,12 @@ std::vector<io::KeySpec> vnotch_test_keys() {
           "(-): gamma0 = e_zz - e_xx "
           "(the paper's vertical/horizontal), gamma45 = shear strain e_xz, orthogonal = gamma0 "
           "with the parallel point the most negative e_zz - e_xx within three search radii"),
+      io::string_key(
+          "loading", d.loading, {"shoulder_platen", "edge_supports"},
+          "vnotch: the reaction of the line load: shoulder_platen (a rigid platen on both top "
+          "shoulders) or edge_supports (the block held by its own top-layer grains within one "
+          "indenter width of the two outer edges: three-point bending, notch on the tension "
+          "side)"),
       io::string_key("psa_displacement", d.psa_displacement, {"absolute", "relative"},
                      "vnotch: the grain displacement of the PSA load steps: absolute (the "
                      "kernel-mean grain displacement along the point's principal direction) or "
@@ -190,6 +196,7 @@ VNotchInputs parse_vnotch_inputs(const io::Config& cfg, const fs::path& file) {
   o.poi_reference_load_fraction = t.get_float("poi_reference_load_fraction");
   o.poi_component = t.get_string("poi_component");
   o.psa_displacement = t.get_string("psa_displacement");
+  o.loading = t.get_string("loading");
   o.poi_search_radius_m = t.get_float("poi_search_radius_mm") * 1e-3;
   o.coating_thickness_m = t.get_float("coating_thickness_um") * 1e-6;
   o.coating_thickness_sd_m = t.get_float("coating_thickness_sd_um") * 1e-6;
@@ -275,6 +282,7 @@ struct VNotchState {
   measure::PairSnapshot truth_s0;        ///< their sphere pairs at the start of loading
   /// per stage (parallel to `stages`), per truth grain: pairs, median kn/ks, kn, ks (N/m)
   std::vector<std::vector<double>> truth_by_stage;
+  std::vector<std::uint32_t> support_ids;  ///< loading = edge_supports: the support grains
 };
 
 template <class Ar>
@@ -330,6 +338,7 @@ void visit(Ar& ar, VNotchState& s) {
   ar(s.truth_s0.position_by_id);
   ar(s.truth_s0.orientation_by_id);
   ar(s.truth_by_stage);
+  ar(s.support_ids);
 }
 
 const std::vector<std::string>& vnotch_curve_columns() {
@@ -380,7 +389,9 @@ class VNotchLabTest final : public LabTest {
     }
   }
   void check_resumed(const engine::Simulation& sim, const std::string& source) const override {
-    bool ok = s_.top_wall < sim.plane_walls().size() && s_.ref_by_id.size() >= sim.grain_count();
+    bool ok = (s_.top_wall < sim.plane_walls().size() || !s_.support_ids.empty()) &&
+              s_.ref_by_id.size() >= sim.grain_count();
+    for (const auto id : s_.support_ids) ok = ok && id < s_.ref_by_id.size();
     for (const auto id : s_.indenter_ids) ok = ok && id < s_.ref_by_id.size();
     for (const auto id : s_.face_ids) ok = ok && id < s_.ref_by_id.size();
     if (!ok)
@@ -554,9 +565,30 @@ void VNotchLabTest::start(engine::Simulation& sim, const SpecimenFacts& specimen
   top.point = Vec3(0, 0, zmax);
   top.normal = -Vec3::UnitZ();
   top.friction_coefficient = o.platen_friction_coefficient;
-  const std::size_t top_wall = sim.add_plane_wall(top);
+  std::size_t top_wall = std::numeric_limits<std::size_t>::max();
+  std::vector<std::uint32_t> support_ids;
+  if (o.loading == "edge_supports") {
+    // the block's own top-layer grains within one indenter width of each outer edge, held
+    for (std::size_t g = 0; g < ng; ++g) {
+      double top_z = -1e300;
+      for (std::uint32_t s = sim.grain_first_sphere(g);
+           s < sim.grain_first_sphere(g) + sim.grain_sphere_count(g); ++s)
+        top_z = std::max(top_z, sim.sphere_positions()[s].z() + sim.sphere_radii()[s]);
+      if (top_z >= zmax - 0.5 * d && std::fabs(sim.grain_positions()[g].x()) >=
+                                         0.5 * dims.width_m - o.indenter_width_diameters * d)
+        support_ids.push_back(sim.grain_ids()[g]);
+    }
+    std::sort(support_ids.begin(), support_ids.end());
+    if (support_ids.empty())
+      throw InputError(
+          "vnotch: loading = edge_supports found no top grain near the outer edges; increase "
+          "test.indenter_width_diameters");
+  } else {
+    top_wall = sim.add_plane_wall(top);
+  }
   for (std::size_t g = 0; g < ng; ++g) {
-    if (std::binary_search(indenter_ids.begin(), indenter_ids.end(), sim.grain_ids()[g]))
+    if (std::binary_search(indenter_ids.begin(), indenter_ids.end(), sim.grain_ids()[g]) ||
+        std::binary_search(support_ids.begin(), support_ids.end(), sim.grain_ids()[g]))
       sim.set_grain_fixed(g, true);
   }
   sim.step();  // fixes the time step (at rest)
@@ -598,6 +630,7 @@ void VNotchLabTest::start(engine::Simulation& sim, const SpecimenFacts& specimen
   s_.indenter_ids = std::move(indenter_ids);
   s_.face_ids = std::move(face_ids);
   s_.top_wall = top_wall;
+  s_.support_ids = std::move(support_ids);
   s_.speed = speed;
   record(sim, sink);
 }
@@ -611,7 +644,12 @@ void VNotchLabTest::record(const engine::Simulation& sim, RecordSink& sink) {
   for (const auto id : s_.indenter_ids) load_indenter -= sim.grain_forces()[order[id]].z();
   const double disp =
       sim.grain_positions()[order[s_.indenter_ids[0]]].z() - s_.ref_by_id[s_.indenter_ids[0]].z();
-  const double react = sim.plane_walls()[s_.top_wall].normal_force();
+  double react = 0.0;
+  if (s_.support_ids.empty()) {
+    react = sim.plane_walls()[s_.top_wall].normal_force();
+  } else {
+    for (const auto id : s_.support_ids) react += sim.grain_forces()[order[id]].z();
+  }
   // P: mean of the indenter load and the platen reaction (equal in equilibrium; the mean
   // cancels the block's momentum change to first order)
   const double load = 0.5 * (load_indenter + react);
@@ -1389,11 +1427,19 @@ LabTestReport VNotchLabTest::summarize(const engine::Simulation& sim, const Summ
   const double inertial = measure::inertial_number(rate, d, m.grain_density_kg_m3,
                                                    m.bond_normal_strength_mean_pa / 3.0);
   LabTestReport report;
-  report.test = {{"type", "vnotch"},
-                 {"stop_load_fraction", o.stop_load_fraction},
-                 {"loading", block->loading().description},
-                 {"indenter_grains", s_.indenter_ids.size()},
-                 {"indenter_width_mm", o.indenter_width_diameters * d * 1e3}};
+  report.test = {
+      {"type", "vnotch"},
+      {"stop_load_fraction", o.stop_load_fraction},
+      {"loading", o.loading == "edge_supports"
+                      ? std::string("line load on the face opposite the notch (the bottom "
+                                    "grains within the indenter width, moved at +z); the "
+                                    "block held by its own top-layer grains within one "
+                                    "indenter width of the two outer edges (glued, clamped "
+                                    "supports): three-point bending, notch on the tension side")
+                      : block->loading().description},
+      {"loading_reading", o.loading},
+      {"indenter_grains", s_.indenter_ids.size()},
+      {"indenter_width_mm", o.indenter_width_diameters * d * 1e3}};
   report.results = results;
   report.headline = fmt::format(
       "peak load {} kN at indenter displacement {} mm; PSA K0 = {} (K = {}); crack path to "

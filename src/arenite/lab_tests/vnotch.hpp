@@ -65,7 +65,9 @@ struct VNotchTestOptions {
   double poi_reference_load_fraction = 0.5;
   std::string poi_component =
       "gamma0";  ///< gamma0 (⊥ = max, ∥ = min of εzz − εxx), gamma45 (of γxz) or orthogonal
-  std::string psa_displacement = "absolute";  ///< absolute or relative (strain × grain size)
+  std::string psa_displacement = "absolute";
+  std::string loading = "shoulder_platen";  ///< or edge_supports (three-point bending)  ///<
+                                            ///< absolute or relative (strain × grain size)
   double poi_search_radius_m = 0.006;
   double coating_thickness_m = 300e-6;
   double coating_thickness_sd_m = 20e-6;
