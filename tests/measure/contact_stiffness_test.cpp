@@ -102,6 +102,39 @@ TEST(ContactStiffness, TinyBondedBlockRecoversTheBuiltRatio) {
   }
 }
 
+// An unbonded contact pressed and then slid past its Coulomb cap has no shear stiffness to
+// measure: the pair is left out; slid a little, it gives K.
+TEST(ContactStiffness, SlidingContactsAreLeftOut) {
+  for (const double tangential : {0.02, 20.0}) {  // shear over normal displacement increment
+    engine::Simulation sim(material_with_ratio(2.5));
+    const double r = 1e-3;
+    sim.add_grain(engine::sphere_grain(Vec3(0, 0, 0), r, 2650));
+    sim.add_grain(engine::sphere_grain(Vec3(2 * r - 1e-7, 0, 0), r, 2650));
+    sim.set_grain_fixed(0, true);
+    sim.set_grain_fixed(1, true);
+    sim.step();
+    const auto s0 = capture_pairs(sim);
+    ASSERT_EQ(s0.pairs.size(), 1u);
+    EXPECT_EQ(s0.pairs[0].sliding, 0);
+    // 1e-8 m closer and tangential x 1e-8 m further, over 100 steps
+    const double v = 1e-8 / (100 * sim.timestep());
+    sim.set_grain_velocity(1, Vec3(-v, tangential * v, 0));
+    sim.run(100);
+    sim.set_grain_velocity(1, Vec3::Zero());
+    sim.run(2);
+    const auto s1 = capture_pairs(sim);
+    const auto p = pair_stiffnesses(s0, s1);
+    if (tangential > 1.0) {
+      EXPECT_EQ(s1.pairs[0].sliding, 1);
+      EXPECT_TRUE(p.empty());
+    } else {
+      EXPECT_EQ(s1.pairs[0].sliding, 0);
+      ASSERT_EQ(p.size(), 1u);
+      EXPECT_NEAR(p[0].kn / p[0].ks / 2.5, 1.0, 5e-3);
+    }
+  }
+}
+
 TEST(ContactStiffness, OnlyFlaggedGrainsPairsAreCaptured) {
   engine::Simulation sim(material_with_ratio(2.5));
   for (int i = 0; i < 3; ++i) sim.add_grain(engine::sphere_grain(Vec3(2e-3 * i, 0, 0), 1e-3, 2650));

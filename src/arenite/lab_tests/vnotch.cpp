@@ -295,6 +295,7 @@ void visit(Ar& ar, measure::PairForce& p) {
   ar(p.normal);
   ar(p.force_on_a);
   ar(p.bonded);
+  ar(p.sliding);
 }
 
 template <class Ar>
@@ -333,7 +334,7 @@ void visit(Ar& ar, VNotchState& s) {
   ar(s.ramp_interval);
   ar(s.truth_ids);
   ar(s.spin_by_id);
-  io::visit_vector(ar, s.truth_s0.pairs, 4 * 4 + 9 * 8 + 1,
+  io::visit_vector(ar, s.truth_s0.pairs, 4 * 4 + 9 * 8 + 2,
                    [&](measure::PairForce& p) { visit(ar, p); });
   ar(s.truth_s0.position_by_id);
   ar(s.truth_s0.orientation_by_id);

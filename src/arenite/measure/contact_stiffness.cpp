@@ -78,9 +78,12 @@ PairSnapshot capture_pairs(const engine::Simulation& sim,
     return p;
   };
   std::vector<PairForce> all;
+  const double mu = sim.material().friction_coefficient;
   for (const auto& c : sim.contacts()) {
     if (sg[c.sphere_a] == sg[c.sphere_b] || !wanted(sg[c.sphere_a], sg[c.sphere_b])) continue;
     all.push_back(make(c.sphere_a, c.sphere_b, c.point, c.normal, c.force_on_a, false));
+    const Vec3 ft = c.force_on_a - c.force_on_a.dot(c.normal) * c.normal;
+    all.back().sliding = c.normal_force_n > 0 && ft.norm() >= 0.99 * mu * c.normal_force_n;
   }
   for (std::size_t k = 0; k < sim.bond_count(); ++k) {
     if (!sim.bond_intact_flags()[k]) continue;
@@ -98,6 +101,7 @@ PairSnapshot capture_pairs(const engine::Simulation& sim,
     if (!s.pairs.empty() && key(s.pairs.back()) == key(p)) {
       s.pairs.back().force_on_a += p.force_on_a;
       s.pairs.back().bonded = s.pairs.back().bonded | p.bonded;
+      s.pairs.back().sliding = s.pairs.back().sliding | p.sliding;
     } else {
       s.pairs.push_back(p);
     }
@@ -119,7 +123,7 @@ std::vector<PairStiffness> pair_stiffnesses(const PairSnapshot& s0, const PairSn
     while (j < s1.pairs.size() && key(s1.pairs[j]) < key(p0)) ++j;
     if (j >= s1.pairs.size()) break;
     const auto& p1 = s1.pairs[j];
-    if (key(p1) != key(p0) || p1.bonded != p0.bonded) continue;
+    if (key(p1) != key(p0) || p1.bonded != p0.bonded || p0.sliding || p1.sliding) continue;
     if (p0.grain_a >= s1.position_by_id.size() || p0.grain_b >= s1.position_by_id.size()) continue;
     const Vec3 du = displacement(p0.grain_b, p0.point) - displacement(p0.grain_a, p0.point);
     const Vec3 df = p1.force_on_a - p0.force_on_a;

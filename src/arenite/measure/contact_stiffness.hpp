@@ -9,9 +9,10 @@
 //     second) and whether a bond is intact; plus every grain's position and orientation by
 //     stable id.
 //   pair_stiffnesses(s0, s1): for each pair present in both snapshots with the same bond
-//     state, the increments between them: ΔF = F1 − F0 (on the first grain), the relative
-//     displacement of the contact's material point Δu = u_b − u_a with u_g = x_g1 +
-//     R(q_g1 q_g0⁻¹)(c0 − x_g0) − c0 (exact rigid motion of each grain), n = the mean of the
+//     state and whose contact is not sliding in either (a contact at its Coulomb cap has
+//     no tangential stiffness to measure), the increments between them: ΔF = F1 − F0 (on the first
+//     grain), the relative displacement of the contact's material point Δu = u_b − u_a with u_g =
+//     x_g1 + R(q_g1 q_g0⁻¹)(c0 − x_g0) − c0 (exact rigid motion of each grain), n = the mean of the
 //     two normals; kn = ΔF·n / Δu·n, ks = ΔFt·Δut / |Δut|² (t: the part ⊥ n). A pair is
 //     valid when both Δu·n and |Δut| exceed `resolution` times |Δu| and both stiffnesses
 //     are positive. For linear springs in parallel (the contact law and the parallel bond:
@@ -33,6 +34,7 @@ struct PairForce {
   std::uint32_t grain_b = 0, sphere_b = 0;  ///< (grain_a, sphere_a) < (grain_b, sphere_b)
   Vec3 point = Vec3::Zero(), normal = Vec3::UnitZ(), force_on_a = Vec3::Zero();
   std::uint8_t bonded = 0;
+  std::uint8_t sliding = 0;  ///< the contact's shear force is within 1 % of its cap μ·Fn
 };
 
 struct PairSnapshot {
