@@ -44,7 +44,7 @@ disc = int(env('CLUMPED_DISCRETIZATION', '20'))
 threads = O.numThreads
 t_script0 = time.time()
 
-d = np.load(npz_path)
+d = dict(np.load(npz_path))  # every array read once (an NpzFile decompresses on each access)
 x, r, grain = d['sphere_pos'], d['sphere_radius'], d['sphere_grain']
 nsph, ngr = len(r), int(d['grains'])
 E, K, mu, rho = float(d['contact_modulus']), float(d['stiffness_ratio']), float(d['friction_coefficient']), float(d['density'])
@@ -181,9 +181,17 @@ def cohesive_count():
 	return sum(1 for i in O.interactions if i.isReal and isinstance(i.phys, CohFrictPhys) and not i.phys.cohesionBroken)
 
 
+# the overlap as built of every listed pair (0 for a bond across a gap), by YADE body ids
+delta0 = {}
+for k in range(len(oa)):
+	a, b = int(body_of_sphere[int(oa[k])]), int(body_of_sphere[int(ob[k])])
+	delta0[(min(a, b), max(a, b))] = float(d['overlap_depth'][k])
+
+
 def contact_counts():
-	"sphere-sphere pairs: geometrically overlapping, and carrying a compressive force (δ > δ⁰)"
-	geo = force = 0
+	"""sphere-sphere pairs: geometrically overlapping; carrying a compressive force (YADE's δ > unp);
+	and overlapping more than as built (δ > δ⁰, Arenite's contacts with fn > 0)"""
+	geo = force = arenite_like = 0
 	for i in O.interactions:
 		if not i.isReal or i.id1 in (bot, top) or i.id2 in (bot, top):
 			continue
@@ -192,7 +200,9 @@ def contact_counts():
 			geo += 1
 		if un - i.phys.unp > 0:
 			force += 1
-	return geo, force
+		if un > 0 and un > delta0.get((min(i.id1, i.id2), max(i.id1, i.id2)), 0.0):
+			arenite_like += 1
+	return geo, force, arenite_like
 
 
 bonds0 = cohesive_count()
@@ -207,7 +217,7 @@ for i in O.interactions:
 		wall_check = 'platen kn / (pi R E) = %.4f (radius1 %.4g, radius2 %.4g, R %.4g)' % (i.phys.kn / (math.pi * R * E), i.geom.refR1, i.geom.refR2, R)
 		break
 O.run(max(0, warmup - 1), True)
-geo0, force0 = contact_counts()
+geo0, force0, al0 = contact_counts()
 t_setup = time.time() - t_script0
 print(
         'CLUMPED setup: grains=%d spheres=%d bonds (cohesive pairs) %d of %d listed, force-free overlapping pairs %d, '
@@ -217,19 +227,19 @@ print(
                 (1. / mass_ratio).max(), wall_check or 'no platen contact yet', t_setup
         )
 )
-print('CLUMPED before timing (after %d steps): overlapping sphere pairs %d, force-carrying (δ > δ⁰) %d, interactions %d' %
-      (warmup, geo0, force0, len([i for i in O.interactions if i.isReal])))
+print('CLUMPED before timing (after %d steps): overlapping sphere pairs %d, force-carrying (δ > unp) %d, δ > δ⁰ as built %d, interactions %d' %
+      (warmup, geo0, force0, al0, len([i for i in O.interactions if i.isReal])))
 sys.stdout.flush()
 
 t0, c0 = time.time(), time.process_time()
 O.run(steps, True)
 wall, cpu = time.time() - t0, time.process_time() - c0
-geo1, force1 = contact_counts()
+geo1, force1, al1 = contact_counts()
 fz = O.forces.f(top, sync=True)[2]
 vmax = max(O.bodies[i].state.vel.norm() for i in range(len(O.bodies)) if O.bodies[i].isClump or O.bodies[i].isStandalone)
-print('CLUMPED timed: steps=%d wall=%.3f s cpu=%.3f s, bonds intact %d, overlapping pairs %d, force-carrying %d, '
+print('CLUMPED timed: steps=%d wall=%.3f s cpu=%.3f s, bonds intact %d, overlapping pairs %d, force-carrying (δ > unp) %d, δ > δ⁰ as built %d, '
       'top platen force %.4g N, max grain speed %.3g m/s (platen %.3g m/s), ns per grain-step %.1f' %
-      (steps, wall, cpu, cohesive_count(), geo1, force1, fz, vmax, float(d['platen_speed']), 1e9 * wall / (ngr * steps)))
+      (steps, wall, cpu, cohesive_count(), geo1, force1, al1, fz, vmax, float(d['platen_speed']), 1e9 * wall / (ngr * steps)))
 print('yade particle_steps_per_s=%.6g spheres_per_s=%.6g grains=%d spheres=%d steps=%d threads=%d' %
       (ngr * steps / wall, nsph * steps / wall, ngr, nsph, steps, threads))
 sys.stdout.flush()
