@@ -58,6 +58,12 @@ expect_bad "negative modulus" "contact_modulus_gpa" "allowed" -- run "$ucs" --se
 expect_bad "porosity >= 1" "porosity" "allowed" -- run "$ucs" --set material.porosity=1.2 --out '$OUT'
 expect_bad "friction < 0" "friction_coefficient" "allowed" -- run "$ucs" --set material.friction_coefficient=-0.1 --out '$OUT'
 expect_bad "strength SD < 0" "bond_normal_strength_sd_mpa" "allowed" -- run "$ucs" --set material.bond_normal_strength_sd_mpa=-1 --out '$OUT'
+expect_bad "bond friction angle 90" "bond_friction_angle_deg" "allowed" -- run "$ucs" --set material.bond_friction_angle_deg=90 --out '$OUT'
+expect_bad "bond moment contribution 1.5" "bond_moment_contribution" "allowed" -- run "$ucs" --set material.bond_moment_contribution=1.5 --out '$OUT'
+printf '[material]\nbond_friction_angle_deg = -5.0\n[test]\ntype = "ucs"\n' >"$work/bondphi.toml"
+expect_bad "bond friction angle < 0 in a file" "bondphi.toml:2" "bond_friction_angle_deg" -- run "$work/bondphi.toml" --out '$OUT'
+printf '[material]\nbond_moment_contribution = -0.5\n[test]\ntype = "ucs"\n' >"$work/bondmcf.toml"
+expect_bad "bond moment contribution < 0 in a file" "bondmcf.toml:2" "bond_moment_contribution" -- run "$work/bondmcf.toml" --out '$OUT'
 expect_bad "zero grains" "sample.grains" "allowed" -- run "$ucs" --set sample.grains=0 --out '$OUT'
 expect_bad "confining pressure < 0" "confining_pressure_mpa" "allowed" -- run "$ucs" --set test.confining_pressure_mpa=-5 --out '$OUT'
 expect_bad "UCS with confinement" "a UCS test has no confinement" -- run "$ucs" --set test.confining_pressure_mpa=5 --out '$OUT'

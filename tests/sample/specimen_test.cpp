@@ -174,9 +174,10 @@ TEST(Specimen, GrainRadiusRatioOfAHandComputableArrangement) {
   EXPECT_FALSE(small_specimen().summary_json().contains("packed_sphere_radius_ratio"));
 }
 
-/// The payload of `sp` saved by this build, taken back to format version 2 (before each
-/// bond's radius and the cementation record and skeleton check) or 1 (before the sphere
-/// ratios as well), with its header and checksum.
+/// The payload of `sp` saved by this build, taken back to format version 3 (before the
+/// bond friction angle and moment contribution factor), 2 (before each bond's radius and
+/// the cementation record and skeleton check as well) or 1 (before the sphere ratios as
+/// well), with its header and checksum.
 std::string older_version_file(const Specimen& sp, const fs::path& dir, std::uint32_t version) {
   save_specimen(sp, dir);
   const std::string v3 = read_all(dir / "specimen.bin");
@@ -184,6 +185,34 @@ std::string older_version_file(const Specimen& sp, const fs::path& dir, std::uin
   std::uint64_t length = 0;
   std::memcpy(&length, v3.data() + 12, 8);
   std::string payload = v3.substr(header, length);
+  // version 4's two material doubles: after the name (u64 length, bytes), at their places
+  // in the field list
+  {
+    std::string name_record(8, '\0');
+    const std::uint64_t name_size = sp.material.name.size();
+    std::memcpy(name_record.data(), &name_size, 8);
+    name_record += sp.material.name;
+    const std::size_t fields_start = payload.find(name_record) + name_record.size();
+    std::size_t index = 0;
+    for (const auto& f : model::material_fields()) {
+      if (f.field == &model::Material::bond_friction_angle_rad) break;
+      ++index;
+    }
+    EXPECT_EQ(model::material_fields()[index + 1].field,
+              &model::Material::bond_moment_contribution);
+    payload.erase(fields_start + 8 * index, 16);
+  }
+  if (version == 3) {
+    std::uint64_t h = 0xcbf29ce484222325ULL;
+    for (unsigned char ch : payload) h = (h ^ ch) * 0x100000001b3ULL;
+    length = payload.size();
+    std::string out = v3.substr(0, 8);
+    out.append(reinterpret_cast<const char*>(&version), 4);
+    out.append(reinterpret_cast<const char*>(&length), 8);
+    out += payload;
+    out.append(reinterpret_cast<const char*>(&h), 8);
+    return out;
+  }
   // version 3's trailing block: cementation (method, flag, pairs, rule, 9 doubles) and the
   // skeleton check (flag, grains, flag, 5 doubles)
   const auto& c = sp.stats.cementation;
@@ -208,6 +237,23 @@ std::string older_version_file(const Specimen& sp, const fs::path& dir, std::uin
   out += payload;
   out.append(reinterpret_cast<const char*>(&h), 8);
   return out;
+}
+
+// A version-3 file (before the bond friction angle and moment contribution factor) is
+// read with their defaults, φ̄ = 0 and β̄ = 1; the rest of the material as saved.
+TEST(Specimen, ReadsVersionThreeFilesWithTheBondOptionsOff) {
+  Specimen sp = small_specimen();
+  sp.material.bond_friction_angle_rad = 0.5;
+  sp.material.bond_moment_contribution = 0.25;
+  sp.material.bond_shear_strength_sd_pa = 4e6;
+  const fs::path dir = scratch("version3");
+  write_all(dir / "specimen.bin", older_version_file(sp, dir, 3));
+  const Specimen back = load_specimen(dir);
+  EXPECT_EQ(back.material.bond_friction_angle_rad, 0.0);
+  EXPECT_EQ(back.material.bond_moment_contribution, 1.0);
+  EXPECT_EQ(back.material.bond_shear_strength_sd_pa, 4e6);
+  EXPECT_EQ(back.material.bulk_density_kg_m3, sp.material.bulk_density_kg_m3);
+  EXPECT_EQ(back.bonds.size(), sp.bonds.size());
 }
 
 // A version-1 file (before the grain ratio: no sphere ratios in the stats, radius_ratio

@@ -1110,8 +1110,8 @@ void Simulation::compute_forces_with(const Law& law) {
       ev.grain_b = grain_id_[sphere_grain_[bond_b_[k]]];
       bond_geometry(k, ev.position, ev.normal);
       ev.mode = broke[k] == 1 ? CrackMode::Tensile : CrackMode::Shear;
-      ev.tensile_stress_pa = physics::bond_tensile_stress(sec, bond_state_[k]);
-      ev.shear_stress_pa = physics::bond_shear_stress(sec, bond_state_[k]);
+      ev.tensile_stress_pa = bond_law_.tensile_stress(sec, bond_state_[k]);
+      ev.shear_stress_pa = bond_law_.shear_stress(sec, bond_state_[k]);
       ev.radius_m = bond_radius(k);
       cracks_.push_back(ev);
       if (energy) {
@@ -1622,8 +1622,8 @@ Simulation::BondView Simulation::bond(std::size_t i) const {
           bond_sigma_c_[i],
           bond_tau_c_[i],
           bond_state_[i],
-          physics::bond_tensile_stress(sec, bond_state_[i]),
-          physics::bond_shear_stress(sec, bond_state_[i])};
+          bond_law_.tensile_stress(sec, bond_state_[i]),
+          bond_law_.shear_stress(sec, bond_state_[i])};
 }
 
 double Simulation::bond_strain_energy() const {

@@ -131,8 +131,9 @@ void Simulation::visit_state(Archive& ar) {
   // the other side's torque (the owner sums its side in the interaction loop); 3 drops
   // the per-bond radius and stiffnesses (functions of the two spheres' radii); 4 keeps the
   // other side's outputs in the order that grain sums them (slots); 5 adds each pair's
-  // reference overlap δ⁰ and each bond's radius
-  constexpr std::uint32_t kMagic = 0x41524e53, kLayout = 5;
+  // reference overlap δ⁰ and each bond's radius; 6 adds the material's bond friction
+  // angle and moment contribution factor
+  constexpr std::uint32_t kMagic = 0x41524e53, kLayout = 6;
   std::uint32_t magic = kMagic, layout = kLayout;
   ar(magic);
   if (Archive::reading && magic != kMagic) {

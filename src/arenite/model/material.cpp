@@ -11,6 +11,8 @@
 namespace arenite::model {
 namespace {
 
+constexpr double kDegree = 3.14159265358979323846 / 180.0;
+
 // One row per key: the file's name, the SI field, the factor from file unit to SI.
 const MaterialField kKeys[] = {
     {"grain_density_kg_m3", &Material::grain_density_kg_m3, 1.0, 100.0, false, 30000.0, false,
@@ -37,6 +39,12 @@ const MaterialField kKeys[] = {
      false, "bond shear strength, mean, MPa"},
     {"bond_shear_strength_sd_mpa", &Material::bond_shear_strength_sd_pa, 1e6, 0.0, false, 1e5,
      false, "bond shear strength, standard deviation, MPa"},
+    {"bond_friction_angle_deg", &Material::bond_friction_angle_rad, kDegree, 0.0, false, 90.0, true,
+     "bond friction angle phi-bar, degrees: shear strength c-bar - sigma-bar tan(phi-bar), "
+     "sigma-bar = F-bar_n/A (tension positive); 0 = no friction term"},
+    {"bond_moment_contribution", &Material::bond_moment_contribution, 1.0, 0.0, false, 1.0, false,
+     "bond moment contribution factor beta-bar on the bending and twisting terms of the bond "
+     "stresses (PFC pb_mcf); 1 = the full moments"},
     {"porosity", &Material::porosity, 1.0, 0.0, false, 1.0, true, "measured porosity (fraction)"},
     {"coordination_number", &Material::coordination_number, 1.0, 0.0, true, 14.0, false,
      "measured average coordination number (bonded contacts per grain)"},

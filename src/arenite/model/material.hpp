@@ -31,6 +31,8 @@ struct Material {
   double bond_normal_strength_sd_pa = 10e6;
   double bond_shear_strength_mean_pa = 120e6;
   double bond_shear_strength_sd_pa = 10e6;
+  double bond_friction_angle_rad = 0.0;  ///< φ̄: τ̄c = c̄ − σ̄ tan φ̄ (0: PFC's default)
+  double bond_moment_contribution = 1.0;  ///< β̄ on the moment terms of σ̄, τ̄ (PFC pb_mcf)
   // measured structure and bulk properties (used by the specimen builder and reports)
   double porosity = 0.22;
   double coordination_number = 9.0;

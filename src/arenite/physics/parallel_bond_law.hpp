@@ -6,11 +6,14 @@
 // b with respect to a at the bond centre and gives force and moment on a:
 //   F̄n += k̄n A Δun (tension positive), F̄s += k̄s A Δus,
 //   M̄t += k̄s J Δθt,  M̄b += k̄n I Δθb,
-//   σ̄ = F̄n/A + |M̄b| R̄/I,   τ̄ = |F̄s|/A + |M̄t| R̄/J.
-// The bond breaks for good when σ̄ ≥ σ̄c or τ̄ ≥ τ̄c.
+//   σ̄ = F̄n/A + β̄ |M̄b| R̄/I,   τ̄ = |F̄s|/A + β̄ |M̄t| R̄/J,
+// with the moment contribution factor β̄ (PFC's pb_mcf; 1 by default). The bond breaks
+// for good when σ̄ ≥ σ̄c or τ̄ ≥ τ̄c, with the shear strength τ̄c = c̄ − (F̄n/A) tan φ̄ of
+// the bond's cohesion c̄ (its drawn shear strength) and friction angle φ̄ (PFC's parallel
+// bond; φ̄ = 0 by default: τ̄c = c̄).
 //
 // ParallelBondLaw, built once from a Material, is the one owner of these equations and of
-// the constants they read (Ē, 1/K, λ̄): the engine's general path, its four-wide kernel,
+// the constants they read (Ē, 1/K, λ̄, tan φ̄, β̄): the engine's general path, its four-wide kernel,
 // the time step and the energy budget all call it. Its step is a template over the lane
 // type (physics/lanes.hpp), written once: double and four lanes compute the same
 // expressions in the same order. The free functions below are the scalar law for one
@@ -98,7 +101,9 @@ class ParallelBondLaw {
   explicit ParallelBondLaw(const model::Material& m)
       : modulus_pa_(m.bond_modulus_pa),
         shear_per_normal_(1.0 / m.stiffness_ratio),
-        radius_multiplier_(m.bond_radius_multiplier) {}
+        radius_multiplier_(m.bond_radius_multiplier),
+        tan_friction_(std::tan(m.bond_friction_angle_rad)),
+        moment_factor_(m.bond_moment_contribution) {}
 
   /// R̄ = λ̄ min(Ra, Rb), m (when the builder gives none).
   double radius(double ra, double rb) const { return radius_multiplier_ * (ra < rb ? ra : rb); }
@@ -135,23 +140,39 @@ class ParallelBondLaw {
     st.bending_moment = st.bending_moment + (kn_dt * s.inertia) * (w_rel - wn * n);
   }
 
-  /// σ̄ ≥ σ̄c, τ̄ ≥ τ̄c, compared exactly without square roots (both sides multiplied by
-  /// positive section constants and squared).
+  /// σ̄ ≥ σ̄c, τ̄ ≥ τ̄c (τ̄c = c̄ − (F̄n/A) tan φ̄, c̄ = tau_c), compared exactly without
+  /// square roots (both sides multiplied by positive section constants and squared). With
+  /// β̄ = 1 and φ̄ = 0 the extra products are ×1 and −(±0): the same bits as without them.
   template <class T>
   auto failure(const BondSectionOf<T>& s, const BondLanes<T>& st, const T& sigma_c,
                const T& tau_c) const {
-    // σ̄ ≥ σc  ⟺  |Mb| R A ≥ (σc A − Fn) I
+    // σ̄ ≥ σc  ⟺  β |Mb| R A ≥ (σc A − Fn) I
     const T rhs_t = (sigma_c * s.area - st.normal_force) * s.inertia;
-    const T lhs_t = s.radius * s.area;
+    const T lhs_t = (moment_factor_ * s.radius) * s.area;
     const auto tensile =
         (rhs_t <= 0.0) |
         (dot(st.bending_moment, st.bending_moment) * lhs_t * lhs_t >= rhs_t * rhs_t);
-    // τ̄ ≥ τc  ⟺  |Fs| ≥ (τc − |Mt| R/J) A
-    const T rhs_s = (tau_c * s.polar - LaneMath<T>::abs(st.twist_moment) * s.radius) * s.area;
+    // τ̄ ≥ c − (Fn/A) tan φ  ⟺  |Fs| J ≥ (c J − β |Mt| R) A − Fn tan φ J
+    const T rhs_s =
+        (tau_c * s.polar - (moment_factor_ * LaneMath<T>::abs(st.twist_moment)) * s.radius) *
+            s.area -
+        (st.normal_force * tan_friction_) * s.polar;
     const auto sheared =
         (rhs_s <= 0.0) | (dot(st.shear_force, st.shear_force) * s.polar * s.polar >= rhs_s * rhs_s);
     return BondFailure<decltype(tensile)>{tensile, sheared};
   }
+
+  /// The peak stresses of one bond as the failure test weighs them:
+  /// σ̄ = F̄n/A + β̄ |M̄b| R̄/I, τ̄ = |F̄s|/A + β̄ |M̄t| R̄/J; and its shear strength
+  /// τ̄c = c̄ − (F̄n/A) tan φ̄ for the cohesion c̄.
+  double tensile_stress(const BondSectionOf<double>& s, const BondState& st) const;
+  double shear_stress(const BondSectionOf<double>& s, const BondState& st) const;
+  double shear_strength(const BondSectionOf<double>& s, const BondState& st,
+                        double cohesion) const {
+    return cohesion - st.normal_force / s.area * tan_friction_;
+  }
+  double tan_friction() const { return tan_friction_; }
+  double moment_factor() const { return moment_factor_; }
 
   /// Force and moment on a: F̄n n + F̄s, M̄t n + M̄b.
   template <class T>
@@ -181,6 +202,8 @@ class ParallelBondLaw {
   double modulus_pa_ = 0.0;         ///< Ē
   double shear_per_normal_ = 0.0;   ///< 1/K
   double radius_multiplier_ = 1.0;  ///< λ̄
+  double tan_friction_ = 0.0;       ///< tan φ̄
+  double moment_factor_ = 1.0;      ///< β̄
 };
 
 inline BondLanes<double> lanes(const BondState& st) {
@@ -197,6 +220,14 @@ inline double bond_tensile_stress(const BondSection& s, const BondState& st) {
 inline double bond_shear_stress(const BondSection& s, const BondState& st) {
   return st.shear_force.norm() / s.area + std::fabs(st.twist_moment) * s.radius / s.polar;
 }
+inline double ParallelBondLaw::tensile_stress(const BondSection& s, const BondState& st) const {
+  return st.normal_force / s.area +
+         moment_factor_ * st.bending_moment.norm() * s.radius / s.inertia;
+}
+inline double ParallelBondLaw::shear_stress(const BondSection& s, const BondState& st) const {
+  return st.shear_force.norm() / s.area +
+         moment_factor_ * std::fabs(st.twist_moment) * s.radius / s.polar;
+}
 /// Strain energy stored in the bond's four springs, J (k̄n, k̄s in Pa/m).
 inline double bond_strain_energy(const BondSection& s, double kn_area, double ks_area,
                                  const BondState& st) {
@@ -212,9 +243,10 @@ inline double ParallelBondLaw::strain_energy(const BondSection& s, double ra, do
 }
 
 /// 0 = intact, 1 = σ̄ ≥ σ̄c (tensile), 2 = τ̄ ≥ τ̄c (shear); ParallelBondLaw::failure for
-/// one bond.
-inline int bond_failure(const BondSection& s, const BondState& st, double sigma_c, double tau_c) {
-  const auto f = ParallelBondLaw{}.failure(s, lanes(st), sigma_c, tau_c);
+/// one bond (by default β̄ = 1, φ̄ = 0).
+inline int bond_failure(const BondSection& s, const BondState& st, double sigma_c, double tau_c,
+                        const ParallelBondLaw& law = ParallelBondLaw{}) {
+  const auto f = law.failure(s, lanes(st), sigma_c, tau_c);
   return f.tensile ? 1 : (f.sheared ? 2 : 0);
 }
 

@@ -32,8 +32,10 @@ constexpr char kMagic[8] = {'A', 'R', 'N', 'S', 'P', 'E', 'C', '\0'};
 // version 2 adds sphere_radius_ratio and packed_sphere_radius_ratio to the stats and makes
 // radius_ratio the grain (equivalent-radius) ratio; version 3 adds each bond's radius and
 // the cementation record (method, reference overlaps, inflation, bond radii); versions 1
-// and 2 are still read (as overgrowth specimens: no reference overlaps, R̄ = λ̄·min).
-constexpr std::uint32_t kFormatVersion = 3;
+// and 2 are still read (as overgrowth specimens: no reference overlaps, R̄ = λ̄·min);
+// version 4 adds the material's bond friction angle and moment contribution factor
+// (older files read them as their defaults, 0 and 1).
+constexpr std::uint32_t kFormatVersion = 4;
 constexpr std::uint64_t kMaxCount = 1ULL << 32;  // sanity bound on element counts
 
 static_assert(std::endian::native == std::endian::little,
@@ -125,10 +127,16 @@ class Reader {
 };
 
 // Material fields in model::material_fields() order (the name first). Adding a field to
-// Material changes this layout: bump kFormatVersion.
+// Material changes this layout: bump kFormatVersion. A file of an older version has no
+// bond friction angle and moment contribution factor (version 4): they keep their defaults.
 template <class F>
-void for_each_material_field(model::Material& m, F&& f) {
-  for (const auto& field : model::material_fields()) f(m.*field.field);
+void for_each_material_field(model::Material& m, F&& f, std::uint32_t version = kFormatVersion) {
+  for (const auto& field : model::material_fields()) {
+    if (version < 4 && (field.field == &model::Material::bond_friction_angle_rad ||
+                        field.field == &model::Material::bond_moment_contribution))
+      continue;
+    f(m.*field.field);
+  }
 }
 
 void write_geometry(Writer& w, const SpecimenGeometry& g) {
@@ -438,7 +446,8 @@ Specimen load_specimen(const std::filesystem::path& dir) {
   Specimen sp;
   sp.geometry = read_geometry(r);
   sp.material.name = r.str();
-  for_each_material_field(sp.material, [&](double& v) { v = r.f64(); });
+  for_each_material_field(
+      sp.material, [&](double& v) { v = r.f64(); }, version);
   const std::uint64_t ng = r.count("grain");
   sp.grains.resize(ng);
   std::uint64_t total_spheres = 0;
