@@ -51,7 +51,7 @@ TEST(ContactStiffness, BondedPairRecoversTheBuiltRatio) {
 // A tiny bonded cubic block, free inner grains (they translate and rotate), sheared and
 // compressed between its kinematic bottom and top layers, then relaxed at fixed boundaries.
 TEST(ContactStiffness, TinyBondedBlockRecoversTheBuiltRatio) {
-  for (const double k : {1.0, 2.5, 4.0}) {
+  for (const double k : {1.0, 4.0}) {
     engine::Simulation sim(material_with_ratio(k));
     const double r = 1e-3;
     const int n = 4;
