@@ -15,7 +15,8 @@ set(ARENITE_SLOW_GTESTS
   RunCli.Summary* RunCli.Vtk* RunCliRandomPacking.*
   Skeleton.* SkeletonCheck.*
   Ucs.* Triaxial.* LatticeBlockUniaxial.*
-  VNotchRun.* VNotchSpecimen.* LabTestProtocol.TheGenericDriver*)
+  VNotchRun.* VNotchSpecimen.* LabTestProtocol.TheGenericDriver*
+  BrazilianRun.* DirectTensionRun.*)
 list(JOIN ARENITE_SLOW_GTESTS ":" ARENITE_SLOW_FILTER)
 
 file(GLOB ARENITE_TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)

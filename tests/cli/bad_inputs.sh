@@ -64,6 +64,9 @@ printf '[material]\nbond_friction_angle_deg = -5.0\n[test]\ntype = "ucs"\n' >"$w
 expect_bad "bond friction angle < 0 in a file" "bondphi.toml:2" "bond_friction_angle_deg" -- run "$work/bondphi.toml" --out '$OUT'
 printf '[material]\nbond_moment_contribution = -0.5\n[test]\ntype = "ucs"\n' >"$work/bondmcf.toml"
 expect_bad "bond moment contribution < 0 in a file" "bondmcf.toml:2" "bond_moment_contribution" -- run "$work/bondmcf.toml" --out '$OUT'
+expect_bad "brazilian: grip layer 0" "grip_layer_diameters" "allowed" -- run "$src/examples/brazilian.toml" --set test.grip_layer_diameters=0 --out '$OUT'
+expect_bad "direct tension: confinement" "confining_pressure_mpa" "no confinement" -- run "$src/examples/direct-tension.toml" --set test.confining_pressure_mpa=5 --out '$OUT'
+expect_bad "brazilian: a cylinder geometry" "sample.geometry" "brazilian" -- run "$src/examples/brazilian.toml" --set sample.geometry='"cylinder"' --out '$OUT'
 expect_bad "zero grains" "sample.grains" "allowed" -- run "$ucs" --set sample.grains=0 --out '$OUT'
 expect_bad "confining pressure < 0" "confining_pressure_mpa" "allowed" -- run "$ucs" --set test.confining_pressure_mpa=-5 --out '$OUT'
 expect_bad "UCS with confinement" "a UCS test has no confinement" -- run "$ucs" --set test.confining_pressure_mpa=5 --out '$OUT'

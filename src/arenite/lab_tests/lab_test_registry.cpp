@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "arenite/lab_tests/lab_test.hpp"
+#include "arenite/lab_tests/tensile.hpp"
 #include "arenite/lab_tests/ucs_triaxial.hpp"
 #include "arenite/lab_tests/vnotch.hpp"
 
@@ -14,9 +15,11 @@ namespace {
 
 std::vector<LabTestType>& registry() {
   static std::vector<LabTestType> rows = {
-      ucs_lab_test(),       // test.type = "ucs"       lab_tests/ucs_triaxial.hpp
-      triaxial_lab_test(),  // test.type = "triaxial"  lab_tests/ucs_triaxial.hpp
-      vnotch_lab_test(),    // test.type = "vnotch"    lab_tests/vnotch.hpp
+      ucs_lab_test(),             // test.type = "ucs"       lab_tests/ucs_triaxial.hpp
+      triaxial_lab_test(),        // test.type = "triaxial"  lab_tests/ucs_triaxial.hpp
+      vnotch_lab_test(),          // test.type = "vnotch"    lab_tests/vnotch.hpp
+      brazilian_lab_test(),       // test.type = "brazilian"       lab_tests/tensile.hpp
+      direct_tension_lab_test(),  // test.type = "direct_tension"  lab_tests/tensile.hpp
   };
   return rows;
 }
