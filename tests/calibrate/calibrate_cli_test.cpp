@@ -121,7 +121,7 @@ TEST(CalibrateCli, ABrazilianTargetIsRefusedClearly) {
   const fs::path out = scratch() / "brazilian_out";
   const auto r = calibrate(calib, out);
   EXPECT_EQ(r.rc, 2) << r.log;
-  EXPECT_NE(r.log.find("no Brazilian (indirect tensile) test exists"), std::string::npos) << r.log;
+  EXPECT_NE(r.log.find("the calibration cannot run it yet"), std::string::npos) << r.log;
   EXPECT_FALSE(fs::exists(out));
 }
 

@@ -2,7 +2,8 @@
 # ctest-labels: slow  (minutes under the sanitizers: `make asan` leaves it out)
 # tests/cli/reproduce_small.sh — `arenite reproduce` end to end on a tiny builder specimen
 # (150 grains in a 12 x 24 mm cylinder, porosity 0.28: the smallest the builder packs in
-# seconds): ten runs, every one with its summary; report.md with the findings section, both
+# seconds): twelve runs (the ten compression runs and two Brazilian discs), every one
+# with its summary; report.md with the findings section, both
 # tables, the Mohr–Coulomb lines and the figures; progress lines; and --set outside
 # sample.* refused with exit 2 before anything is built.
 # Usage: reproduce_small.sh ARENITE SOURCE_DIR
@@ -25,13 +26,14 @@ out=$work/study
   >"$work/log" 2>&1
 rc=$?
 [ $rc -eq 0 ] || { tail -30 "$work/log"; fail "reproduce exited $rc"; }
-grep -q "10/10 done" "$work/log" || fail "no '10/10 done' progress line"
+grep -q "12/12 done" "$work/log" || fail "no '12/12 done' progress line"
 n=$(ls "$out"/runs/*/summary.json | wc -l)
-[ "$n" -eq 10 ] || fail "$n summaries, want 10"
+[ "$n" -eq 12 ] || fail "$n summaries, want 12"
 report=$out/report.md
 for want in "## The paper's findings, checked on these runs" "## UCS against the paper" \
   "## Triaxial (Fig. 10)" "## Mohr–Coulomb envelope" "UCS (K = 2.5) within 125 MPa ± 20 %" \
-  "triaxial peak deviator rises with σ3" "CPU time" "grain radius ratio"; do
+  "triaxial peak deviator rises with σ3" "CPU time" "grain radius ratio" \
+  "## Tensile strength (Brazilian disc" "K = 2.5: tensile strength 2P/(πDt)" "UCS / tensile strength"; do
   grep -qF "$want" "$report" || fail "report.md lacks: $want"
 done
 rows=$(grep -cE '^\| (ucs_K|triaxial_)' "$report")

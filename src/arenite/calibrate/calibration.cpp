@@ -235,7 +235,8 @@ io::Schema calibration_schema() {
   {
     io::SectionSpec c;
     c.name = "targets.brazilian_tensile_strength_mpa";
-    c.description = "target: Brazilian tensile strength (refused: no Brazilian test exists yet)";
+    c.description =
+        "target: Brazilian tensile strength (refused: calibrate runs no Brazilian test yet)";
     c.keys = {io::float_key("value", std::nullopt, 0.0, true, 1e6, false, "MPa"),
               io::float_key("tolerance", 0.05, 0.0, true, 1.0, true, "")};
     s.sections.push_back(c);
@@ -322,11 +323,10 @@ CalibrationInputs read_calibration(const fs::path& file,
 
   if (cfg.has_section("targets.brazilian_tensile_strength_mpa")) {
     throw InputError(
-        fmt::format("{}: [targets.brazilian_tensile_strength_mpa]: no Brazilian (indirect tensile) "
-                    "test exists in `arenite "
-                    "run` yet (test.type is ucs or triaxial), so this target cannot be simulated; "
-                    "remove it (the calibration "
-                    "will not silently ignore a target)",
+        fmt::format("{}: [targets.brazilian_tensile_strength_mpa]: `arenite run` has the Brazilian "
+                    "test (test.type = \"brazilian\"), but the calibration cannot run it yet (its "
+                    "simulations are UCS and triaxial runs), so this target cannot be met; remove "
+                    "it (the calibration will not silently ignore a target)",
                     cfg.section("targets.brazilian_tensile_strength_mpa").origin("value")));
   }
 

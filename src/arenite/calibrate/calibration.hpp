@@ -5,10 +5,10 @@
 // mean", types, ranges, file:line:column), the material file, the base run config(s)
 // through `arenite run`'s own parser at the starting point, and the scaled material at
 // every parameter bound; anything wrong is an InputError (exit 2) before any output
-// exists. A Brazilian target is refused: no Brazilian test exists. run_calibration then
-// drives calibrate::search() with a model whose every evaluation is one `arenite run`
-// process per lab test the targets need (UCS; one triaxial per confining pressure), run in
-// parallel, and writes into DIR atomically:
+// exists. A Brazilian target is refused: the calibration runs no Brazilian test yet.
+// run_calibration then drives calibrate::search() with a model whose every evaluation is
+// one `arenite run` process per lab test the targets need (UCS; one triaxial per
+// confining pressure), run in parallel, and writes into DIR atomically:
 //   material.toml       the calibrated material (the best point), loadable by `arenite run`;
 //   run-<test>.toml     a run config per test that uses it (reproduces the best runs);
 //   calibration.json    status, message, free parameters, targets, `iterations` (one entry

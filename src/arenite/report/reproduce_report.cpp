@@ -190,6 +190,12 @@ std::string format_reproduce_report(const std::vector<ReproduceRun>& runs, const
         diff(r.failure_plane_angle_deg, paper.failure_plane_angle_deg), r.cracks_tensile,
         r.cracks_shear, r.wall_s, r.cpu_s, status_text(r));
   }
+  if (!c.tensile.empty()) {
+    o += "\n## Tensile strength (Brazilian disc, ISRM 1978)\n\nSandstones have UCS / tensile "
+         "strength 8–20; plain parallel-bond models give about 4–7 (Potyondy & Cundall "
+         "2004).\n\n";
+    for (const auto& l : c.tensile) o += "- " + l + "\n";
+  }
   if (!c.mohr_coulomb.empty()) {
     o += "\n## Mohr–Coulomb envelope of the simulated peaks\n\n";
     for (const auto& l : c.mohr_coulomb) o += "- " + l + "\n";

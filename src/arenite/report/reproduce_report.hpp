@@ -47,6 +47,8 @@ struct ReproduceContext {
   std::vector<std::string> figures;  ///< relative PNG paths
   std::vector<std::string> notes;
   std::vector<std::string> mohr_coulomb;  ///< one line per K
+  /// The Brazilian disc runs: one line per K (tensile strength, UCS / tensile strength)
+  std::vector<std::string> tensile;
   std::vector<std::string> checks;  ///< the paper's findings, each with yes/no and the numbers
 };
 
