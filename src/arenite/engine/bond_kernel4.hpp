@@ -1,20 +1,22 @@
-// engine/bond_kernel4.hpp — the parallel-bond step of one-sphere grains, four bonds at a
-// time.
+// engine/bond_kernel4.hpp — the parallel-bond step, four bonds at a time, for one-sphere
+// grains (partners from GrainKin) and for clumps (partners from SphereKin).
 //
 // Promise: bond_step4 computes, for up to four bonds, the scalar law of
 // physics/parallel_bond_law.hpp (docs/physics.md §3: geometry, advance, failure test,
 // force and moment) by calling that law's templates with four lanes, so every lane does
-// the operations of the scalar law in the same order; the lever arms of one-sphere grains
-// lie along n. tests/engine/path_equivalence_test.cpp pins the result to the scalar law
-// and to the general path bit for bit. A bond's result therefore does not depend on which lane or
-// group it is computed in, nor on the thread count. Lanes past `count` read a copy of the last bond
-// and store nothing. The vectors are GCC/Clang vector extensions: four doubles (one AVX
-// register with -march=native, two SSE2 registers otherwise).
+// the operations of the scalar law in the same order. The lever arms of one-sphere grains
+// lie along n; a clump's sphere adds its offset from the grain's centre (the expressions
+// of the general path's scalar form). tests/engine/path_equivalence_test.cpp pins the
+// result to the scalar law and the two paths to each other bit for bit. A bond's result therefore
+// does not depend on which lane or group it is computed in, nor on the thread count. Lanes past
+// `count` read a copy of the last bond and store nothing. The vectors are GCC/Clang vector
+// extensions: four doubles (one AVX register with -march=native, two SSE2 registers otherwise).
 #pragma once
 
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 #if defined(__AVX__)
 #include <immintrin.h>
@@ -99,8 +101,9 @@ using V3 = physics::V3<v4d>;
 static_assert(sizeof(physics::BondState) == 8 * sizeof(double),
               "BondState must be eight packed doubles");
 
-struct BondArrays {
-  const GrainKin* kin;
+template <class Kin>
+struct BondArraysOf {
+  const Kin* kin;
   const std::uint32_t *a, *b, *slot;
   const std::uint8_t* intact;
   const double *sigma_c, *tau_c, *radius;
@@ -108,6 +111,8 @@ struct BondArrays {
   Vec3* other;          ///< [2 slot]: force on the non-owner grain, [2 slot + 1]: torque
   std::uint8_t* broke;  ///< 1 tensile, 2 shear
 };
+using BondArrays = BondArraysOf<GrainKin>;
+using ClumpBondArrays = BondArraysOf<SphereKin>;
 
 struct BondConstants {
   double dt;
@@ -117,12 +122,15 @@ struct BondConstants {
 /// Bonds k0 .. k0 + count − 1 (count 1..4). own[2 i], own[2 i + 1]: force and torque on
 /// the owner (the grain of the lower sphere) of bond k0 + i, written only for an intact
 /// bond that did not break. Returns whether a bond broke.
-inline bool bond_step4(const BondArrays& B, const BondConstants& C, std::uint32_t k0, int count,
-                       Vec3* own) {
+template <class Kin>
+inline bool bond_step4(const BondArraysOf<Kin>& B, const BondConstants& C, std::uint32_t k0,
+                       int count, Vec3* own) {
+  constexpr bool clump = std::is_same_v<Kin, SphereKin>;
+  static_assert(clump || std::is_same_v<Kin, GrainKin>);
   std::uint32_t k[4];
   for (int l = 0; l < 4; ++l) k[l] = k0 + static_cast<std::uint32_t>(l < count ? l : count - 1);
-  const GrainKin* ka[4];
-  const GrainKin* kb[4];
+  const Kin* ka[4];
+  const Kin* kb[4];
   for (int l = 0; l < 4; ++l) {
     ka[l] = &B.kin[B.a[k[l]]];
     kb[l] = &B.kin[B.b[k[l]]];
@@ -160,8 +168,21 @@ inline bool bond_step4(const BondArrays& B, const BondConstants& C, std::uint32_
   const auto geo = physics::bond_geometry(xb - xa, ra, rb);
   const V3 n = geo.n;
   const v4d la = geo.la, lb = geo.lb;
-  // velocity of b relative to a at the bond centre (xa = la n, xb = −lb n)
-  const V3 v = (vb - va) - cross(lb * wb + la * wa, n);
+  // velocity of b relative to a at the bond centre (one-sphere grains: lever arms la n
+  // and −lb n; a clump's sphere adds its offset oa, ob from its grain's centre)
+  V3 oa, ob, v;
+  if constexpr (clump) {
+    V3 ga, gb;
+    transpose(load4(&ka[0]->xg[0]), load4(&ka[1]->xg[0]), load4(&ka[2]->xg[0]),
+              load4(&ka[3]->xg[0]), ga.x, ga.y, ga.z, junk);
+    transpose(load4(&kb[0]->xg[0]), load4(&kb[1]->xg[0]), load4(&kb[2]->xg[0]),
+              load4(&kb[3]->xg[0]), gb.x, gb.y, gb.z, junk);
+    oa = xa - ga;
+    ob = xb - gb;
+    v = ((vb + cross(wb, ob)) - (va + cross(wa, oa))) - cross(lb * wb + la * wa, n);
+  } else {
+    v = (vb - va) - cross(lb * wb + la * wa, n);
+  }
   const V3 w_rel = wb - wa;
   const auto sec = physics::BondSectionOf<v4d>::of_radius(R);
   const v4d kn = law.normal_stiffness(geo.inv_radius_sum);
@@ -178,15 +199,21 @@ inline bool bond_step4(const BondArrays& B, const BondConstants& C, std::uint32_
   const V3 f = physics::ParallelBondLaw::force_on_a(state, n);
   const V3 m = physics::ParallelBondLaw::moment_on_a(state, n);
   const V3 nxs = cross(n, s);
-  const V3 ta = la * nxs + m;
-  const V3 tb = lb * nxs - m;
+  V3 ta, tb;
+  if constexpr (clump) {
+    ta = cross(oa, f) + (la * nxs + m);
+    tb = (lb * nxs - m) - cross(ob, f);
+  } else {
+    ta = la * nxs + m;
+    tb = lb * nxs - m;
+  }
 
   // which side owns the bond, which lanes carry a result
-  v4i a_lower, intact, failed = tensile | sheared;
-  for (int l = 0; l < 4; ++l) {
-    a_lower[l] = B.a[k[l]] < B.b[k[l]] ? -1 : 0;
-    intact[l] = B.intact[k[l]] ? -1 : 0;
-  }
+  const auto lower = [&](int l) { return B.a[k[l]] < B.b[k[l]] ? -1LL : 0LL; };
+  const auto whole = [&](int l) { return B.intact[k[l]] ? -1LL : 0LL; };
+  const v4i a_lower{lower(0), lower(1), lower(2), lower(3)};
+  const v4i intact{whole(0), whole(1), whole(2), whole(3)};
+  const v4i failed = tensile | sheared;
   const v4i live = intact & ~failed;
   const v4d zero = splat(0.0);
   // a broken bond keeps its (zero) state; a bond that breaks now keeps this step's state

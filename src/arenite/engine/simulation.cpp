@@ -777,133 +777,135 @@ void Simulation::compute_forces_with(const Law& law) {
   // side in pair_other_/bond_other_ for integrate() to gather (that grain has a higher
   // index, so in a serial run its entries are complete when it is reached).
   // This is the general path (clumps); one-sphere grains take owned_single below.
+  // Every array the pass touches, as raw __restrict pointers: the byte stores (pair_live_,
+  // broke) may alias anything and otherwise force the compiler to reload every vector's
+  // data pointer for every interaction; partners come from the packed sphere_kin_ mirror.
+  struct ClumpPass {
+    const SphereKin* __restrict kin;
+    const Vec3* __restrict fext;
+    const double* __restrict mass;
+    const std::uint32_t* __restrict pair_start, * __restrict pa, * __restrict pb, * __restrict pslot;
+    Vec3* __restrict pshear;
+    double* __restrict pref;
+    Vec3* __restrict pother;
+    double* __restrict pfn;
+    std::uint8_t* __restrict plive;
+    const std::uint32_t* __restrict bond_start, * __restrict ba, * __restrict bb, * __restrict bslot;
+    std::uint8_t* __restrict intact;
+    std::uint8_t* __restrict broke;
+    const double* __restrict bradius, * __restrict bsigma, * __restrict btau;
+    physics::BondState* __restrict bstate;
+    Vec3* __restrict bother;
+    Vec3* __restrict force;
+    Vec3* __restrict torque;
+  };
+  const ClumpPass cp_arrays{
+      sphere_kin_.data(),       grain_fext_.data(), grain_mass_.data(),  pair_owner_start_.data(),
+      pair_a_.data(),           pair_b_.data(),     pair_slot_.data(),   pair_shear_.data(),
+      pair_ref_overlap_.data(), pair_other_.data(), pair_fn_.data(),     pair_live_.data(),
+      bond_owner_start_.data(), bond_a_.data(),     bond_b_.data(),      bond_slot_.data(),
+      bond_intact_.data(),      bond_broke_.data(), bond_radius_.data(), bond_sigma_c_.data(),
+      bond_tau_c_.data(),       bond_state_.data(), bond_other_.data(),  grain_force_.data(),
+      grain_torque_.data()};
+  const simd4::ClumpBondArrays clump_bonds4{
+      sphere_kin_.data(),  bond_a_.data(),       bond_b_.data(),     bond_slot_.data(),
+      bond_intact_.data(), bond_sigma_c_.data(), bond_tau_c_.data(), bond_radius_.data(),
+      bond_state_.data(),  bond_other_.data(),   bond_broke_.data()};
+  const simd4::BondConstants clump_consts4{dt, bond_law};
   auto owned = [&](std::size_t chunk, std::size_t begin, std::size_t end) __attribute__((flatten)) {
+    const ClumpPass cq = cp_arrays;
     double strain = 0.0, slip = 0.0, dash = 0.0, worst = 0.0, worst_k = 0.0, any_broke = 0.0;
-    for (std::size_t g = begin; g < end; ++g) {
-      Vec3 fg = grain_fext_[g] + grain_mass_[g] * gravity;
-      Vec3 tg = Vec3::Zero();
-      // contacts
-      for (std::uint32_t k = pair_owner_start_[g]; k < pair_owner_start_[g + 1]; ++k) {
-        const std::uint32_t a = pair_a_[k], b = pair_b_[k];
-        const Vec3 d = sphere_pos_[b] - sphere_pos_[a];
-        const double ra = sphere_rad_[a], rb = sphere_rad_[b];
-        const double rsum = ra + rb;
-        const double dist2 = d.squaredNorm();
-        if (dist2 >= rsum * rsum) {
-          // apart: the pair forgets its history and its δ⁰
-          if (pair_live_[k]) {
-            pair_shear_[k].setZero();
-            pair_ref_overlap_[k] = 0.0;
-            pair_other_[2 * pair_slot_[k]].setZero();
-            pair_other_[2 * pair_slot_[k] + 1].setZero();
-            pair_fn_[k] = 0.0;
-            pair_live_[k] = 0;
-          }
-          continue;
-        }
-        const double dist = std::sqrt(dist2);
-        const double overlap = rsum - dist;
-        // the law acts on δ − δ⁰ (docs/physics.md §2.1): a pair overlapping by no more than
-        // its reference overlap carries nothing, but keeps δ⁰
-        const double law_overlap = overlap - pair_ref_overlap_[k];
-        if (law_overlap <= 0.0) {
-          pair_shear_[k].setZero();
-          pair_other_[2 * pair_slot_[k]].setZero();
-          pair_other_[2 * pair_slot_[k] + 1].setZero();
-          pair_fn_[k] = 0.0;
-          continue;
-        }
-        const Vec3 n = d / dist;
-        const Vec3 c = sphere_pos_[a] + (ra - 0.5 * overlap) * n;
-        const std::uint32_t ga = sphere_grain_[a];
-        const std::uint32_t gb = sphere_grain_[b];
-        const Vec3 xa = c - grain_pos_[ga], xb = c - grain_pos_[gb];
-        const Vec3& wa = grain_angvel_[ga];
-        const Vec3& wb = grain_angvel_[gb];
-        const Vec3 v = (grain_vel_[gb] + wb.cross(xb)) - (grain_vel_[ga] + wa.cross(xa));
-        physics::ContactPair cp;
-        cp.ra = ra;
-        cp.rb = rb;
-        if (needs_meff) {
-          cp.effective_mass = physics::effective_mass(grain_fixed_[ga] ? 0.0 : inertial_mass(ga),
-                                                      grain_fixed_[gb] ? 0.0 : inertial_mass(gb));
-        }
-        const double spin = 0.5 * (wa + wb).dot(n);
-        const auto r = law.pair_step(cp, n, law_overlap, v, spin, dt, pair_shear_[k]);
-        fg += r.force_on_a;
-        tg += xa.cross(r.force_on_a);
-        const std::uint32_t e = pair_slot_[k];
-        pair_other_[2 * e] = -r.force_on_a;
-        pair_other_[2 * e + 1] = -xb.cross(r.force_on_a);
-        pair_fn_[k] = r.normal_force;
-        pair_live_[k] = 1;
-        strain += r.strain_energy;
-        slip += r.slip_dissipation;
-        dash += r.dashpot_dissipation;
-        const double ratio = law_overlap / std::min(ra, rb);
-        if (ratio > worst) {
-          worst = ratio;
-          worst_k = static_cast<double>(k);
-        }
-      }
-      // parallel bonds
-      for (std::uint32_t k = bond_owner_start_[g]; k < bond_owner_start_[g + 1]; ++k) {
-        if (!bond_intact_[k]) continue;
-        const std::uint32_t a = bond_a_[k], b = bond_b_[k];
-        const std::uint32_t ga = sphere_grain_[a];
-        const std::uint32_t gb = sphere_grain_[b];
-        // the law's geometry and springs (physics/parallel_bond_law.hpp, as the four-wide
-        // kernel of one-sphere grains). Lever arms: the sphere's offset from its grain's
-        // centre, oa, plus la n (−lb n from b); the n-parts of the arms go through the
-        // same expressions as the kernel's, so a sphere at its grain's centre (oa = 0)
-        // gives the kernel's bits.
-        const auto geo = physics::bond_geometry(physics::lanes(sphere_pos_[b] - sphere_pos_[a]),
-                                                sphere_rad_[a], sphere_rad_[b]);
-        const physics::V3<double>& n = geo.n;
-        const auto oa = physics::lanes(sphere_pos_[a] - grain_pos_[ga]);
-        const auto ob = physics::lanes(sphere_pos_[b] - grain_pos_[gb]);
-        const auto wa = physics::lanes(grain_angvel_[ga]), wb = physics::lanes(grain_angvel_[gb]);
-        const auto v = ((physics::lanes(grain_vel_[gb]) + physics::cross(wb, ob)) -
-                        (physics::lanes(grain_vel_[ga]) + physics::cross(wa, oa))) -
-                       physics::cross(geo.lb * wb + geo.la * wa, n);
-        const auto sec = physics::BondSection::of_radius(bond_radius_[k]);
-        const double kn = bond_law.normal_stiffness(geo.inv_radius_sum);
-        auto st = physics::lanes(bond_state_[k]);
-        bond_law.advance(sec, kn, bond_law.shear_stiffness(kn), n, v, wb - wa,
-                         0.5 * physics::dot(wa + wb, n), dt, st);
-        const auto fail = bond_law.failure(sec, st, bond_sigma_c_[k], bond_tau_c_[k]);
-        bond_state_[k] = physics::bond_state(st);
-        const int failure = fail.tensile ? 1 : (fail.sheared ? 2 : 0);
-        if (failure) {
-          // broken for good: it carries nothing from this step on (booked after the
-          // loop, in bond order); the state is kept until then for the crack record
-          broke[k] = static_cast<std::uint8_t>(failure);
+    // the bonds of kBondBlock grains at a time, four by four (bond_kernel4.hpp, the
+    // clump form: lever arms from the grains' centres); each grain then sums its pairs
+    // and its bonds' own sides in order
+    constexpr std::size_t kBondBlock = 16;
+    static thread_local std::vector<Vec3> own_buffer;
+    for (std::size_t g0 = begin; g0 < end; g0 += kBondBlock) {
+      const std::size_t g1 = std::min(end, g0 + kBondBlock);
+      const std::uint32_t K0 = cq.bond_start[g0], K1 = cq.bond_start[g1];
+      if (own_buffer.size() < 2 * static_cast<std::size_t>(K1 - K0) + 8)
+        own_buffer.resize(2 * static_cast<std::size_t>(K1 - K0) + 8);
+      Vec3* const own = own_buffer.data();
+      for (std::uint32_t k = K0; k < K1; k += 4) {
+        if (simd4::bond_step4(clump_bonds4, clump_consts4, k,
+                              static_cast<int>(std::min<std::uint32_t>(4, K1 - k)),
+                              own + 2 * (k - K0)))
           any_broke = 1.0;
-          bond_other_[2 * bond_slot_[k]].setZero();
-          bond_other_[2 * bond_slot_[k] + 1].setZero();
-          continue;
-        }
-        const auto f3 = physics::ParallelBondLaw::force_on_a(st, n);
-        const auto m3 = physics::ParallelBondLaw::moment_on_a(st, n);
-        const auto nxs = physics::cross(n, st.shear_force);
-        const Vec3 f = physics::vec3(f3);
-        const Vec3 ta = physics::vec3(physics::cross(oa, f3) + (geo.la * nxs + m3));
-        const Vec3 tb = physics::vec3((geo.lb * nxs - m3) - physics::cross(ob, f3));
-        const std::uint32_t e = bond_slot_[k];
-        if (a < b) {
-          fg += f;
-          tg += ta;
-          bond_other_[2 * e] = -f;
-          bond_other_[2 * e + 1] = tb;
-        } else {
-          fg -= f;
-          tg += tb;
-          bond_other_[2 * e] = f;
-          bond_other_[2 * e + 1] = ta;
-        }
       }
-      grain_force_[g] = fg;
-      grain_torque_[g] = tg;
+      for (std::size_t g = g0; g < g1; ++g) {
+        Vec3 fg = cq.fext[g] + cq.mass[g] * gravity;
+        Vec3 tg = Vec3::Zero();
+        // contacts
+        for (std::uint32_t k = cq.pair_start[g]; k < cq.pair_start[g + 1]; ++k) {
+          const std::uint32_t a = cq.pa[k], b = cq.pb[k];
+          const SphereKin& A = cq.kin[a];
+          const SphereKin& B = cq.kin[b];
+          const Vec3 d = B.x - A.x;
+          const double ra = A.r, rb = B.r;
+          const double rsum = ra + rb;
+          const double dist2 = d.squaredNorm();
+          if (dist2 >= rsum * rsum) {
+            // apart: the pair forgets its history and its δ⁰
+            if (cq.plive[k]) {
+              cq.pshear[k].setZero();
+              cq.pref[k] = 0.0;
+              cq.pother[2 * cq.pslot[k]].setZero();
+              cq.pother[2 * cq.pslot[k] + 1].setZero();
+              cq.pfn[k] = 0.0;
+              cq.plive[k] = 0;
+            }
+            continue;
+          }
+          const double dist = std::sqrt(dist2);
+          const double overlap = rsum - dist;
+          // the law acts on δ − δ⁰ (docs/physics.md §2.1): a pair overlapping by no more
+          // than its reference overlap carries nothing, but keeps δ⁰
+          const double law_overlap = overlap - cq.pref[k];
+          if (law_overlap <= 0.0) {
+            cq.pshear[k].setZero();
+            cq.pother[2 * cq.pslot[k]].setZero();
+            cq.pother[2 * cq.pslot[k] + 1].setZero();
+            cq.pfn[k] = 0.0;
+            continue;
+          }
+          const Vec3 n = d / dist;
+          const Vec3 c = A.x + (ra - 0.5 * overlap) * n;
+          const Vec3 xa = c - A.xg, xb = c - B.xg;
+          const Vec3& wa = A.w;
+          const Vec3& wb = B.w;
+          const Vec3 v = (B.v + wb.cross(xb)) - (A.v + wa.cross(xa));
+          physics::ContactPair cp;
+          cp.ra = ra;
+          cp.rb = rb;
+          if (needs_meff)
+            cp.effective_mass = physics::effective_mass(A.inertial_mass, B.inertial_mass);
+          const double spin = 0.5 * (wa + wb).dot(n);
+          const auto r = law.pair_step(cp, n, law_overlap, v, spin, dt, cq.pshear[k]);
+          fg += r.force_on_a;
+          tg += xa.cross(r.force_on_a);
+          const std::uint32_t e = cq.pslot[k];
+          cq.pother[2 * e] = -r.force_on_a;
+          cq.pother[2 * e + 1] = -xb.cross(r.force_on_a);
+          cq.pfn[k] = r.normal_force;
+          cq.plive[k] = 1;
+          strain += r.strain_energy;
+          slip += r.slip_dissipation;
+          dash += r.dashpot_dissipation;
+          const double ratio = law_overlap / std::min(ra, rb);
+          if (ratio > worst) {
+            worst = ratio;
+            worst_k = static_cast<double>(k);
+          }
+        }
+        // parallel bonds: their own sides, computed above, in bond order
+        for (std::uint32_t k = cq.bond_start[g]; k < cq.bond_start[g + 1]; ++k) {
+          if (!cq.intact[k] || cq.broke[k]) continue;
+          fg += own[2 * (k - K0)];
+          tg += own[2 * (k - K0) + 1];
+        }
+        cq.force[g] = fg;
+        cq.torque[g] = tg;
+      }
     }
     double* p = &chunk_scratch_[chunk * W];
     p[0] = strain;
@@ -1283,95 +1285,125 @@ void Simulation::integrate() {
   if (single) {
     parallel_chunks(ng, kGrainChunk, integrate_single);
   } else
-    parallel_chunks(ng, kGrainChunk, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
-      double kin = 0.0, damp = 0.0, ext = 0.0, motion2 = 0.0, bad = 0.0;
-      for (std::size_t g = begin; g < end; ++g) {
-        // the other sides of the grain's interactions (its own sides and the walls are in
-        // grain_force_/grain_torque_ already), in CSR order
-        Vec3 f = grain_force_[g];
-        Vec3 t = grain_torque_[g];
-        // read in sequence: the owners left them in this grain's slots
-        add_other_sides(pair_csr_start_.data(), pair_other_.data(), g, f, t);
-        add_other_sides(bond_csr_start_.data(), bond_other_.data(), g, f, t);
-        grain_force_[g] = f;
-        grain_torque_[g] = t;
-        const std::uint32_t s0 = grain_first_sphere_[g], ns = grain_nsph_[g];
-        if (grain_fixed_[g]) {
-          // kinematic grain: moves with its prescribed velocities; the work it does on
-          // the others enters the boundary work
-          ext -= (f - grain_fext_[g] - grain_mass_[g] * gravity).dot(grain_vel_[g]) * dt +
-                 t.dot(grain_angvel_[g]) * dt;
-        } else {
-          const double m = grain_mass_[g] * scale;
-          const DampedStep tr = damped_step(grain_vel_[g], f, m, dt, alpha);
-          damp -= tr.damping.dot(tr.v_avg) * dt;
-          ext += (grain_fext_[g] + grain_mass_[g] * gravity).dot(tr.v_avg) * dt;
-          grain_vel_[g] = tr.v_new;
-          kin += 0.5 * m * tr.v_avg.squaredNorm();
-          if (ns == 1) {
-            const double I = grain_inertia_[g].x() * scale;
-            const DampedStep rot = damped_step(grain_angvel_[g], t, I, dt, alpha);
-            damp -= rot.damping.dot(rot.v_avg) * dt;
-            grain_angvel_[g] = rot.v_new;
-            kin += 0.5 * I * rot.v_avg.squaredNorm();
-          } else {
-            const Vec3 w = grain_angvel_[g];
-            const Vec3 td = local_damping(t, w, alpha);
-            const Vec3 tt = t + td;
-            const Vec3 L_old = grain_angmom_[g];
-            const Vec3 L_new = L_old + tt * dt;
-            const Vec3 L_mid = L_old + tt * (0.5 * dt);
-            const Vec3 Iinv = (grain_inertia_[g] * scale).cwiseInverse();
-            Quat q = grain_q_[g];
-            auto qdot = [](const Quat& qq, const Vec3& wb) {
-              const Quat p = qq * Quat(0.0, wb.x(), wb.y(), wb.z());
-              return Quat(0.5 * p.w(), 0.5 * p.x(), 0.5 * p.y(), 0.5 * p.z());
-            };
-            const Vec3 wb_t = Iinv.cwiseProduct(q.conjugate() * L_mid);
-            Quat qh = qdot(q, wb_t);
-            Quat q_half(q.w() + 0.5 * dt * qh.w(), q.x() + 0.5 * dt * qh.x(),
-                        q.y() + 0.5 * dt * qh.y(), q.z() + 0.5 * dt * qh.z());
-            q_half.normalize();
-            const Vec3 wb_half = Iinv.cwiseProduct(q_half.conjugate() * L_new);
-            const Quat qd = qdot(q_half, wb_half);
-            Quat q_new(q.w() + dt * qd.w(), q.x() + dt * qd.x(), q.y() + dt * qd.y(),
-                       q.z() + dt * qd.z());
-            q_new.normalize();
-            const Vec3 w_new = q_half * wb_half;
-            damp -= td.dot(0.5 * (w + w_new)) * dt;
-            grain_angmom_[g] = L_new;
-            grain_angvel_[g] = w_new;
-            grain_q_[g] = q_new;
-            kin += 0.5 * wb_t.dot(q.conjugate() * L_mid);  // at time t, like the strains
+    parallel_chunks(
+        ng, kGrainChunk,
+        [&, dt, alpha, scale, gravity](std::size_t chunk, std::size_t begin, std::size_t end) {
+          // raw pointers, as integrate_single (the byte loads and the stores through several
+          // vectors otherwise make the compiler reload every data pointer)
+          const std::uint32_t* __restrict pcsr = pair_csr_start_.data();
+          const std::uint32_t* __restrict bcsr = bond_csr_start_.data();
+          const Vec3* __restrict pother = pair_other_.data();
+          const Vec3* __restrict bother = bond_other_.data();
+          Vec3* __restrict force = grain_force_.data();
+          Vec3* __restrict torque = grain_torque_.data();
+          const std::uint8_t* __restrict fixed = grain_fixed_.data();
+          const Vec3* __restrict fext = grain_fext_.data();
+          const double* __restrict mass = grain_mass_.data();
+          const Vec3* __restrict inertia = grain_inertia_.data();
+          Vec3* __restrict vel = grain_vel_.data();
+          Vec3* __restrict angvel = grain_angvel_.data();
+          Vec3* __restrict angmom = grain_angmom_.data();
+          Quat* __restrict quat = grain_q_.data();
+          Vec3* __restrict pos = grain_pos_.data();
+          const std::uint32_t* __restrict first = grain_first_sphere_.data();
+          const std::uint32_t* __restrict nsph = grain_nsph_.data();
+          Vec3* __restrict spos = sphere_pos_.data();
+          const Vec3* __restrict soff = sphere_offset_.data();
+          const Vec3* __restrict sref = sphere_ref_pos_.data();
+          const double* __restrict srad = sphere_rad_.data();
+          SphereKin* __restrict skin = sphere_kin_.data();
+          double kin = 0.0, damp = 0.0, ext = 0.0, motion2 = 0.0, bad = 0.0;
+          for (std::size_t g = begin; g < end; ++g) {
+            // the other sides of the grain's interactions (its own sides and the walls are in
+            // grain_force_/grain_torque_ already), in CSR order
+            Vec3 f = force[g];
+            Vec3 t = torque[g];
+            // read in sequence: the owners left them in this grain's slots
+            add_other_sides(pcsr, pother, g, f, t);
+            add_other_sides(bcsr, bother, g, f, t);
+            force[g] = f;
+            torque[g] = t;
+            const std::uint32_t s0 = first[g], ns = nsph[g];
+            if (fixed[g]) {
+              // kinematic grain: moves with its prescribed velocities; the work it does on
+              // the others enters the boundary work
+              ext -= (f - fext[g] - mass[g] * gravity).dot(vel[g]) * dt + t.dot(angvel[g]) * dt;
+            } else {
+              const double m = mass[g] * scale;
+              const DampedStep tr = damped_step(vel[g], f, m, dt, alpha);
+              damp -= tr.damping.dot(tr.v_avg) * dt;
+              ext += (fext[g] + mass[g] * gravity).dot(tr.v_avg) * dt;
+              vel[g] = tr.v_new;
+              kin += 0.5 * m * tr.v_avg.squaredNorm();
+              if (ns == 1) {
+                const double I = inertia[g].x() * scale;
+                const DampedStep rot = damped_step(angvel[g], t, I, dt, alpha);
+                damp -= rot.damping.dot(rot.v_avg) * dt;
+                angvel[g] = rot.v_new;
+                kin += 0.5 * I * rot.v_avg.squaredNorm();
+              } else {
+                const Vec3 w = angvel[g];
+                const Vec3 td = local_damping(t, w, alpha);
+                const Vec3 tt = t + td;
+                const Vec3 L_old = angmom[g];
+                const Vec3 L_new = L_old + tt * dt;
+                const Vec3 L_mid = L_old + tt * (0.5 * dt);
+                const Vec3 Iinv = (inertia[g] * scale).cwiseInverse();
+                Quat q = quat[g];
+                auto qdot = [](const Quat& qq, const Vec3& wb) {
+                  const Quat p = qq * Quat(0.0, wb.x(), wb.y(), wb.z());
+                  return Quat(0.5 * p.w(), 0.5 * p.x(), 0.5 * p.y(), 0.5 * p.z());
+                };
+                const Vec3 wb_t = Iinv.cwiseProduct(q.conjugate() * L_mid);
+                Quat qh = qdot(q, wb_t);
+                Quat q_half(q.w() + 0.5 * dt * qh.w(), q.x() + 0.5 * dt * qh.x(),
+                            q.y() + 0.5 * dt * qh.y(), q.z() + 0.5 * dt * qh.z());
+                q_half.normalize();
+                const Vec3 wb_half = Iinv.cwiseProduct(q_half.conjugate() * L_new);
+                const Quat qd = qdot(q_half, wb_half);
+                Quat q_new(q.w() + dt * qd.w(), q.x() + dt * qd.x(), q.y() + dt * qd.y(),
+                           q.z() + dt * qd.z());
+                q_new.normalize();
+                const Vec3 w_new = q_half * wb_half;
+                damp -= td.dot(0.5 * (w + w_new)) * dt;
+                angmom[g] = L_new;
+                angvel[g] = w_new;
+                quat[g] = q_new;
+                kin += 0.5 * wb_t.dot(q.conjugate() * L_mid);  // at time t, like the strains
+              }
+            }
+            pos[g] += vel[g] * dt;
+            if (fixed[g] && ns > 1 && angvel[g].squaredNorm() > 0.0) {
+              const Vec3 w = angvel[g] * dt;
+              const double angle = w.norm();
+              quat[g] = (Quat(Eigen::AngleAxisd(angle, w / angle)) * quat[g]).normalized();
+            }
+            const Vec3 x = pos[g];
+            const Vec3 v = vel[g], w = angvel[g];
+            if (!all_finite(x) || !all_finite(v) || !all_finite(w)) bad = 1.0;
+            // the packed mirror the next force pass reads (refresh_kin writes the same)
+            const double m_inertial = fixed[g] ? 0.0 : mass[g] * scale;
+            if (ns == 1) {
+              spos[s0] = x;
+              motion2 = std::max(motion2, (x - sref[s0]).squaredNorm());
+              skin[s0] = {x, srad[s0], x, m_inertial, v, w};
+            } else {
+              const Mat3 R = quat[g].toRotationMatrix();
+              for (std::uint32_t s = s0; s < s0 + ns; ++s) {
+                const Vec3 xs = x + R * soff[s];
+                spos[s] = xs;
+                motion2 = std::max(motion2, (xs - sref[s]).squaredNorm());
+                skin[s] = {xs, srad[s], x, m_inertial, v, w};
+              }
+            }
           }
-        }
-        grain_pos_[g] += grain_vel_[g] * dt;
-        if (grain_fixed_[g] && ns > 1 && grain_angvel_[g].squaredNorm() > 0.0) {
-          const Vec3 w = grain_angvel_[g] * dt;
-          const double angle = w.norm();
-          grain_q_[g] = (Quat(Eigen::AngleAxisd(angle, w / angle)) * grain_q_[g]).normalized();
-        }
-        const Vec3& x = grain_pos_[g];
-        if (!all_finite(x) || !all_finite(grain_vel_[g]) || !all_finite(grain_angvel_[g]))
-          bad = 1.0;
-        if (ns == 1) {
-          sphere_pos_[s0] = x;
-          motion2 = std::max(motion2, (x - sphere_ref_pos_[s0]).squaredNorm());
-        } else {
-          const Mat3 R = grain_q_[g].toRotationMatrix();
-          for (std::uint32_t s = s0; s < s0 + ns; ++s) {
-            sphere_pos_[s] = x + R * sphere_offset_[s];
-            motion2 = std::max(motion2, (sphere_pos_[s] - sphere_ref_pos_[s]).squaredNorm());
-          }
-        }
-      }
-      double* p = &chunk_scratch_[chunk * W];
-      p[0] = kin;
-      p[1] = damp;
-      p[2] = ext;
-      p[3] = motion2;
-      p[4] = bad;
-    });
+          double* p = &chunk_scratch_[chunk * W];
+          p[0] = kin;
+          p[1] = damp;
+          p[2] = ext;
+          p[3] = motion2;
+          p[4] = bad;
+        });
   double kin = 0.0, damp = 0.0, ext = 0.0, motion2 = 0.0, bad = 0.0;
   for (std::size_t c = 0; c * W < chunk_scratch_.size(); ++c) {
     const double* p = &chunk_scratch_[c * W];
@@ -1514,8 +1546,19 @@ void Simulation::refresh_kin() {
   kin_stale_ = false;
   if (!all_single_spheres_) {
     kin_.clear();
+    if (sphere_kin_.size() != sphere_count()) {
+      sphere_kin_.resize(sphere_count());
+      move_to_huge_pages(sphere_kin_);
+    }
+    for (std::size_t s = 0; s < sphere_kin_.size(); ++s) {
+      const std::uint32_t g = sphere_grain_[s];
+      sphere_kin_[s] = {sphere_pos_[s], sphere_rad_[s],
+                        grain_pos_[g],  grain_fixed_[g] ? 0.0 : inertial_mass(g),
+                        grain_vel_[g],  grain_angvel_[g]};
+    }
     return;
   }
+  sphere_kin_.clear();
   if (kin_.size() != grain_count()) {
     kin_.resize(grain_count());
     move_to_huge_pages(kin_);
@@ -1713,7 +1756,8 @@ std::size_t Simulation::memory_bytes() const {
        bytes(bond_slot_) + bytes(bond_id_) + bytes(bond_broke_);
   b += bytes(pair_owner_start_) + bytes(pair_csr_start_) + bytes(bond_owner_start_) +
        bytes(bond_csr_start_) + bytes(wall_contacts_);
-  b += bytes(cracks_) + bytes(chunk_scratch_) + bytes(kin_);  // kin_: the packed mirror
+  b += bytes(cracks_) + bytes(chunk_scratch_) + bytes(kin_) +
+       bytes(sphere_kin_);  // the packed mirrors
   return b;
 }
 

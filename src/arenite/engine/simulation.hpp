@@ -175,7 +175,10 @@ class Simulation {
     kin_stale_ = true;
   }
   void set_grain_angular_velocity(std::size_t g, const Vec3& w);
-  void set_grain_fixed(std::size_t g, bool fixed) { grain_fixed_[g] = fixed ? 1 : 0; }
+  void set_grain_fixed(std::size_t g, bool fixed) {
+    grain_fixed_[g] = fixed ? 1 : 0;
+    kin_stale_ = true;
+  }
   const std::vector<std::uint8_t>& grain_fixed_flags() const { return grain_fixed_; }
 
   // spheres
@@ -305,6 +308,8 @@ class Simulation {
   /// grain_pos_, sphere_rad_, grain_vel_, grain_angvel_; written by integrate(), rebuilt
   /// before a step when anything else changed those arrays). Not part of the state.
   std::vector<GrainKin> kin_;
+  /// Clumps: the same per sphere (SphereKin), for the general path.
+  std::vector<SphereKin> sphere_kin_;
   bool kin_stale_ = true;
   bool huge_pages_ = false;  ///< the large interaction arrays were moved to huge pages
   void refresh_kin();
