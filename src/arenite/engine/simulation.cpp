@@ -1077,13 +1077,21 @@ void Simulation::compute_forces_with(const Law& law) {
     p[5] = any_broke;
   };
   const bool single = all_single_spheres_;
-  parallel_chunks(ng, kGrainChunk, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
-    if (single) {
-      owned_single(chunk, begin, end);
-    } else {
-      owned(chunk, begin, end);
-    }
-  });
+  // a chunk's work: the pairs and bonds its grains own, and the grains themselves
+  const auto owned_work = [&](std::size_t c) {
+    const std::size_t g0 = c * kGrainChunk, g1 = std::min(ng, g0 + kGrainChunk);
+    return static_cast<double>(pair_owner_start_[g1] - pair_owner_start_[g0]) +
+           static_cast<double>(bond_owner_start_[g1] - bond_owner_start_[g0]) +
+           static_cast<double>(g1 - g0);
+  };
+  parallel_chunks_balanced(ng, kGrainChunk, owned_work, force_costs_,
+                           [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+                             if (single) {
+                               owned_single(chunk, begin, end);
+                             } else {
+                               owned(chunk, begin, end);
+                             }
+                           });
   double contact_strain = 0.0, friction = 0.0, dashpot = 0.0;
   max_overlap_ratio_ = 0.0;
   for (std::size_t c = 0; c * W < chunk_scratch_.size(); ++c) {
@@ -1282,11 +1290,21 @@ void Simulation::integrate() {
     p[3] = motion2;
     p[4] = bad;
   };
+  // a chunk's work: the other sides its grains gather, their update (a clump's rotation
+  // costs about as much as a few gathered sides) and their spheres
+  const auto integrate_work = [&](std::size_t c) {
+    const std::size_t g0 = c * kGrainChunk, g1 = std::min(ng, g0 + kGrainChunk);
+    const std::size_t s0 = grain_first_sphere_[g0];
+    const std::size_t s1 = g1 < ng ? grain_first_sphere_[g1] : sphere_count();
+    return static_cast<double>(pair_csr_start_[g1] - pair_csr_start_[g0]) +
+           static_cast<double>(bond_csr_start_[g1] - bond_csr_start_[g0]) +
+           4.0 * static_cast<double>(g1 - g0) + 2.0 * static_cast<double>(s1 - s0);
+  };
   if (single) {
-    parallel_chunks(ng, kGrainChunk, integrate_single);
+    parallel_chunks_balanced(ng, kGrainChunk, integrate_work, integrate_costs_, integrate_single);
   } else
-    parallel_chunks(
-        ng, kGrainChunk,
+    parallel_chunks_balanced(
+        ng, kGrainChunk, integrate_work, integrate_costs_,
         [&, dt, alpha, scale, gravity](std::size_t chunk, std::size_t begin, std::size_t end) {
           // raw pointers, as integrate_single (the byte loads and the stores through several
           // vectors otherwise make the compiler reload every data pointer)

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "arenite/engine/grain_kin.hpp"
+#include "arenite/engine/parallel.hpp"
 #include "arenite/math/vec.hpp"
 #include "arenite/model/material.hpp"
 #include "arenite/model/walls.hpp"
@@ -310,6 +311,8 @@ class Simulation {
   std::vector<GrainKin> kin_;
   /// Clumps: the same per sphere (SphereKin), for the general path.
   std::vector<SphereKin> sphere_kin_;
+  /// per-chunk costs of the balanced passes (parallel.hpp); not part of the state
+  ChunkCosts force_costs_, integrate_costs_;
   bool kin_stale_ = true;
   bool huge_pages_ = false;  ///< the large interaction arrays were moved to huge pages
   void refresh_kin();
