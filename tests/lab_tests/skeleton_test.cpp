@@ -42,7 +42,6 @@ sample::SampleOptions small_overlap(double porosity) {
   o.grains = 150;
   o.seed = 5;
   o.threads = 1;
-  o.threads_from_load = false;
   o.target_porosity = porosity;
   o.target_coordination_number = 7.0;
   o.coordination_tolerance = 3.0;

@@ -213,7 +213,6 @@ TEST(Builder, SameSpecimenOnOneAndTwoThreads) {
   SampleOptions o = small(120, 13);
   o.target_porosity = 0.30;
   o.porosity_tolerance = 0.02;
-  o.threads_from_load = false;
   o.threads = 1;
   const Specimen a = build_specimen(o, mat);
   o.threads = 2;

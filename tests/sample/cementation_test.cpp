@@ -203,7 +203,6 @@ TEST(CementationBuilder, BuiltSpecimenIsStressFreeAtRest) {
 TEST(CementationBuilder, SameSpecimenOnOneAndTwoThreads) {
   SampleOptions o = overlap_cylinder(150, 4);
   o.target_coordination_number = 7.5;  // 150 grains: most of them at the walls
-  o.threads_from_load = false;
   const Specimen a = build_specimen(o, model::Material{});
   o.threads = 2;
   const Specimen b = build_specimen(o, model::Material{});

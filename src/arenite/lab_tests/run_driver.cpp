@@ -407,6 +407,9 @@ nlohmann::json drive_and_report(const RunInputs& in, const RunOptions& ro, engin
                                                 static_cast<double>(steps - steps_at_entry) / loop_s
                                           : 0.0},
       {"threads", threads},
+      {"omp_wait_policy", std::getenv("OMP_WAIT_POLICY")
+                              ? nlohmann::json(std::getenv("OMP_WAIT_POLICY"))
+                              : nlohmann::json()},
       {"resumed_from_step",
        resumed_from_step ? nlohmann::json(*resumed_from_step) : nlohmann::json()},
       {"memory_bytes", sim.memory_bytes()}};

@@ -285,23 +285,23 @@ Specimen build_specimen(const SampleOptions& o, const model::Material& material,
   };
   if (!o.geometry) throw std::invalid_argument("build_specimen: no geometry");
   // Threads: the results are the same bits with any number (per-sphere / per-grain slots,
-  // fixed-chunk sums), so the count only sets the speed. Fine-grained loops (FIRE: three
-  // parallel loops per iteration) are many times slower when the cores are already busy
-  // (spinning OpenMP threads; measured 12x at load 7 on 2 cores), so the builder uses at
-  // most the cores the 1-minute load average leaves idle, and at least one thread.
+  // fixed-chunk sums), so the count only sets the speed. It is what the caller asked for
+  // (0: the current OpenMP setting); a machine already busy is reported, not second-guessed.
   const int requested = o.threads > 0 ? o.threads : omp_get_max_threads();
   const int previous_threads = omp_get_max_threads();
-  int threads = requested;
+  const int threads = requested;
   {
     double load[1] = {0.0};
     const int cores = omp_get_num_procs();
-    if (o.threads_from_load && getloadavg(load, 1) == 1) {
-      const int idle = static_cast<int>(std::floor(cores - load[0] + 0.5));
-      threads = std::clamp(std::min(requested, idle), 1, requested);
-    }
-    say(fmt::format(
-        "  [{:6.1f} s] threads     {} of {} requested (load average {:.2f} on {} cores)", elapsed(),
-        threads, requested, load[0], cores));
+    const bool have_load = getloadavg(load, 1) == 1;
+    say(fmt::format("  [{:6.1f} s] threads     {} (load average {:.2f} on {} cores)", elapsed(),
+                    threads, load[0], cores));
+    if (have_load && load[0] + threads > cores + 0.5)
+      say(
+          fmt::format("  [{:6.1f} s] note        the machine is already busy (load average {:.2f} "
+                      "on {} cores): {} more threads oversubscribe it, and the build runs slower "
+                      "(the result is the same bits with any thread count)",
+                      elapsed(), load[0], cores, threads));
   }
   omp_set_num_threads(threads);
   struct RestoreThreads {

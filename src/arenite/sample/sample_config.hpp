@@ -82,9 +82,6 @@ struct SampleOptions {
   /// form; the builder picks the tolerance ≤ this that hits the target coordination number.
   double max_gap_fraction = 0.1;
   int threads = 0;  ///< OpenMP threads for the packing (0: the current setting)
-  /// Use at most the cores the 1-minute load average leaves idle (the result is the same
-  /// bits with any thread count; false forces `threads`, for tests of exactly that).
-  bool threads_from_load = true;
 };
 
 const char* to_string(Cementation c);
