@@ -2,6 +2,7 @@
 // writes summary.json with every promised field, curve.csv and cracks.csv, VTK files that
 // a real VTK reader (Debian python3-vtk9) opens with the promised arrays, and plots; a bad
 // config or override exits 2 and creates no output directory.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -10,6 +11,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "support/cli_scratch.hpp"
 
@@ -63,9 +65,16 @@ TEST_F(RunCli, SummaryHasEveryPromisedField) {
   for (const char* k :
        {"peak_axial_stress_mpa", "peak_deviator_stress_mpa", "confining_pressure_mpa",
         "youngs_modulus_gpa", "poisson_ratio", "axial_strain_at_peak", "failure_plane_angle_deg",
-        "cracks_tensile", "cracks_shear"}) {
+        "cracks_tensile", "cracks_shear", "failure_plane_localisation_angle_deg",
+        "failure_plane_localisation", "failure_mode"}) {
     EXPECT_TRUE(j["results"].contains(k)) << k;
   }
+  // the localisation measure ran on the specimen's grains and gave one of its verdicts
+  const auto& loc = j["results"]["failure_plane_localisation"];
+  EXPECT_GT(loc["grains_measured"].get<int>(), 0);
+  EXPECT_THAT((std::vector<std::string>{"none", "diffuse", "end zone", "single shear",
+                                        "conjugate shear", "axial splitting"}),
+              ::testing::Contains(j["results"]["failure_mode"].get<std::string>()));
   for (const char* k : {"grains", "porosity", "coordination_number"})
     EXPECT_TRUE(j["specimen"].contains(k)) << k;
   for (const char* k : {"timestep_s", "steps", "inertial_number"})

@@ -14,6 +14,7 @@
 #include "arenite/lab_tests/lattice_cylinder.hpp"
 #include "arenite/measure/failure_plane.hpp"
 #include "arenite/measure/fields.hpp"
+#include "arenite/measure/localisation.hpp"
 #include "arenite/report/gnuplot.hpp"
 #include "arenite/report/lab_test_plots.hpp"
 
@@ -215,6 +216,71 @@ std::vector<double> scaled(const std::vector<double>& v, double f) {
   std::vector<double> o(v.size());
   for (std::size_t i = 0; i < v.size(); ++i) o[i] = v[i] * f;
   return o;
+}
+
+/// D²min neighbourhood radius in mean grain diameters: the first neighbour shell and part of
+/// the second (some 10-20 grains). A band is resolved to about twice this radius, and a
+/// 1 000-grain specimen is only seven grains across (docs/physics.md §15).
+constexpr double kLocalisationRadiusDiameters = 1.5;
+
+/// The failure plane from strain localisation (measure/localisation.hpp): D²min of the grain
+/// centres between the start of axial loading and the end of the run, the band of large
+/// D²min, its plane and the failure mode. Writes results.failure_plane_localisation_angle_deg,
+/// results.failure_plane_localisation and results.failure_mode.
+void add_localisation(const engine::Simulation& sim, const std::vector<Vec3>& reference_by_id,
+                      double mean_grain_diameter_m, nlohmann::json& results) {
+  measure::LocalisationOptions lo;
+  lo.non_affine.neighbour_radius_m = kLocalisationRadiusDiameters * mean_grain_diameter_m;
+  const auto current = measure::positions_by_id(sim);
+  nlohmann::json j = {
+      {"quantity",
+       "non-affine squared displacement D2min (Falk & Langer 1998) of the grain centres from "
+       "the start of axial loading to the end of the run; localised: D2min per neighbour above "
+       "median + 3 x 1.4826 MAD; band: RANSAC + IRLS plane through the localised grains (inlier "
+       "distance the neighbour "
+       "radius), enrichment = its share of the localised grains / its share of all grains"},
+      {"neighbour_radius_m", lo.non_affine.neighbour_radius_m}};
+  if (reference_by_id.size() != current.size() || !(lo.non_affine.neighbour_radius_m > 0)) {
+    j["valid"] = false;
+    j["note"] = fmt::format("no reference configuration ({} reference, {} current grains)",
+                            reference_by_id.size(), current.size());
+    results["failure_plane_localisation_angle_deg"] = nullptr;
+    results["failure_plane_localisation"] = j;
+    results["failure_mode"] = "none";
+    return;
+  }
+  const auto L = measure::localise(reference_by_id, current, lo);
+  auto band_json = [](const measure::Band& b) {
+    const auto& p = b.plane;
+    return nlohmann::json{{"valid", b.valid},
+                          {"angle_deg", b.valid ? nlohmann::json(b.dip_deg) : nlohmann::json()},
+                          {"dip_direction_deg", b.dip_direction_deg},
+                          {"grains", b.grains},
+                          {"share_of_localised", b.share},
+                          {"share_of_specimen", b.specimen_share},
+                          {"enrichment", b.enrichment},
+                          {"thickness_m", b.thickness_m},
+                          {"normal", {p.normal.x(), p.normal.y(), p.normal.z()}},
+                          {"point_m", {p.point.x(), p.point.y(), p.point.z()}}};
+  };
+  j["valid"] = L.valid;
+  j["banded"] = L.banded;
+  j["note"] = L.note;
+  j["grains"] = current.size();
+  j["grains_measured"] = L.field.measured;
+  j["grains_localised"] = L.localised.size();
+  j["band_grains"] = L.band.grains;
+  j["band_thickness_m"] = L.band.thickness_m;
+  j["d2min_per_neighbour_median_m2"] = L.median_m2;
+  j["d2min_per_neighbour_threshold_m2"] = L.threshold_m2;
+  j["band"] = band_json(L.band);
+  j["second_band"] = band_json(L.second_band);
+  j["mode_reason"] = L.mode_reason;
+  // the angle only of a band that holds its grains (not of a diffuse cloud's best slab)
+  results["failure_plane_localisation_angle_deg"] =
+      L.valid && L.banded ? nlohmann::json(L.band.dip_deg) : nlohmann::json();
+  results["failure_plane_localisation"] = j;
+  results["failure_mode"] = L.failure_mode;
 }
 
 class CompressionLabTest final : public LabTest {
@@ -436,6 +502,7 @@ LabTestReport CompressionLabTest::summarize(const engine::Simulation& sim,
                                 {"rms_distance_m", plane.rms_distance_m},
                                 {"note", plane.note}};
   }
+  add_localisation(sim, rs_.reference_positions_by_id, st.frame.mean_grain_diameter_m, results);
   const double inertial_peak = inertial_number_at_peak(st, material_.grain_density_kg_m3);
   if (inertial_peak > 1e-3)
     notes.push_back(fmt::format("inertial number at the peak {:.3g} exceeds 1e-3: not quasi-static",
@@ -596,13 +663,15 @@ LabTestReport CompressionLabTest::summarize(const engine::Simulation& sim,
   report.results = results;
   report.headline = fmt::format(
       "peak axial stress {} MPa, deviator {} MPa at axial strain {}, E {} GPa, nu {}, failure "
-      "plane {} deg",
+      "plane {} deg (cracks), {} deg (localisation), failure mode {}",
       headline_number(results, "peak_axial_stress_mpa", "{:.2f}"),
       headline_number(results, "peak_deviator_stress_mpa", "{:.2f}"),
       headline_number(results, "axial_strain_at_peak", "{:.5f}"),
       headline_number(results, "youngs_modulus_gpa", "{:.2f}"),
       headline_number(results, "poisson_ratio", "{:.3f}"),
-      headline_number(results, "failure_plane_angle_deg", "{:.1f}"));
+      headline_number(results, "failure_plane_angle_deg", "{:.1f}"),
+      headline_number(results, "failure_plane_localisation_angle_deg", "{:.1f}"),
+      results["failure_mode"].get<std::string>());
   report.specimen = {{"mean_grain_diameter_m", st.frame.mean_grain_diameter_m},
                      {"diameter_m", 2 * st.frame.radius_m},
                      {"height_m", st.frame.top_z_m - st.frame.bottom_z_m}};
