@@ -11,6 +11,7 @@ include(GoogleTest)
 # `# ctest-labels: slow` line in the script itself.
 set(ARENITE_SLOW_GTESTS
   CalibrateCli.ATiny* CalibrateCli.ARunThatStops* CalibrateCli.FixedModuli*
+  CalibrateCli.TensileTargets*
   Determinism.OneAndTwoThreads*
   RunCli.Summary* RunCli.Vtk* RunCliRandomPacking.*
   Skeleton.* SkeletonCheck.*

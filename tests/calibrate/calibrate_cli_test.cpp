@@ -1,8 +1,9 @@
 // tests/calibrate/calibrate_cli_test.cpp — `arenite calibrate` through the binary: a bad
-// CALIB.toml (unknown key, value out of range, Brazilian target, budget too small) exits 2
-// naming file:line and creates no output directory; a tiny calibration (156-grain lattice)
-// converges through real `arenite run` processes, records every simulation, writes a
-// material.toml that re-runs to the targets, and the CSV/JSON/report/plot outputs.
+// CALIB.toml (unknown key, value out of range, a bad tensile target or run config, budget
+// too small) exits 2 naming file:line and creates no output directory; tensile targets run
+// the Brazilian and direct tension tests; a tiny calibration (156-grain lattice) converges through
+// real `arenite run` processes, records every simulation, writes a material.toml that re-runs to
+// the targets, and the CSV/JSON/report/plot outputs.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -114,15 +115,102 @@ TEST(CalibrateCli, BoundsThatMakeTheMaterialImpossibleAreRefused) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-TEST(CalibrateCli, ABrazilianTargetIsRefusedClearly) {
-  const auto calib =
-      write_calibration("brazilian", std::string(kTargets) +
-                                         "[targets.brazilian_tensile_strength_mpa]\nvalue = 8.0\n");
-  const fs::path out = scratch() / "brazilian_out";
+TEST(CalibrateCli, BadTensileTargetsAndAMissingTensileRunConfigExitTwoNamingFileAndLine) {
+  {
+    // a negative tensile strength, a tolerance out of range: both named with file:line
+    const auto calib = write_calibration(
+        "bad_tensile", std::string(kTargets) +
+                           "[targets.brazilian_tensile_strength_mpa]\nvalue = -8.0\n"
+                           "[targets.direct_tension_strength_mpa]\nvalue = 9.0\ntolerance = 1.5\n");
+    const fs::path out = scratch() / "bad_tensile_out";
+    const auto r = calibrate(calib, out);
+    EXPECT_EQ(r.rc, 2) << r.log;
+    EXPECT_NE(r.log.find("calib.toml:12:9: targets.brazilian_tensile_strength_mpa.value"),
+              std::string::npos)
+        << r.log;
+    EXPECT_NE(r.log.find("calib.toml:15:13: targets.direct_tension_strength_mpa.tolerance"),
+              std::string::npos)
+        << r.log;
+    EXPECT_FALSE(fs::exists(out));
+  }
+  {
+    // the Brazilian target's own run config does not exist: named where it is given
+    const auto calib = write_calibration(
+        "missing_disc", "brazilian_run_config = \"no-such-disc.toml\"\n" + std::string(kTargets) +
+                            "[targets.brazilian_tensile_strength_mpa]\nvalue = "
+                            "8.0\n");
+    const fs::path out = scratch() / "missing_disc_out";
+    const auto r = calibrate(calib, out);
+    EXPECT_EQ(r.rc, 2) << r.log;
+    EXPECT_NE(r.log.find("calib.toml:4:"), std::string::npos) << r.log;
+    EXPECT_NE(r.log.find("calibration.brazilian_run_config: '"), std::string::npos) << r.log;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+TEST(CalibrateCli, TensileTargetsRunTheBrazilianAndDirectTensionTests) {
+  // the strength scale to 0.7 times the file's tensile strengths: the Brazilian disc of 211
+  // grains (the builder's packing, a fixed rate of 20 /s, stopped at 80 % of the peak:
+  // 58.8 MPa at the file's strengths) and direct tension on the 156-grain lattice cylinder
+  // (83.1 MPa); both are proportional to the strength scale (prior), so the second
+  // evaluation must land within the tolerance
+  const fs::path dir = scratch() / "tensile";
+  fs::create_directories(dir);
+  std::ofstream(dir / "disc.toml")
+      << "[material]\nfile = \""
+      << fs::absolute(kExamples / "materials" / "niger-delta-sandstone.toml").string()
+      << "\"\n[sample]\ngeometry = \"brazilian\"\npacking = \"random\"\ngrains = "
+         "211\n[test]\ntype = \"brazilian\"\naxial_strain_rate_per_s = "
+         "20.0\nstop_stress_fraction = 0.8\n";
+  const auto calib = write_calibration("tensile",
+                                       "grains = 300\nbrazilian_grains = 211\nbrazilian_run_config "
+                                       "= \"" +
+                                           fs::absolute(dir / "disc.toml").string() + R"("
+max_simulations = 4
+verify = false
+[search]
+sensitivity_probes = false
+[parameters.strength_scale]
+[targets.brazilian_tensile_strength_mpa]
+value = 41.2
+tolerance = 0.08
+[targets.direct_tension_strength_mpa]
+value = 58.2
+tolerance = 0.08
+)",
+                                       fs::absolute(kExamples / "calibrate-ucs.toml").string());
+  const fs::path out = scratch() / "tensile_out";
   const auto r = calibrate(calib, out);
-  EXPECT_EQ(r.rc, 2) << r.log;
-  EXPECT_NE(r.log.find("the calibration cannot run it yet"), std::string::npos) << r.log;
-  EXPECT_FALSE(fs::exists(out));
+  ASSERT_EQ(r.rc, 0) << r.log;
+  EXPECT_NE(r.log.find("(evaluation 1, start, brazilian) strength_scale=1 -> tensile strength"),
+            std::string::npos)
+      << r.log;
+  std::ifstream f(out / "calibration.json");
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["status"], "converged");
+  EXPECT_EQ(j["simulations_to_converge"].get<int>(), 4);
+  ASSERT_EQ(j["tests"].size(), 2u);
+  EXPECT_EQ(j["tests"][0]["name"], "brazilian");
+  EXPECT_EQ(j["tests"][1]["name"], "direct_tension");
+  for (const auto& it : j["iterations"]) {
+    const auto summary =
+        nlohmann::json::parse(read_text(out / it["run_dir"].get<std::string>() / "summary.json"));
+    EXPECT_EQ(summary["test"]["type"], it["test"]);
+    EXPECT_TRUE(it["results"]["tensile_strength_mpa"].is_number()) << it.dump();
+  }
+  EXPECT_EQ(j["iterations"][0]["results"]["tensile_strength_mpa"].get<double>(),
+            nlohmann::json::parse(read_text(out / "runs" / "sim_001_brazilian" /
+                                            "summary.json"))["results"]["tensile_strength_mpa"]
+                .get<double>());
+  EXPECT_NEAR(j["parameters"][0]["best"].get<double>(), 0.7, 0.07);
+  for (const char* t : {"brazilian_tensile_strength_mpa", "direct_tension_strength_mpa"})
+    EXPECT_LE(std::abs(j["final_errors"][t].get<double>()), 0.08);
+  // the disc's run config reproduces the best Brazilian run with the written material
+  const std::string run = read_text(out / "run-brazilian.toml");
+  EXPECT_NE(run.find("type = \"brazilian\""), std::string::npos) << run;
+  EXPECT_NE(run.find("grains = 211"), std::string::npos) << run;
+  EXPECT_NE(read_text(out / "run-direct_tension.toml").find("type = \"direct_tension\""),
+            std::string::npos);
 }
 
 TEST(CalibrateCli, ABudgetBelowTheFirstBatchAndABadRunConfigAreRefused) {

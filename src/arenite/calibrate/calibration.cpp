@@ -65,6 +65,20 @@ const UcsTargetInfo kUcsTargets[] = {
     {"poisson_ratio", "poisson_ratio", "", "Poisson's ratio (UCS test, same points as E)"},
 };
 
+/// The tensile strength targets: one test each (tensile.hpp), results.tensile_strength_mpa.
+struct TensileTargetInfo {
+  const char* name;
+  const char* test;        ///< test.type and the test's name
+  const char* config_key;  ///< [calibration] key of its base run config
+  const char* description;
+};
+const TensileTargetInfo kTensileTargets[] = {
+    {"brazilian_tensile_strength_mpa", "brazilian", "brazilian_run_config",
+     "Brazilian tensile strength 2P/(pi D t) at the peak load (test.type = \"brazilian\")"},
+    {"direct_tension_strength_mpa", "direct_tension", "direct_tension_run_config",
+     "direct tensile strength: peak pull over the section (test.type = \"direct_tension\")"},
+};
+
 double material_value(const model::Material& m, ParameterKind k) {
   switch (k) {
     case ParameterKind::BondRadiusMultiplier:
@@ -116,11 +130,12 @@ std::vector<std::string> material_overrides(const model::Material& m) {
   return out;
 }
 
-std::vector<std::string> run_overrides(const CalibrationInputs& in, const model::Material& m,
-                                       const LabTestCase& t, double max_axial_strain) {
+std::vector<std::string> run_overrides(const model::Material& m, const LabTestCase& t,
+                                       double max_axial_strain) {
   auto o = material_overrides(m);
-  o.push_back(fmt::format("sample.grains={}", in.grains));
-  o.push_back(t.confining_pressure_mpa > 0 ? "test.type=\"triaxial\"" : "test.type=\"ucs\"");
+  o.push_back(fmt::format("sample.grains={}", t.grains));
+  o.push_back(fmt::format("test.type=\"{}\"", t.type));
+  o.insert(o.end(), t.extra_overrides.begin(), t.extra_overrides.end());
   o.push_back(
       fmt::format("test.confining_pressure_mpa={}", toml_value(json(t.confining_pressure_mpa))));
   if (max_axial_strain > 0)
@@ -155,8 +170,18 @@ io::Schema calibration_schema() {
             true),
         io::string_key("triaxial_run_config", "", {},
                        "base `arenite run` config for the triaxial targets (default: run_config)"),
+        io::string_key("brazilian_run_config", "", {},
+                       "base `arenite run` config for the Brazilian target (default: run_config's "
+                       "specimen as a disc of its diameter D, thickness D/2, at its grain size)"),
+        io::string_key("direct_tension_run_config", "", {},
+                       "base `arenite run` config for the direct tension target (default: "
+                       "run_config)"),
         io::integer_key("grains", 300, 50, 1e8,
-                        "specimen resolution: sample.grains of every simulation"),
+                        "specimen resolution: sample.grains of every simulation (the Brazilian "
+                        "disc: see brazilian_grains)"),
+        io::integer_key("brazilian_grains", 0, 0, 1e8,
+                        "sample.grains of the Brazilian runs; 0: grains times the disc's volume "
+                        "over run_config's cylinder's (the same grain size), at least 50"),
         io::integer_key("max_simulations", 12, 1, 10000, "budget: `arenite run` processes at most"),
         io::integer_key("jobs", 2, 1, 64, "simulations run at once (each one thread)"),
         io::bool_key(
@@ -232,13 +257,14 @@ io::Schema calibration_schema() {
     };
     s.sections.push_back(c);
   }
-  {
+  for (const auto& t : kTensileTargets) {
     io::SectionSpec c;
-    c.name = "targets.brazilian_tensile_strength_mpa";
-    c.description =
-        "target: Brazilian tensile strength (refused: calibrate runs no Brazilian test yet)";
-    c.keys = {io::float_key("value", std::nullopt, 0.0, true, 1e6, false, "MPa"),
-              io::float_key("tolerance", 0.05, 0.0, true, 1.0, true, "")};
+    c.name = std::string("targets.") + t.name;
+    c.description = std::string("target: ") + t.description;
+    c.keys = {io::float_key("value", std::nullopt, 0.0, true, 1e6, false,
+                            "target tensile strength (lab result), MPa", true),
+              io::float_key("tolerance", 0.05, 0.0, true, 1.0, true,
+                            "relative tolerance |sim/target - 1|")};
     s.sections.push_back(c);
   }
   return s;
@@ -288,15 +314,16 @@ PriorJacobian prior_jacobian(const CalibrationInputs& in) {
       p.known[static_cast<std::size_t>(j)] = true;
       for (Eigen::Index i = 0; i < nt; ++i) {
         const auto& key = in.targets[static_cast<std::size_t>(i)].result_key;
-        if (key == "peak_axial_stress_mpa" || key == "peak_deviator_stress_mpa")
+        if (key == "peak_axial_stress_mpa" || key == "peak_deviator_stress_mpa" ||
+            key == "tensile_strength_mpa")
           p.values(i, j) = 1.0;
       }
     }
   }
   // all stiffnesses ∝ modulus scale and all strengths ∝ strength scale: scaling both by
   // lambda scales every stress by lambda and leaves every strain unchanged (docs/physics.md,
-  // "Calibration"), so UCS and E are homogeneous of degree 1, nu of degree 0; a triaxial
-  // peak at a fixed sigma3 is not homogeneous
+  // "Calibration"), so UCS, E and the tensile strengths are homogeneous of degree 1, nu of
+  // degree 0; a triaxial peak at a fixed sigma3 is not homogeneous
   Eigen::Index jm = -1, js = -1;
   for (Eigen::Index j = 0; j < np; ++j) {
     if (in.parameters[static_cast<std::size_t>(j)].kind == ParameterKind::ModulusScale) jm = j;
@@ -321,15 +348,6 @@ CalibrationInputs read_calibration(const fs::path& file,
   const fs::path base = file.has_parent_path() ? file.parent_path() : fs::path(".");
   const auto& c = cfg.section("calibration");
 
-  if (cfg.has_section("targets.brazilian_tensile_strength_mpa")) {
-    throw InputError(
-        fmt::format("{}: [targets.brazilian_tensile_strength_mpa]: `arenite run` has the Brazilian "
-                    "test (test.type = \"brazilian\"), but the calibration cannot run it yet (its "
-                    "simulations are UCS and triaxial runs), so this target cannot be met; remove "
-                    "it (the calibration will not silently ignore a target)",
-                    cfg.section("targets.brazilian_tensile_strength_mpa").origin("value")));
-  }
-
   // fixed inputs
   in.material_file = resolve(base, c.get_string("material"));
   if (!fs::is_regular_file(in.material_file)) {
@@ -345,6 +363,7 @@ CalibrationInputs read_calibration(const fs::path& file,
     in.material = model::material_from_config(mc.section("material"));
   }
   in.grains = c.get_int("grains");
+  in.brazilian_grains = c.get_int("brazilian_grains");
   in.max_simulations = static_cast<int>(c.get_int("max_simulations"));
   in.jobs = static_cast<int>(c.get_int("jobs"));
   in.verify = c.get_bool("verify");
@@ -403,7 +422,14 @@ CalibrationInputs read_calibration(const fs::path& file,
   for (const auto& t : kUcsTargets) {
     const std::string sec = std::string("targets.") + t.name;
     if (!cfg.has_section(sec)) continue;
-    if (!ucs) in.tests.push_back({"ucs", run_config, 0.0, 0.03});
+    if (!ucs) {
+      LabTestCase u;
+      u.name = u.type = "ucs";
+      u.base_config = run_config;
+      u.config_key = "run_config";
+      u.grains = in.grains;
+      in.tests.push_back(u);
+    }
     ucs = true;
     const auto& ts = cfg.section(sec);
     CalibrationTarget ct;
@@ -421,7 +447,15 @@ CalibrationInputs read_calibration(const fs::path& file,
       throw InputError(fmt::format("{}: targets.triaxial.confining_pressure_mpa = {} appears twice",
                                    ts.origin("confining_pressure_mpa"), s3));
     }
-    in.tests.push_back({fmt::format("triaxial_{:g}mpa", s3), tx_config, s3, 0.03});
+    LabTestCase tx;
+    tx.name = fmt::format("triaxial_{:g}mpa", s3);
+    tx.type = "triaxial";
+    tx.base_config = tx_config;
+    tx.config_key =
+        c.get_string("triaxial_run_config").empty() ? "run_config" : "triaxial_run_config";
+    tx.confining_pressure_mpa = s3;
+    tx.grains = in.grains;
+    in.tests.push_back(tx);
     CalibrationTarget ct;
     ct.spec = {fmt::format("triaxial_{:g}mpa_peak_deviator_stress_mpa", s3),
                ts.get_float("peak_deviator_stress_mpa"), ts.get_float("tolerance")};
@@ -431,10 +465,31 @@ CalibrationInputs read_calibration(const fs::path& file,
     ct.description = fmt::format("peak deviator stress at sigma3 = {:g} MPa", s3);
     in.targets.push_back(ct);
   }
+  for (const auto& t : kTensileTargets) {
+    const std::string sec = std::string("targets.") + t.name;
+    if (!cfg.has_section(sec)) continue;
+    const auto& ts = cfg.section(sec);
+    LabTestCase lt;
+    lt.name = lt.type = t.test;
+    lt.grains = in.grains;
+    const bool own = !c.get_string(t.config_key).empty();
+    lt.base_config = own ? resolve(base, c.get_string(t.config_key)) : run_config;
+    lt.config_key = own ? t.config_key : "run_config";
+    in.tests.push_back(lt);
+    CalibrationTarget ct;
+    ct.spec = {t.name, ts.get_float("value"), ts.get_float("tolerance")};
+    ct.test = in.tests.size() - 1;
+    ct.result_key = "tensile_strength_mpa";
+    ct.unit = "MPa";
+    ct.description = t.description;
+    in.targets.push_back(ct);
+  }
   if (in.targets.empty()) {
     throw InputError(
         fmt::format("{}: no target: add [targets.ucs_mpa], [targets.youngs_modulus_gpa], "
-                    "[targets.poisson_ratio] or [[targets.triaxial]]",
+                    "[targets.poisson_ratio], [[targets.triaxial]], "
+                    "[targets.brazilian_tensile_strength_mpa] or "
+                    "[targets.direct_tension_strength_mpa]",
                     file.string()));
   }
 
@@ -461,17 +516,55 @@ CalibrationInputs read_calibration(const fs::path& file,
   // the base run configs, through `arenite run`'s own parser, at the starting point
   for (auto& t : in.tests) {
     if (!fs::is_regular_file(t.base_config)) {
-      throw InputError(fmt::format(
-          "{}: calibration.{}: '{}' is not a file",
-          c.origin(t.confining_pressure_mpa > 0 && !c.get_string("triaxial_run_config").empty()
-                       ? "triaxial_run_config"
-                       : "run_config"),
-          t.confining_pressure_mpa > 0 ? "triaxial_run_config" : "run_config",
-          t.base_config.string()));
+      throw InputError(fmt::format("{}: calibration.{}: '{}' is not a file", c.origin(t.config_key),
+                                   t.config_key, t.base_config.string()));
+    }
+    if (t.type == "brazilian") {
+      // the disc: brazilian_run_config, run_config when it is a Brazilian run config itself,
+      // else run_config's specimen as a disc of the cylinder's diameter D and thickness D/2
+      // (ISRM: t ≈ R); without brazilian_grains, at the cylinder's grain size
+      const auto mat = material_overrides(material_at(in, x0));
+      const auto cyl = lab_tests::parse_run_config(run_config, mat);
+      const bool from_cylinder = t.config_key == "run_config" && cyl.test_type != "brazilian";
+      const double d = cyl.sample_diameter_m;
+      if (from_cylinder) {
+        if (!cyl.specimen_dir.empty())
+          throw InputError(fmt::format(
+              "{}: [targets.brazilian_tensile_strength_mpa] needs a disc, but run_config '{}' "
+              "loads the saved specimen '{}' (test.specimen_dir): set "
+              "calibration.brazilian_run_config to a Brazilian run config "
+              "(examples/brazilian.toml)",
+              cfg.section("targets.brazilian_tensile_strength_mpa").origin("value"),
+              run_config.string(), cyl.specimen_dir));
+        t.extra_overrides = {
+            "sample.geometry=\"brazilian\"",
+            fmt::format("sample.thickness_mm={}", toml_value(json(0.5 * d * 1e3)))};
+      }
+      if (in.brazilian_grains > 0) {
+        t.grains = in.brazilian_grains;
+      } else if (cyl.test_type != "brazilian") {
+        auto o = mat;
+        o.push_back("test.type=\"brazilian\"");
+        o.insert(o.end(), t.extra_overrides.begin(), t.extra_overrides.end());
+        const auto disc = lab_tests::parse_run_config(t.base_config, o);
+        const auto& sj = disc.config_json["sample"];
+        const double thickness = (sj.contains("thickness_mm") && sj["thickness_mm"].is_number()
+                                      ? sj["thickness_mm"].get<double>()
+                                      : 19.0) *
+                                 1e-3;
+        const double share = disc.sample_diameter_m * disc.sample_diameter_m * thickness /
+                             (d * d * cyl.sample_height_m);
+        t.grains = std::max<std::int64_t>(50, std::llround(static_cast<double>(in.grains) * share));
+      }
     }
     const auto ri =
-        lab_tests::parse_run_config(t.base_config, run_overrides(in, material_at(in, x0), t, 0.0));
-    t.base_max_axial_strain = lab_tests::compression_options(ri).max_axial_strain;
+        lab_tests::parse_run_config(t.base_config, run_overrides(material_at(in, x0), t, 0.0));
+    if (t.tensile()) {
+      const auto& tj = ri.config_json["test"];
+      t.base_max_axial_strain = tj.value("max_axial_strain", 0.03);
+    } else {
+      t.base_max_axial_strain = lab_tests::compression_options(ri).max_axial_strain;
+    }
   }
 
   // budget
@@ -514,6 +607,8 @@ bool peak_not_reached(const json& summary) {
   if (!summary.is_object() || !summary.contains("results")) return false;
   const auto& r = summary["results"];
   const std::string reason = r.value("stop_reason", "");
+  if (r.contains("peak_reached") && r["peak_reached"].is_boolean())  // the tensile tests
+    return reason.find("max_axial_strain") != std::string::npos && !r["peak_reached"].get<bool>();
   const double at_peak = result_number(summary, "axial_strain_at_peak");
   const double final_strain = result_number(summary, "final_axial_strain");
   return reason.find("max_axial_strain") != std::string::npos && std::isfinite(at_peak) &&
@@ -592,7 +687,7 @@ SimulationJob Calibration::job_for(int sim, std::size_t test, const std::vector<
   const std::string tag = fmt::format("sim_{:03d}_{}", sim, t.name);
   j.label = tag;
   j.config = fs::absolute(t.base_config);
-  j.overrides = run_overrides(in_, material_at(in_, p), t, max_strain);
+  j.overrides = run_overrides(material_at(in_, p), t, max_strain);
   j.out_dir = out_ / "runs" / tag;
   j.log_file = out_ / "runs" / (tag + ".log");
   return j;
@@ -626,8 +721,12 @@ std::vector<TargetValues> Calibration::evaluate(const std::vector<std::vector<do
     std::fprintf(stderr, "calibrate: sim %d/%d (evaluation %d, %s, %s) %s -> %s [%.1f s]\n", r.sim,
                  in_.max_simulations, r.evaluation + 1, r.role.c_str(), r.test.c_str(),
                  params_text(r.params).c_str(),
-                 r.status != "ok"
-                     ? r.status.c_str()
+                 r.status != "ok" ? r.status.c_str()
+                 : std::isfinite(result_number(s, "tensile_strength_mpa"))
+                     ? fmt::format("tensile strength {} MPa, peak load {} N",
+                                   fmt_value(result_number(s, "tensile_strength_mpa")),
+                                   fmt_value(result_number(s, "peak_load_n")))
+                           .c_str()
                      : fmt::format("peak axial {} MPa, peak q {} MPa, E {} GPa, nu {}",
                                    fmt_value(result_number(s, "peak_axial_stress_mpa")),
                                    fmt_value(result_number(s, "peak_deviator_stress_mpa")),
@@ -686,7 +785,8 @@ std::vector<TargetValues> Calibration::evaluate(const std::vector<std::vector<do
     }
     for (std::size_t t = 0; t < nt; ++t) {
       const SimRecord& r = sims_[rec[k * nt + t]];
-      const double eps = result_number(r.outcome.summary, "axial_strain_at_peak");
+      const double eps = result_number(
+          r.outcome.summary, in_.tests[t].tensile() ? "strain_at_peak" : "axial_strain_at_peak");
       if (r.status == "ok" && std::isfinite(eps) && eps > 0)
         peak_ref_[t] = {eps, factor(r.params, ParameterKind::ModulusScale),
                         factor(r.params, ParameterKind::StrengthScale)};
@@ -749,9 +849,9 @@ json Calibration::to_json() const {
     e["parameters"] = p;
     e["max_axial_strain"] = r.max_axial_strain;
     json res;
-    for (const char* key :
-         {"peak_axial_stress_mpa", "peak_deviator_stress_mpa", "youngs_modulus_gpa",
-          "poisson_ratio", "axial_strain_at_peak", "final_axial_strain"})
+    for (const char* key : {"peak_axial_stress_mpa", "peak_deviator_stress_mpa",
+                            "youngs_modulus_gpa", "poisson_ratio", "axial_strain_at_peak",
+                            "final_axial_strain", "tensile_strength_mpa", "strain_at_peak"})
       res[key] = num(result_number(r.outcome.summary, key));
     if (r.outcome.summary.is_object() && r.outcome.summary.contains("results"))
       res["stop_reason"] = r.outcome.summary["results"].value("stop_reason", "");
@@ -868,7 +968,8 @@ void Calibration::write_csv() const {
   std::vector<std::string> header{"simulation", "evaluation", "role", "test"};
   for (const auto& p : in_.parameters) header.push_back(p.spec.name);
   for (const char* k : {"max_axial_strain", "peak_axial_stress_mpa", "peak_deviator_stress_mpa",
-                        "youngs_modulus_gpa", "poisson_ratio", "axial_strain_at_peak"})
+                        "youngs_modulus_gpa", "poisson_ratio", "axial_strain_at_peak",
+                        "tensile_strength_mpa", "strain_at_peak"})
     header.push_back(k);
   for (const auto& t : in_.targets) header.push_back(t.spec.name + "_relative_error");
   for (const char* k : {"exit_code", "wall_s", "status", "run_dir"}) header.push_back(k);
@@ -886,8 +987,9 @@ void Calibration::write_csv() const {
                                  quote(r.role), r.test};
     for (double p : r.params) row.push_back(csvnum(p));
     row.push_back(csvnum(r.max_axial_strain));
-    for (const char* k : {"peak_axial_stress_mpa", "peak_deviator_stress_mpa", "youngs_modulus_gpa",
-                          "poisson_ratio", "axial_strain_at_peak"})
+    for (const char* k :
+         {"peak_axial_stress_mpa", "peak_deviator_stress_mpa", "youngs_modulus_gpa",
+          "poisson_ratio", "axial_strain_at_peak", "tensile_strength_mpa", "strain_at_peak"})
       row.push_back(csvnum(result_number(r.outcome.summary, k)));
     for (const auto& t : in_.targets) {
       const bool mine = in_.tests[t.test].name == r.test && r.status == "ok";
@@ -955,7 +1057,7 @@ void Calibration::write_plot(json& notes) const {
 std::string Calibration::run_config_text(const LabTestCase& t) const {
   const auto& best = result_.evaluations[static_cast<std::size_t>(result_.best)];
   // the effective base config with this calibration's settings, through `arenite run`'s parser
-  auto overrides = run_overrides(in_, material_at(in_, best.params), t,
+  auto overrides = run_overrides(material_at(in_, best.params), t,
                                  max_strain_for(&t - in_.tests.data(), best.params));
   const auto ri = lab_tests::parse_run_config(t.base_config, overrides);
   std::string out = fmt::format(
@@ -1077,18 +1179,22 @@ void Calibration::write_report(const json& j) const {
   }
   md += "\n## Every simulation\n\n| sim | evaluation | role | test |";
   for (const auto& p : in_.parameters) md += " " + p.spec.name + " |";
-  md += " peak axial (MPa) | peak q (MPa) | E (GPa) | nu | status | wall (s) |\n|---|---|---|---|";
+  md +=
+      " peak axial (MPa) | peak q (MPa) | E (GPa) | nu | tensile strength (MPa) | status | wall "
+      "(s) |\n|---|---|---|---|";
   for (std::size_t p = 0; p < in_.parameters.size(); ++p) md += "---|";
-  md += "---|---|---|---|---|---|\n";
+  md += "---|---|---|---|---|---|---|\n";
   for (const auto& r : sims_) {
     md += fmt::format("| {} | {} | {} | {} |", r.sim, r.evaluation + 1, r.role, r.test);
     for (double p : r.params) md += fmt::format(" {:.4g} |", p);
     const auto& s = r.outcome.summary;
-    md += fmt::format(" {} | {} | {} | {} | {} | {:.1f} |\n",
+    md += fmt::format(" {} | {} | {} | {} | {} | {} | {:.1f} |\n",
                       fmt_value(result_number(s, "peak_axial_stress_mpa")),
                       fmt_value(result_number(s, "peak_deviator_stress_mpa")),
                       fmt_value(result_number(s, "youngs_modulus_gpa")),
-                      fmt_value(result_number(s, "poisson_ratio")), r.status, r.outcome.wall_s);
+                      fmt_value(result_number(s, "poisson_ratio")),
+                      fmt_value(result_number(s, "tensile_strength_mpa")), r.status,
+                      r.outcome.wall_s);
   }
   md += "\n![convergence](plots/convergence.png)\n\n## Reproduce\n\n";
   for (const auto& t : in_.tests)

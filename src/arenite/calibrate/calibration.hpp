@@ -5,10 +5,10 @@
 // mean", types, ranges, file:line:column), the material file, the base run config(s)
 // through `arenite run`'s own parser at the starting point, and the scaled material at
 // every parameter bound; anything wrong is an InputError (exit 2) before any output
-// exists. A Brazilian target is refused: the calibration runs no Brazilian test yet.
-// run_calibration then drives calibrate::search() with a model whose every evaluation is
-// one `arenite run` process per lab test the targets need (UCS; one triaxial per
-// confining pressure), run in parallel, and writes into DIR atomically:
+// exists. run_calibration then drives calibrate::search() with a model whose every
+// evaluation is one `arenite run` process per lab test the targets need (UCS; one triaxial
+// per confining pressure; the Brazilian disc; direct tension), run in parallel, and writes
+// into DIR atomically:
 //   material.toml       the calibrated material (the best point), loadable by `arenite run`;
 //   run-<test>.toml     a run config per test that uses it (reproduces the best runs);
 //   calibration.json    status, message, free parameters, targets, `iterations` (one entry
@@ -48,10 +48,16 @@ struct FreeParameter {
 
 /// One lab test the targets need.
 struct LabTestCase {
-  std::string name;  ///< "ucs" or "triaxial_15mpa"
+  std::string name;  ///< "ucs", "triaxial_15mpa", "brazilian", "direct_tension"
+  std::string type;  ///< test.type of its runs: "ucs", "triaxial", "brazilian", "direct_tension"
   std::filesystem::path base_config;
-  double confining_pressure_mpa = 0;  ///< 0: UCS
+  std::string config_key;             ///< the [calibration] key that names base_config
+  double confining_pressure_mpa = 0;  ///< 0: UCS and the tensile tests
   double base_max_axial_strain = 0.03;
+  std::int64_t grains = 300;  ///< sample.grains of its runs
+  /// further overrides of its runs (the Brazilian disc made from run_config: its geometry)
+  std::vector<std::string> extra_overrides;
+  bool tensile() const { return type == "brazilian" || type == "direct_tension"; }
 };
 
 struct CalibrationTarget {
@@ -71,6 +77,7 @@ struct CalibrationInputs {
   std::vector<CalibrationTarget> targets;
   std::vector<LabTestCase> tests;
   std::int64_t grains = 300;
+  std::int64_t brazilian_grains = 0;  ///< 0: the disc at run_config's grain size
   int max_simulations = 12;
   int jobs = 2;
   bool verify = true;
@@ -85,8 +92,9 @@ CalibrationInputs read_calibration(const std::filesystem::path& file,
 /// The material at a parameter point (natural units, in CalibrationInputs::parameters order).
 model::Material material_at(const CalibrationInputs& in, const std::vector<double>& params);
 
-/// The prior Jacobian d ln y / d ln p: E ∝ modulus scale, peak strengths ∝ strength scale
-/// (known columns); radius multiplier and stiffness ratio unknown (probed).
+/// The prior Jacobian d ln y / d ln p: E ∝ modulus scale, peak strengths (UCS, triaxial q,
+/// Brazilian and direct tensile strengths) ∝ strength scale (known columns); radius multiplier and
+/// stiffness ratio unknown (probed).
 PriorJacobian prior_jacobian(const CalibrationInputs& in);
 
 /// Runs the calibration; returns the exit code (0, kExitConflictingTargets, kExitNotConverged).
