@@ -103,7 +103,7 @@ TEST_F(RunCli, VtkFilesOpenInARealVtkReader) {
   const fs::path script = scratch() / "read_vtk.py";
   std::ofstream(script) << R"(import sys, os, vtk, xml.etree.ElementTree as ET
 d = sys.argv[1]
-for kind, arrays, celldata in [("grains", ["velocity_m_s", "displacement_m", "stress_pa", "radius_m"], False),
+for kind, arrays, celldata in [("grains", ["velocity_m_s", "displacement_m", "stress_pa", "radius_m", "d2min_m2"], False),
                                ("bonds", ["intact"], True), ("cracks", ["mode_shear"], False), ("walls", ["normal_force_n"], True)]:
     files = [e.get("file") for e in ET.parse(os.path.join(d, kind + ".pvd")).getroot().iter("DataSet")]
     assert len(files) >= 2, (kind, files)

@@ -23,6 +23,7 @@
 #include "arenite/lab_tests/resource_guard.hpp"
 #include "arenite/lab_tests/run_directory.hpp"
 #include "arenite/measure/fields.hpp"
+#include "arenite/measure/localisation.hpp"
 #include "arenite/report/vtk_writer.hpp"
 
 namespace arenite::lab_tests {
@@ -48,9 +49,22 @@ void write_vtk_frame(VtkSeries& vs, const engine::Simulation& sim, double porosi
   {
     report::VtkMesh m;
     const auto stress = measure::grain_stresses(sim, porosity);
+    // D²min since the reference (docs/physics.md §15.1), −1 where a grain has too few
+    // neighbours; the radius in mean volume-equivalent grain diameters, as the lab tests
+    double dsum = 0.0;
+    for (const double mass : sim.grain_masses())
+      dsum += std::cbrt(6.0 * mass / (3.14159265358979323846 * sim.material().grain_density_kg_m3));
+    measure::NonAffineOptions nao;
+    nao.neighbour_radius_m = measure::kNeighbourRadiusGrainDiameters * dsum /
+                             static_cast<double>(std::max<std::size_t>(1, sim.grain_count()));
+    const auto d2 =
+        nao.neighbour_radius_m > 0 && ref_by_id.size() == sim.grain_count()
+            ? measure::non_affine_d2min(ref_by_id, measure::positions_by_id(sim), nao).d2min_m2
+            : std::vector<double>(sim.grain_count(), -1.0);
     report::VtkArray radius{"radius_m", 1, {}, false}, gid{"grain_id", 1, {}, true},
         vel{"velocity_m_s", 3, {}, false}, disp{"displacement_m", 3, {}, false},
-        sig{"stress_pa", 9, {}, false}, svm{"deviator_stress_pa", 1, {}, false};
+        sig{"stress_pa", 9, {}, false}, svm{"deviator_stress_pa", 1, {}, false},
+        d2min{"d2min_m2", 1, {}, false};
     for (std::size_t s = 0; s < sim.sphere_count(); ++s) {
       const std::uint32_t g = sim.sphere_grains()[s];
       m.points.push_back(a3(sim.sphere_positions()[s]));
@@ -58,6 +72,8 @@ void write_vtk_frame(VtkSeries& vs, const engine::Simulation& sim, double porosi
       gid.values.push_back(sim.grain_ids()[g]);
       const Vec3 v = sim.grain_velocities()[g];
       const Vec3 u = sim.grain_positions()[g] - ref_by_id[sim.grain_ids()[g]];
+      const double d2g = d2[sim.grain_ids()[g]];
+      d2min.values.push_back(std::isfinite(d2g) ? d2g : -1.0);
       for (int k = 0; k < 3; ++k) {
         vel.values.push_back(v[k]);
         disp.values.push_back(u[k]);
@@ -67,7 +83,7 @@ void write_vtk_frame(VtkSeries& vs, const engine::Simulation& sim, double porosi
       Eigen::SelfAdjointEigenSolver<Mat3> es(stress[g]);
       svm.values.push_back(es.eigenvalues()(2) - es.eigenvalues()(0));
     }
-    m.point_data = {radius, gid, vel, disp, sig, svm};
+    m.point_data = {radius, gid, vel, disp, sig, svm, d2min};
     report::write_vtu(vs.dir / ("grains_" + tag + ".vtu"), m);
     vs.s.grains.push_back({t, 0, "grains_" + tag + ".vtu"});
   }

@@ -218,11 +218,6 @@ std::vector<double> scaled(const std::vector<double>& v, double f) {
   return o;
 }
 
-/// D²min neighbourhood radius in mean grain diameters: the first neighbour shell and part of
-/// the second (some 10-20 grains). A band is resolved to about twice this radius, and a
-/// 1 000-grain specimen is only seven grains across (docs/physics.md §15).
-constexpr double kLocalisationRadiusDiameters = 1.5;
-
 /// The failure plane from strain localisation (measure/localisation.hpp): D²min of the grain
 /// centres between the start of axial loading and the end of the run, the band of large
 /// D²min, its plane and the failure mode. Writes results.failure_plane_localisation_angle_deg,
@@ -230,7 +225,8 @@ constexpr double kLocalisationRadiusDiameters = 1.5;
 void add_localisation(const engine::Simulation& sim, const std::vector<Vec3>& reference_by_id,
                       double mean_grain_diameter_m, nlohmann::json& results) {
   measure::LocalisationOptions lo;
-  lo.non_affine.neighbour_radius_m = kLocalisationRadiusDiameters * mean_grain_diameter_m;
+  lo.non_affine.neighbour_radius_m =
+      measure::kNeighbourRadiusGrainDiameters * mean_grain_diameter_m;
   const auto current = measure::positions_by_id(sim);
   nlohmann::json j = {
       {"quantity",

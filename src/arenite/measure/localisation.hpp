@@ -49,6 +49,10 @@
 
 namespace arenite::measure {
 
+/// The neighbourhood radius the run outputs use, in mean grain diameters (docs/physics.md
+/// §15.1): the first neighbour shell and part of the second.
+constexpr double kNeighbourRadiusGrainDiameters = 1.5;
+
 struct NonAffineOptions {
   double neighbour_radius_m = 0.0;  ///< required > 0
   std::size_t min_neighbours = 4;   ///< at least 3 non-coplanar neighbours fix J
