@@ -231,8 +231,9 @@ void add_localisation(const engine::Simulation& sim, const std::vector<Vec3>& re
   nlohmann::json j = {
       {"quantity",
        "non-affine squared displacement D2min (Falk & Langer 1998) of the grain centres from "
-       "the start of axial loading to the end of the run; localised: D2min per neighbour above "
-       "median + 3 x 1.4826 MAD; band: RANSAC + IRLS plane through the localised grains (inlier "
+       "the start of axial loading to the end of the run; localised: ln(D2min per neighbour) above "
+       "its median + 3 x 1.4826 MAD; band: RANSAC + IRLS plane through the localised grains "
+       "(inlier "
        "distance the neighbour "
        "radius), enrichment = its share of the localised grains / its share of all grains"},
       {"neighbour_radius_m", lo.non_affine.neighbour_radius_m}};
@@ -268,6 +269,7 @@ void add_localisation(const engine::Simulation& sim, const std::vector<Vec3>& re
   j["band_grains"] = L.band.grains;
   j["band_thickness_m"] = L.band.thickness_m;
   j["d2min_per_neighbour_median_m2"] = L.median_m2;
+  j["d2min_per_neighbour_ln_mad"] = L.mad_ln;
   j["d2min_per_neighbour_threshold_m2"] = L.threshold_m2;
   j["band"] = band_json(L.band);
   j["second_band"] = band_json(L.second_band);

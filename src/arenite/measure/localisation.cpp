@@ -80,6 +80,81 @@ Band make_band(const FailurePlane& plane) {
   return b;
 }
 
+std::uint64_t splitmix(std::uint64_t& s) {
+  std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+std::size_t within(const std::vector<Vec3>& p, const Vec3& c, const Vec3& n, double w) {
+  std::size_t k = 0;
+  for (const auto& q : p) k += std::fabs((q - c).dot(n)) <= w;
+  return k;
+}
+
+/// The band among the localised grains `loc` (of a population `pop` that holds them):
+/// RANSAC over planes through three of them, scoring the excess of localised grains within
+/// w over the slab's share of the population (a count alone prefers the slab through the
+/// axis, which holds the most of anything); the localised grains in the best slab are then
+/// refined by fit_failure_plane. Shares and enrichment are of all `nl` localised and all
+/// `npop` measured grains.
+Band find_band(const std::vector<Vec3>& loc, const std::vector<Vec3>& pop, double w, int iterations,
+               const PlaneFitOptions& po, std::size_t nl, std::size_t npop) {
+  Band b;
+  const std::size_t n = loc.size();
+  if (n < std::max<std::size_t>(po.min_points, 3) || pop.empty()) {
+    b.plane = fit_failure_plane(loc, po);  // invalid, with its note
+    return b;
+  }
+  std::uint64_t rng = po.seed ^ 0x10ca1u;
+  double best = -std::numeric_limits<double>::infinity();
+  Vec3 best_n = Vec3::UnitZ(), best_c = loc[0];
+  const double per_pop = static_cast<double>(n) / static_cast<double>(pop.size());
+  for (int it = 0; it < iterations; ++it) {
+    const std::size_t i = splitmix(rng) % n, j = splitmix(rng) % n, k = splitmix(rng) % n;
+    if (i == j || j == k || i == k) continue;
+    Vec3 nn = (loc[j] - loc[i]).cross(loc[k] - loc[i]);
+    const double len = nn.norm();
+    if (!(len > 0.0)) continue;
+    nn /= len;
+    const double score = static_cast<double>(within(loc, loc[i], nn, w)) -
+                         per_pop * static_cast<double>(within(pop, loc[i], nn, w));
+    if (score > best) {
+      best = score;
+      best_n = nn;
+      best_c = loc[i];
+    }
+  }
+  std::vector<Vec3> slab;
+  for (const auto& p : loc)
+    if (std::fabs((p - best_c).dot(best_n)) <= w) slab.push_back(p);
+  FailurePlane plane = fit_failure_plane(slab, po);
+  if (!plane.valid) {
+    b.plane = plane;
+    return b;
+  }
+  // the band's grains: every localised grain within w of the refined plane
+  double ss = 0.0;
+  std::size_t in = 0;
+  for (const auto& p : loc) {
+    const double d = std::fabs((p - plane.point).dot(plane.normal));
+    if (d <= w) {
+      ++in;
+      ss += d * d;
+    }
+  }
+  plane.points = n;
+  plane.inliers = in;
+  plane.rms_distance_m = in ? std::sqrt(ss / static_cast<double>(in)) : 0.0;
+  b = make_band(plane);
+  b.share = static_cast<double>(in) / static_cast<double>(nl);
+  b.specimen_share =
+      static_cast<double>(within(pop, plane.point, plane.normal, w)) / static_cast<double>(npop);
+  b.enrichment = b.specimen_share > 0 ? b.share / b.specimen_share : 0.0;
+  return b;
+}
+
 }  // namespace
 
 NonAffineField non_affine_d2min(const std::vector<Vec3>& ref, const std::vector<Vec3>& cur,
@@ -139,15 +214,17 @@ Localisation localise(const std::vector<Vec3>& ref, const std::vector<Vec3>& cur
         o.non_affine.neighbour_radius_m * 1e3, need);
     return L;
   }
+  // the outlier rule on ln D²min: positive, right-skewed over decades (docs/physics.md §15.2)
+  const double floor_m2 = std::pow(1e-6 * o.non_affine.neighbour_radius_m, 2);
   std::vector<double> v;
   v.reserve(L.field.measured);
   for (const double x : L.field.d2min_per_neighbour_m2)
-    if (std::isfinite(x)) v.push_back(x);
-  L.median_m2 = median_of(v);
-  for (double& x : v) x = std::fabs(x - L.median_m2);
-  L.mad_m2 = median_of(v);
-  const double floor_m2 = std::pow(1e-6 * o.non_affine.neighbour_radius_m, 2);
-  L.threshold_m2 = std::max(L.median_m2 + o.mad_factor * 1.4826 * L.mad_m2, floor_m2);
+    if (std::isfinite(x)) v.push_back(std::log(std::max(x, 1e-12 * floor_m2)));
+  const double median_ln = median_of(v);
+  for (double& x : v) x = std::fabs(x - median_ln);
+  L.mad_ln = median_of(v);
+  L.median_m2 = std::exp(median_ln);
+  L.threshold_m2 = std::max(std::exp(median_ln + o.mad_factor * 1.4826 * L.mad_ln), floor_m2);
   std::vector<Vec3> pts;
   for (std::size_t i = 0; i < ref.size(); ++i) {
     const double x = L.field.d2min_per_neighbour_m2[i];
@@ -159,39 +236,38 @@ Localisation localise(const std::vector<Vec3>& ref, const std::vector<Vec3>& cur
   const std::size_t nl = L.localised.size();
   if (nl < need) {
     L.note = fmt::format(
-        "{} grains localise (D2min per neighbour above {:.3g} m^2 = max(median + {:g} x "
-        "1.4826 MAD, floor)), fewer than the {} needed for a band: no localisation",
+        "{} grains localise (D2min per neighbour above {:.3g} m^2 = max(exp(median + {:g} x "
+        "1.4826 MAD of ln D2min), floor)), fewer than the {} needed for a band: no localisation",
         nl, L.threshold_m2, o.mad_factor, need);
     L.mode_reason = "nothing localises";
     return L;
   }
-  PlaneFitOptions po;
-  po.inlier_distance_m =
+  // the band: RANSAC for the slab of most excess localised grains, refined by the crack
+  // plane's fit through the localised grains in it; then the same on the rest
+  const double w =
       o.band_inlier_distance_m > 0 ? o.band_inlier_distance_m : o.non_affine.neighbour_radius_m;
+  std::vector<Vec3> pop;
+  pop.reserve(L.field.measured);
+  for (std::size_t i = 0; i < cur.size(); ++i)
+    if (std::isfinite(L.field.d2min_per_neighbour_m2[i])) pop.push_back(cur[i]);
+  PlaneFitOptions po;
+  po.inlier_distance_m = w;
   po.min_points = need;
   po.seed = o.seed;
-  L.band = make_band(fit_failure_plane(pts, po));
-  std::vector<Vec3> rest;
-  if (L.band.valid)
+  L.band = find_band(pts, pop, w, o.ransac_iterations, po, nl, L.field.measured);
+  if (L.band.valid) {
+    std::vector<Vec3> rest, pop_rest;
+    auto off = [&](const Vec3& p) {
+      return std::fabs((p - L.band.plane.point).dot(L.band.plane.normal)) > w;
+    };
     for (const auto& p : pts)
-      if (std::fabs((p - L.band.plane.point).dot(L.band.plane.normal)) > po.inlier_distance_m)
-        rest.push_back(p);
-  po.seed = o.seed + 1;
-  if (rest.size() >= need) L.second_band = make_band(fit_failure_plane(rest, po));
-  // enrichment: the band's share of the localised grains over its share of all grains
-  auto enrich = [&](Band& b) {
-    if (!b.valid) return;
-    std::size_t in = 0;
-    for (std::size_t i = 0; i < cur.size(); ++i)
-      if (std::isfinite(L.field.d2min_per_neighbour_m2[i]) &&
-          std::fabs((cur[i] - b.plane.point).dot(b.plane.normal)) <= po.inlier_distance_m)
-        ++in;
-    b.share = static_cast<double>(b.grains) / static_cast<double>(nl);
-    b.specimen_share = static_cast<double>(in) / static_cast<double>(L.field.measured);
-    b.enrichment = b.specimen_share > 0 ? b.share / b.specimen_share : 0.0;
-  };
-  enrich(L.band);
-  enrich(L.second_band);
+      if (off(p)) rest.push_back(p);
+    for (const auto& p : pop)
+      if (off(p)) pop_rest.push_back(p);
+    po.seed = o.seed + 1;
+    if (rest.size() >= need)
+      L.second_band = find_band(rest, pop_rest, w, o.ransac_iterations, po, nl, L.field.measured);
+  }
   L.valid = L.band.valid;
   if (!L.valid) {
     L.note = L.band.plane.note;

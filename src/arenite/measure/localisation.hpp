@@ -13,18 +13,22 @@
 //     D²min_i / N_i. A grain with too few neighbours, or neighbours (nearly) on one plane
 //     (Y singular), gets NaN and counts as unmeasured.
 //   localise: the localised grains are those whose D²min per neighbour exceeds the robust
-//     threshold median + k·1.4826·MAD over the measured grains (k = `mad_factor`, 3 by
-//     default: the outlier rule of Rousseeuw & Croux 1993, Leys et al. 2013) and an
+//     threshold exp(median + k·1.4826·MAD) of ln(D²min per neighbour) over the measured
+//     grains (k = `mad_factor`, 3 by default: the outlier rule of Rousseeuw & Croux 1993,
+//     Leys et al. 2013, on the logarithm of a positive quantity skewed over decades) and an
 //     absolute floor (1e-6 of the neighbour radius, squared: rounding of an affine field stays
-//     below it). Through them fit_failure_plane (RANSAC + IRLS, failure_plane.hpp) fits the
-//     band: dip acos(|n_z|) (0° horizontal, 90° vertical, as the crack plane), the grains
-//     within `band_inlier_distance_m` of it, and its thickness √12 × the RMS distance of those
-//     grains (the width of a uniform slab with that RMS). A second plane is fitted through the
-//     localised grains off the first band. A band holds its grains only if they gather there:
-//     its enrichment, the share of the localised grains it holds over the share of all
-//     measured grains in the same slab, is at least `min_enrichment` (a slab through the axis
-//     of a small specimen holds half of any cloud). The failure mode (docs/physics.md §15),
-//     "holds" meaning holds and is enriched:
+//     below it). The band: RANSAC (deterministic, `ransac_iterations` planes through three
+//     localised grains) for the slab |distance| ≤ `band_inlier_distance_m` holding the most
+//     localised grains in excess of the slab's share of all measured grains, then
+//     fit_failure_plane (RANSAC + IRLS, failure_plane.hpp) through the localised grains in
+//     that slab: dip acos(|n_z|) (0° horizontal, 90° vertical, as the crack plane), the
+//     localised grains within the inlier distance of it, and its thickness √12 × their RMS
+//     distance (the width of a uniform slab with that RMS). A second band is found the same
+//     way among the localised grains (and the population) off the first band. A band holds
+//     its grains only if they gather there: its enrichment, the share of the localised grains
+//     it holds over the share of all measured grains in the same slab, is at least
+//     `min_enrichment` (a slab through the axis of a small specimen holds half of any cloud).
+//     The failure mode (docs/physics.md §15), "holds" meaning holds and is enriched:
 //       "none"            fewer than `min_localised` localised grains (valid false);
 //       "conjugate shear" both bands inclined (shear_min_dip ≤ dip < split_dip), dipping in
 //                         opposite directions (dip directions ≥ 120° apart), the second
@@ -79,6 +83,7 @@ struct LocalisationOptions {
   double band_share = 0.5;          ///< "holds most localised grains"
   double min_enrichment = 1.5;      ///< a band's share of localised over its share of all grains
   double second_band_share = 0.2;   ///< a second band counts from this share on
+  int ransac_iterations = 2000;
   std::uint64_t seed = 7;
 };
 
@@ -98,8 +103,10 @@ struct Localisation {
   bool valid = false;  ///< enough grains localise for a band and a verdict
   std::string note;
   NonAffineField field;
-  double median_m2 = 0.0, mad_m2 = 0.0, threshold_m2 = 0.0;  ///< of D²min per neighbour
-  std::vector<std::size_t> localised;                        ///< grain indices, ascending
+  double median_m2 = 0.0;              ///< of D²min per neighbour
+  double mad_ln = 0.0;                 ///< median absolute deviation of ln(D²min per neighbour)
+  double threshold_m2 = 0.0;           ///< exp(median ln + k 1.4826 mad_ln), at least the floor
+  std::vector<std::size_t> localised;  ///< grain indices, ascending
   Band band, second_band;
   bool banded = false;  ///< the first band holds its grains: a mode other than diffuse / none
   std::string failure_mode = "none";
