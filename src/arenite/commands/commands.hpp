@@ -96,10 +96,12 @@ struct CheckResult {
 };
 CheckResult check(const CheckRequest& request);
 
-/// `arenite reproduce [--quick] --out DIR [--jobs N] [--grains N] [--specimen DIR]
-/// [--set sample.k=v ...] [--lab-curve CSV]`. The runs are `arenite run` processes of
-/// `executable`. Exit code 0 when every run succeeded, else 1; summary = {"report": path,
-/// "runs": {name: summary.json or null}}.
+/// `arenite reproduce [--quick] --out DIR [--jobs N] [--seeds N] [--grains N] [--specimen DIR]
+/// [--set sample.k=v ...] [--lab-curve CSV]`: the two sets (as stated, calibrated). The runs
+/// and the calibration's simulations are `arenite run` processes of `executable`. Exit code
+/// 0 when the calibration converged and every run succeeded, else 1; summary = {"report":
+/// path, "calibration": calibration.json, "as_stated": {run dir name: summary.json or null},
+/// "calibrated": {...}} (run dir names ucs_K2.5, …, and <run>_seed<S> after the first seed).
 struct ReproduceRequest {
   bool quick = false;
   std::string out;
@@ -109,6 +111,7 @@ struct ReproduceRequest {
   std::string specimen;
   std::vector<std::string> overrides;
   std::filesystem::path executable;
+  int seeds = 0;  ///< specimens (seeds S, S+1, …); 0: 1 with quick or a specimen, 3 otherwise
 };
 CommandResult reproduce(const ReproduceRequest& request);
 
