@@ -1,7 +1,8 @@
 // tests/lab_tests/tensile_test.cpp — the Brazilian disc and direct tension tests
 // (lab_tests/tensile.hpp): the elastic disc solution at hand-checked points, a small disc
 // and a small cylinder run by the generic driver (σt = 2P/(πDt) and F/A from the curve's
-// own load), and a Brazilian run resumed from a mid-run checkpoint bitwise.
+// own load), a Brazilian run resumed from a mid-run checkpoint bitwise, the same with the
+// ISRM curved jaws, and test.platen_shape's validation.
 #include "arenite/lab_tests/tensile.hpp"
 
 #include <gtest/gtest.h>
@@ -163,11 +164,68 @@ TEST(DirectTensionRun, StrengthIsThePeakPullOverTheSection) {
   EXPECT_GT(r["cracks_total"].get<int>(), 0);
 }
 
+TEST(BrazilianRun, CurvedJawsLoadAlongTheDiameterAndResumeBitwise) {
+  // the ISRM curved jaws (radius 1.5 R): the load is the jaws' force along the loaded
+  // diameter, σt = 2P/(πDt) of its peak; a run resumed from a mid-run checkpoint (the jaws'
+  // radii and contacts in the engine state) gives the same outputs
+  const fs::path cfg = scratch() / "jaws.toml";
+  std::ofstream(cfg) << kBrazilian;
+  const auto in = al::parse_run_config(cfg, {"test.platen_shape=\"curved_jaws\""});
+  EXPECT_NE(in.lab_test->describe().find("curved jaws"), std::string::npos);
+  al::RunOptions ro;
+  ro.out_dir = scratch() / "jaws";
+  const auto summary = al::run_lab_test(in, ro);
+  const auto& r = summary["results"];
+  EXPECT_EQ(summary["test"]["platens"], "curved_jaws");
+  EXPECT_NEAR(summary["test"]["jaw_radius_m"].get<double>(), 1.5 * 0.019, 1e-12);
+  ASSERT_TRUE(r["peak_reached"].get<bool>()) << r.dump(2);
+  const double p = r["peak_load_n"].get<double>();
+  EXPECT_GT(p, 0.0);
+  EXPECT_NEAR(r["tensile_strength_mpa"].get<double>(), 2 * p / (kPi * 0.038 * 0.019) * 1e-6, 1e-9);
+  std::vector<fs::path> ckpts;
+  for (const auto& e : fs::directory_iterator(ro.out_dir / "checkpoints"))
+    if (e.path().extension() == ".arck") ckpts.push_back(e.path());
+  ASSERT_GE(ckpts.size(), 2u);
+  std::sort(ckpts.begin(), ckpts.end(), [](const fs::path& a, const fs::path& b) {
+    return std::stoull(a.stem().string().substr(5)) < std::stoull(b.stem().string().substr(5));
+  });
+  const fs::path cut = scratch() / "jaws_resumed";
+  fs::create_directories(cut / "checkpoints");
+  fs::copy_file(ckpts[1], cut / "checkpoints" / ckpts[1].filename());
+  const auto resumed = al::resume_lab_test(cut, 1);
+  auto a = summary, b = resumed;
+  a.erase("performance");
+  b.erase("performance");
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(text(ro.out_dir / "curve.csv"), text(cut / "curve.csv"));
+}
+
 TEST(TensileConfig, ConfinementAndTheSkeletonAreRefused) {
   const fs::path cfg = scratch() / "dt_bad.toml";
   std::ofstream(cfg) << kDirectTension;
   EXPECT_THROW(al::parse_run_config(cfg, {"test.confining_pressure_mpa=5"}), arenite::InputError);
   EXPECT_THROW(al::parse_run_config(cfg, {"test.skeleton=true"}), arenite::InputError);
+}
+
+TEST(TensileConfig, ThePlatenShapeIsTheBrazilianTestsAndNamesItsValues) {
+  const fs::path dt = scratch() / "dt_jaws.toml";
+  std::ofstream(dt) << kDirectTension;
+  EXPECT_THROW(al::parse_run_config(dt, {"test.platen_shape=\"curved_jaws\""}),
+               arenite::InputError);
+  const fs::path good = scratch() / "bz_round.toml";
+  std::string t = kBrazilian;
+  t.replace(t.find("type = \"brazilian\"\n"), 19,
+            "type = \"brazilian\"\nplaten_shape = \"round\"\n");
+  std::ofstream(good) << t;
+  try {
+    al::parse_run_config(good, {});
+    FAIL() << "platen_shape = \"round\" was accepted";
+  } catch (const arenite::InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("bz_round.toml:7:"), std::string::npos) << m;
+    EXPECT_NE(m.find("test.platen_shape"), std::string::npos) << m;
+    EXPECT_NE(m.find("curved_jaws"), std::string::npos) << m;
+  }
 }
 
 }  // namespace

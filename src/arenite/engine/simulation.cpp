@@ -1756,6 +1756,15 @@ void Simulation::for_each_interaction_force(
   }
 }
 
+Vec3 Simulation::cylinder_wall_force(std::size_t w) const {
+  if (w >= cylinders_.size()) throw std::out_of_range("cylinder_wall_force: no such wall");
+  const std::size_t id = planes_.size() + w;
+  Vec3 f = Vec3::Zero();
+  for (const auto& wc : wall_contacts_)
+    if (wc.touching && wc.wall == id) f -= wc.force;
+  return f;
+}
+
 std::size_t Simulation::memory_bytes() const {
   auto bytes = [](const auto& v) {
     return v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type);

@@ -227,6 +227,9 @@ class Simulation {
   const std::vector<model::PlaneWall>& plane_walls() const { return planes_; }
   std::vector<model::CylinderWall>& cylinder_walls() { return cylinders_; }
   const std::vector<model::CylinderWall>& cylinder_walls() const { return cylinders_; }
+  /// The total force the grains exert on cylinder wall `w` at the last step (the vector sum
+  /// over its touching contacts; CylinderWall::radial_force_n is its radial part), N.
+  Vec3 cylinder_wall_force(std::size_t w) const;
 
   // cracks and energy
   const std::vector<CrackEvent>& cracks() const { return cracks_; }

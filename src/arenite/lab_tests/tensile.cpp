@@ -43,7 +43,11 @@ struct TensileOptions {
   double platen_friction_coefficient = 0.0;
   double grip_layer_diameters = 2.0;
   double centre_radius_fraction = 0.25;
+  bool curved_jaws = false;  ///< brazilian: ISRM curved jaws (radius 1.5 R) instead of flat platens
 };
+
+/// The ISRM (1978) curved jaws: arc radius 1.5 × the specimen radius.
+constexpr double kJawRadiusOverDiscRadius = 1.5;
 
 /// The curve's columns (one row per record).
 enum Column : std::size_t {
@@ -137,8 +141,9 @@ class TensileLabTest final : public LabTest {
   std::string_view type() const override { return to_string(o_.kind); }
   std::string describe() const override {
     return o_.kind == TensileKind::Brazilian
-               ? fmt::format("brazilian disc test ({:g} x {:g} mm disc, flat platens)",
-                             disc_.diameter_m * 1e3, disc_.thickness_m * 1e3)
+               ? fmt::format("brazilian disc test ({:g} x {:g} mm disc, {})",
+                             disc_.diameter_m * 1e3, disc_.thickness_m * 1e3,
+                             o_.curved_jaws ? "ISRM curved jaws of radius 1.5 R" : "flat platens")
                : fmt::format("direct tension test (end layers of {:g} grain diameters gripped)",
                              o_.grip_layer_diameters);
   }
@@ -204,17 +209,40 @@ class TensileLabTest final : public LabTest {
       s.thickness_m = disc ? disc->dimensions().thickness_m : ymax - ymin;
       s.radius_m = 0.5 * d;
       s.stress_per_load = 2.0 / (kPi * d * s.thickness_m);
-      model::PlaneWall bottom, top;
-      bottom.name = "bottom_platen";
-      bottom.point = Vec3(s.axis_x_m, s.axis_y_m, zmin);
-      bottom.normal = Vec3::UnitZ();
-      bottom.friction_coefficient = o_.platen_friction_coefficient;
-      top.name = "top_platen";
-      top.point = Vec3(s.axis_x_m, s.axis_y_m, zmax);
-      top.normal = -Vec3::UnitZ();
-      top.friction_coefficient = o_.platen_friction_coefficient;
-      s.bottom = sim.add_plane_wall(bottom);
-      s.top = sim.add_plane_wall(top);
+      if (o_.curved_jaws) {
+        // two cylinders of radius 1.5 R about axes parallel to the disc's (y), each touching
+        // the outermost sphere at its end of the loaded diameter: the jaw's arc is the part
+        // of the cylinder near that end (the rest of the circle stays clear of the disc, whose
+        // far points lie within 0.5 R of the axis); a jaw closes by shrinking its radius
+        const double rj = kJawRadiusOverDiscRadius * s.radius_m;
+        for (const bool upper : {false, true}) {
+          model::CylinderWall jaw;
+          jaw.name = upper ? "top_jaw" : "bottom_jaw";
+          jaw.axis = Vec3::UnitY();
+          jaw.axis_point = Vec3(s.axis_x_m, s.axis_y_m, upper ? zmax - rj : zmin + rj);
+          jaw.height_m = s.thickness_m;
+          jaw.friction_coefficient = o_.platen_friction_coefficient;
+          double reach = rj;
+          for (std::size_t i = 0; i < sp.size(); ++i)
+            reach = std::max(
+                reach,
+                std::hypot(sp[i].x() - jaw.axis_point.x(), sp[i].z() - jaw.axis_point.z()) + sr[i]);
+          jaw.radius_m = reach;
+          (upper ? s.top : s.bottom) = sim.add_cylinder_wall(jaw);
+        }
+      } else {
+        model::PlaneWall bottom, top;
+        bottom.name = "bottom_platen";
+        bottom.point = Vec3(s.axis_x_m, s.axis_y_m, zmin);
+        bottom.normal = Vec3::UnitZ();
+        bottom.friction_coefficient = o_.platen_friction_coefficient;
+        top.name = "top_platen";
+        top.point = Vec3(s.axis_x_m, s.axis_y_m, zmax);
+        top.normal = -Vec3::UnitZ();
+        top.friction_coefficient = o_.platen_friction_coefficient;
+        s.bottom = sim.add_plane_wall(bottom);
+        s.top = sim.add_plane_wall(top);
+      }
     } else {
       const auto* cyl = dynamic_cast<const sample::CylinderSpecimen*>(specimen.geometry);
       s.radius_m = cyl ? cyl->radius_m() : rmax;
@@ -260,7 +288,10 @@ class TensileLabTest final : public LabTest {
           steps_per_record, s.strain_rate_per_s, sim.timestep()));
     s.steps_per_record = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(steps_per_record));
     s.grip_speed_m_s = s.strain_rate_per_s * s.length_m;
-    if (o_.kind == TensileKind::Brazilian) {
+    if (o_.kind == TensileKind::Brazilian && o_.curved_jaws) {
+      sim.cylinder_walls()[s.top].radial_velocity_m_s = -0.5 * s.grip_speed_m_s;
+      sim.cylinder_walls()[s.bottom].radial_velocity_m_s = -0.5 * s.grip_speed_m_s;
+    } else if (o_.kind == TensileKind::Brazilian) {
       sim.plane_walls()[s.top].velocity = Vec3(0, 0, -0.5 * s.grip_speed_m_s);
       sim.plane_walls()[s.bottom].velocity = Vec3(0, 0, 0.5 * s.grip_speed_m_s);
     } else {
@@ -307,7 +338,10 @@ class TensileLabTest final : public LabTest {
       s.stop_reason = fmt::format("max_steps = {} loading steps reached", o_.max_steps);
     if (s.stop_reason.empty()) return true;
     s.done = true;
-    if (o_.kind == TensileKind::Brazilian) {
+    if (o_.kind == TensileKind::Brazilian && o_.curved_jaws) {
+      sim.cylinder_walls()[s.top].radial_velocity_m_s = 0.0;
+      sim.cylinder_walls()[s.bottom].radial_velocity_m_s = 0.0;
+    } else if (o_.kind == TensileKind::Brazilian) {
       sim.plane_walls()[s.top].velocity.setZero();
       sim.plane_walls()[s.bottom].velocity.setZero();
     } else {
@@ -332,7 +366,8 @@ class TensileLabTest final : public LabTest {
   }
   void check_resumed(const engine::Simulation& sim, const std::string& source) const override {
     if (o_.kind == TensileKind::Brazilian &&
-        std::max(s_.top, s_.bottom) >= sim.plane_walls().size())
+        std::max(s_.top, s_.bottom) >=
+            (o_.curved_jaws ? sim.cylinder_walls().size() : sim.plane_walls().size()))
       throw InputError(
           fmt::format("{}: the lab-test state names walls the engine state does not have", source));
     if (o_.kind == TensileKind::DirectTension) {
@@ -378,6 +413,9 @@ class TensileLabTest final : public LabTest {
  private:
   /// The load now: the platens' mean force (brazilian) or the grips' mean pull.
   double load_n(const engine::Simulation& sim) const {
+    // the jaws: the load along the loaded diameter (z), not the radial sum
+    if (o_.kind == TensileKind::Brazilian && o_.curved_jaws)
+      return 0.5 * (sim.cylinder_wall_force(s_.top).z() - sim.cylinder_wall_force(s_.bottom).z());
     if (o_.kind == TensileKind::Brazilian)
       return 0.5 * (sim.plane_walls()[s_.top].normal_force() +
                     sim.plane_walls()[s_.bottom].normal_force());
@@ -617,7 +655,8 @@ LabTestReport TensileLabTest::summarize(const engine::Simulation& sim, const Sum
   LabTestReport r;
   r.test = {{"type", to_string(o_.kind)}, {"stop_stress_fraction", o_.stop_stress_fraction}};
   if (brazilian) {
-    r.test["platens"] = "flat";
+    r.test["platens"] = o_.curved_jaws ? "curved_jaws" : "flat";
+    if (o_.curved_jaws) r.test["jaw_radius_m"] = kJawRadiusOverDiscRadius * s.radius_m;
     r.test["platen_friction_coefficient"] = o_.platen_friction_coefficient;
   } else {
     r.test["grip_layer_diameters"] = o_.grip_layer_diameters;
@@ -660,6 +699,9 @@ std::vector<io::KeySpec> tensile_keys() {
       fkey("centre_radius_fraction", d.centre_radius_fraction, 0.0, true, 1.0,
            "brazilian: the centre stress check averages the grains within this fraction of "
            "the disc radius from its centre"),
+      io::string_key("platen_shape", "flat", {"flat", "curved_jaws"},
+                     "brazilian: flat rigid platens, or the ISRM (1978) curved jaws of arc "
+                     "radius 1.5 R"),
   };
 }
 
@@ -694,6 +736,12 @@ std::unique_ptr<LabTest> parse_tensile(const io::Config& cfg, const RunInputs& i
   o.platen_friction_coefficient = t.get_float("platen_friction_coefficient");
   o.grip_layer_diameters = t.get_float("grip_layer_diameters");
   o.centre_radius_fraction = t.get_float("centre_radius_fraction");
+  o.curved_jaws = t.get_string("platen_shape") == "curved_jaws";
+  if (kind != TensileKind::Brazilian && t.given("platen_shape"))
+    throw InputError(fmt::format(
+        "{}: test.platen_shape = \"{}\" with test.type = \"{}\": the platen shape is the "
+        "Brazilian test's (allowed with test.type = \"brazilian\")",
+        t.origin("platen_shape"), t.get_string("platen_shape"), to_string(kind)));
   // the disc: sample.diameter_mm and thickness_mm (the builder's reading, sample_config.cpp)
   sample::BrazilianDiscDimensions disc;
   disc.diameter_m = in.sample_diameter_m;

@@ -5,9 +5,11 @@
 // Promise:
 //   brazilian: the disc (sample.geometry = "brazilian": axis y through (0, 0, R), 38 mm ×
 //     19 mm by default) between two flat rigid platens at its lowest and highest grain
-//     (z = 0 and z = D), closing at a constant rate (each at ε̇·D/2). The load P is the
-//     mean of the two platens' forces; the tensile strength is σt = 2P/(πDt) at the peak
-//     load (D, t the disc's nominal diameter and thickness).
+//     (z = 0 and z = D), or (test.platen_shape = "curved_jaws") the ISRM curved jaws: two
+//     cylinder walls of radius 1.5 R touching those grains, closing by shrinking their
+//     radii; at a constant rate (each at ε̇·D/2). The load P is the mean of the two
+//     platens' forces (the jaws': their forces along the loaded diameter); the tensile strength is
+//     σt = 2P/(πDt) at the peak load (D, t the disc's nominal diameter and thickness).
 //   direct_tension: the cylinder's end layers of grains (within grip_layer_diameters mean
 //     grain diameters of its lowest and highest grain) are gripped — made kinematic, they
 //     move with the grips and the bonds among them never deform — and pulled apart at a
