@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The main job: the paper's sandstone study (UCS and triaxial at 5–20 MPa, K = 2.5 and
-# K = 1) on a coarse specimen, then the lab-data reduction example. Prints where the
+# The main job: the paper's sandstone study (UCS, triaxial at 5–20 MPa and the Brazilian
+# disc, K = 2.5 and K = 1; Table 1 as stated and calibrated on the K = 2.5 UCS) on a coarse
+# specimen and one seed, then the lab-data reduction example. Prints where the
 # reports are.
 set -euo pipefail
 cd "$(dirname "$0")/.."
