@@ -126,9 +126,9 @@ void bind_commands(py::module_& m) {
   });
   m.def("reproduce", [](const std::string& out, bool quick, int jobs, std::size_t grains,
                         const std::string& lab_curve, const std::string& specimen,
-                        const Strings& overrides, const std::string& executable) {
-    commands::ReproduceRequest r{quick,     out,      jobs,      grains,
-                                 lab_curve, specimen, overrides, executable};
+                        const Strings& overrides, const std::string& executable, int seeds) {
+    commands::ReproduceRequest r{quick,    out,       jobs,       grains, lab_curve,
+                                 specimen, overrides, executable, seeds};
     py::gil_scoped_release nogil;
     const auto res = commands::reproduce(r);
     return std::pair{res.exit_code, res.summary.dump()};

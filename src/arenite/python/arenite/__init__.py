@@ -133,15 +133,15 @@ def check(config, kind="auto", overrides=None, print_effective=False):
 
 
 def reproduce(out, quick=False, jobs=2, grains=0, specimen=None, overrides=None,
-              lab_curve=None):
-    """``arenite reproduce --out OUT``: the paper's study, as stated and calibrated (the
-    default number of seeds: 1 with quick or a specimen, else 3). Returns {"report": path,
+              lab_curve=None, seeds=0):
+    """``arenite reproduce --out OUT [--seeds N]``: the paper's study, as stated and
+    calibrated (seeds 0: the default, 1 with quick or a specimen, else 3). Returns {"report": path,
     "calibration": calibration.json, "as_stated": {run: summary.json or None},
     "calibrated": {...}, "exit_code": 0 when the calibration converged and every run
     succeeded}; run names as the folders of OUT/<set>/runs/."""
     code, text = _arenite.reproduce(os.fspath(out), bool(quick), int(jobs), int(grains),
                                     _path(lab_curve), _path(specimen), _overrides(overrides),
-                                    executable())
+                                    executable(), int(seeds))
     summary = json.loads(text)
     summary["exit_code"] = code
     return summary
