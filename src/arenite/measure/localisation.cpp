@@ -118,8 +118,11 @@ Band find_band(const std::vector<Vec3>& loc, const std::vector<Vec3>& pop, doubl
     const double len = nn.norm();
     if (!(len > 0.0)) continue;
     nn /= len;
-    const double score = static_cast<double>(within(loc, loc[i], nn, w)) -
-                         per_pop * static_cast<double>(within(pop, loc[i], nn, w));
+    // the score is at most the localised count: skip counting the population when that
+    // cannot beat the best (the same choice, at a fraction of the cost)
+    const double count = static_cast<double>(within(loc, loc[i], nn, w));
+    if (!(count > best)) continue;
+    const double score = count - per_pop * static_cast<double>(within(pop, loc[i], nn, w));
     if (score > best) {
       best = score;
       best_n = nn;
