@@ -138,9 +138,14 @@ void write_vtk_frame(VtkSeries& vs, const engine::Simulation& sim, double porosi
     for (const auto& cw : sim.cylinder_walls()) {
       constexpr int n = 32;
       const long base = static_cast<long>(m.points.size());
+      // two unit vectors across the axis: x and y for an axis along z (the triaxial
+      // membrane), z and axis × z otherwise (the Brazilian jaws, axis y)
+      const bool along_z = std::fabs(cw.axis.z()) > 0.9;
+      const Vec3 e1 = along_z ? Vec3(Vec3::UnitX()) : Vec3(Vec3::UnitZ());
+      const Vec3 e2 = along_z ? Vec3(Vec3::UnitY()) : Vec3(cw.axis.cross(e1).normalized());
       for (int i = 0; i < n; ++i) {
         const double a = 2 * 3.14159265358979323846 * i / n;
-        const Vec3 p = cw.axis_point + cw.radius_m * Vec3(std::cos(a), std::sin(a), 0);
+        const Vec3 p = cw.axis_point + cw.radius_m * (std::cos(a) * e1 + std::sin(a) * e2);
         m.points.push_back(a3(p));
         m.points.push_back(a3(p + cw.height_m * cw.axis));
       }

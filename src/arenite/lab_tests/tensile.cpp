@@ -219,7 +219,9 @@ class TensileLabTest final : public LabTest {
           model::CylinderWall jaw;
           jaw.name = upper ? "top_jaw" : "bottom_jaw";
           jaw.axis = Vec3::UnitY();
-          jaw.axis_point = Vec3(s.axis_x_m, s.axis_y_m, upper ? zmax - rj : zmin + rj);
+          // (the axial position only places the drawn jaw: it spans the disc's thickness)
+          jaw.axis_point =
+              Vec3(s.axis_x_m, s.axis_y_m - 0.5 * s.thickness_m, upper ? zmax - rj : zmin + rj);
           jaw.height_m = s.thickness_m;
           jaw.friction_coefficient = o_.platen_friction_coefficient;
           double reach = rj;
