@@ -26,6 +26,12 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(NLopt 2.7 REQUIRED CONFIG NAMES nlopt_cxx CONFIGS NLoptConfig.cmake)  # libnlopt-cxx-dev: NLopt::nlopt_cxx
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# No floating-point contraction (a*b+c fused into one FMA, GCC's default where the target
+# has FMA, e.g. -march=native): whether the compiler fuses depends on how it inlines and
+# schedules the code around an expression, so a refactoring that keeps every operation
+# would still change results at the last bit. Without it, the bits follow from the
+# operations as written (docs/architecture.md, "Same bits").
+add_compile_options(-ffp-contract=off)
 if(ARENITE_WERROR)
   add_compile_options(-Werror)
 endif()
