@@ -36,15 +36,12 @@ namespace {
 /// c − x_grain, rounded at the scale of the coordinates, gave torques 632 ulps of the
 /// largest torque apart after 40 steps.
 ///
-/// Sphere-pair contacts: both passes call the same contact law with the same values
-/// (forces agree bit for bit on the first step) and compute the lever arm c − X and the
-/// torque (c − X) × F with the same expressions, yet the torques' x and y components
-/// differ while z agrees: the compiler contracts and vectorises that arithmetic
-/// differently in the two loops (-march=native fuses multiply-adds). Measured: 631.5 ulps
-/// of the largest torque on the first step; the drift this starts moves the forces by
-/// 1 ulp within 40 steps.
-constexpr double kMaxContactTorqueUlps = 1024.0;
-constexpr double kMaxContactForceUlps = 4.0;
+/// Sphere-pair contacts: both paths run one template of the force pass (OwnedArrays over
+/// GrainKin or SphereKin) with the same expressions, and the build contracts no multiply-add
+/// (-ffp-contract=off), so contacts agree bit for bit too. Before both, the two loops were
+/// copies that the compiler contracted and vectorised differently (-march=native fuses
+/// multiply-adds): the torques' x and y components were 631.5 ulps of the largest torque
+/// apart on the first step, and the drift moved the forces by 1 ulp within 40 steps.
 
 /// A small deterministic generator (the test must not depend on the library's).
 struct Lcg {
@@ -157,20 +154,20 @@ TEST(PathEquivalence, BondedSpheresGiveBitwiseEqualForcesTorquesAndEnergyOnBothP
   EXPECT_EQ(r.single_energy.dashpot, r.general_energy.dashpot);
 }
 
-TEST(PathEquivalence, ContactingSpheresGiveEqualForcesAndTorquesWithinStatedUlps) {
+TEST(PathEquivalence, ContactingSpheresGiveBitwiseEqualForcesTorquesAndEnergyOnBothPaths) {
   const PathRun r = run_both_paths(true);
   EXPECT_GE(r.contacts, 20u);
   EXPECT_LT(r.bonds_after, r.bonds_before);
   EXPECT_GT(r.wall_contacts, 0u);
   EXPECT_EQ(r.first_force_ulps, 0.0);
-  EXPECT_LE(r.first_torque_ulps, kMaxContactTorqueUlps);
-  EXPECT_LE(r.force_ulps, kMaxContactForceUlps);
-  EXPECT_LE(r.torque_ulps, kMaxContactTorqueUlps);
+  EXPECT_EQ(r.first_torque_ulps, 0.0);
+  EXPECT_EQ(r.force_ulps, 0.0);
+  EXPECT_EQ(r.torque_ulps, 0.0);
   EXPECT_EQ(r.single_cracks, r.general_cracks);
-  const double tol = 1e-12;
-  EXPECT_NEAR(r.single_energy.contact_strain, r.general_energy.contact_strain,
-              tol * r.single_energy.contact_strain);
-  EXPECT_NEAR(r.single_energy.friction, r.general_energy.friction, tol * r.single_energy.friction);
+  EXPECT_EQ(r.single_energy.contact_strain, r.general_energy.contact_strain);
+  EXPECT_EQ(r.single_energy.bond_strain, r.general_energy.bond_strain);
+  EXPECT_EQ(r.single_energy.friction, r.general_energy.friction);
+  EXPECT_EQ(r.single_energy.dashpot, r.general_energy.dashpot);
 }
 
 // ---- the four-wide kernel against the scalar law -------------------------------------

@@ -117,6 +117,27 @@ void permute(std::vector<T>& v, const std::vector<std::uint32_t>& new_to_old) {
   v.swap(out);
 }
 
+/// The arrays the force pass touches, as raw __restrict pointers (see compute_forces_with);
+/// Kin is the partner record: GrainKin (one-sphere grains) or SphereKin (clumps).
+template <class Kin>
+struct OwnedArrays {
+  const Kin* __restrict kin;
+  const Vec3* __restrict fext;
+  const double* __restrict mass;
+  const std::uint8_t* __restrict fixed;
+  const std::uint32_t* __restrict pair_start, * __restrict pa, * __restrict pb, * __restrict pslot;
+  Vec3* __restrict pshear;
+  double* __restrict pref;
+  Vec3* __restrict pother;
+  double* __restrict pfn;
+  std::uint8_t* __restrict plive;
+  const std::uint32_t* __restrict bond_start;
+  const std::uint8_t* __restrict intact;
+  const std::uint8_t* __restrict broke;
+  Vec3* __restrict force;
+  Vec3* __restrict torque;
+};
+
 }  // namespace
 
 GrainSpec sphere_grain(const Vec3& position, double radius, double density_kg_m3) {
@@ -775,196 +796,28 @@ void Simulation::compute_forces_with(const Law& law) {
   // One pass over the grains: each grain computes the pairs and bonds it owns (those of
   // its spheres with the lower index), sums its own side at once and leaves the other
   // side in pair_other_/bond_other_ for integrate() to gather (that grain has a higher
-  // index, so in a serial run its entries are complete when it is reached).
-  // This is the general path (clumps); one-sphere grains take owned_single below.
-  // Every array the pass touches, as raw __restrict pointers: the byte stores (pair_live_,
-  // broke) may alias anything and otherwise force the compiler to reload every vector's
-  // data pointer for every interaction; partners come from the packed sphere_kin_ mirror.
-  struct ClumpPass {
-    const SphereKin* __restrict kin;
-    const Vec3* __restrict fext;
-    const double* __restrict mass;
-    const std::uint32_t* __restrict pair_start, * __restrict pa, * __restrict pb, * __restrict pslot;
-    Vec3* __restrict pshear;
-    double* __restrict pref;
-    Vec3* __restrict pother;
-    double* __restrict pfn;
-    std::uint8_t* __restrict plive;
-    const std::uint32_t* __restrict bond_start, * __restrict ba, * __restrict bb, * __restrict bslot;
-    std::uint8_t* __restrict intact;
-    std::uint8_t* __restrict broke;
-    const double* __restrict bradius, * __restrict bsigma, * __restrict btau;
-    physics::BondState* __restrict bstate;
-    Vec3* __restrict bother;
-    Vec3* __restrict force;
-    Vec3* __restrict torque;
-  };
-  const ClumpPass cp_arrays{
-      sphere_kin_.data(),       grain_fext_.data(), grain_mass_.data(),  pair_owner_start_.data(),
-      pair_a_.data(),           pair_b_.data(),     pair_slot_.data(),   pair_shear_.data(),
-      pair_ref_overlap_.data(), pair_other_.data(), pair_fn_.data(),     pair_live_.data(),
-      bond_owner_start_.data(), bond_a_.data(),     bond_b_.data(),      bond_slot_.data(),
-      bond_intact_.data(),      bond_broke_.data(), bond_radius_.data(), bond_sigma_c_.data(),
-      bond_tau_c_.data(),       bond_state_.data(), bond_other_.data(),  grain_force_.data(),
-      grain_torque_.data()};
-  const simd4::ClumpBondArrays clump_bonds4{
-      sphere_kin_.data(),  bond_a_.data(),       bond_b_.data(),     bond_slot_.data(),
-      bond_intact_.data(), bond_sigma_c_.data(), bond_tau_c_.data(), bond_radius_.data(),
-      bond_state_.data(),  bond_other_.data(),   bond_broke_.data()};
-  const simd4::BondConstants clump_consts4{dt, bond_law};
-  auto owned = [&](std::size_t chunk, std::size_t begin, std::size_t end) __attribute__((flatten)) {
-    const ClumpPass cq = cp_arrays;
-    double strain = 0.0, slip = 0.0, dash = 0.0, worst = 0.0, worst_k = 0.0, any_broke = 0.0;
-    // the bonds of kBondBlock grains at a time, four by four (bond_kernel4.hpp, the
-    // clump form: lever arms from the grains' centres); each grain then sums its pairs
-    // and its bonds' own sides in order
-    constexpr std::size_t kBondBlock = 16;
-    static thread_local std::vector<Vec3> own_buffer;
-    for (std::size_t g0 = begin; g0 < end; g0 += kBondBlock) {
-      const std::size_t g1 = std::min(end, g0 + kBondBlock);
-      const std::uint32_t K0 = cq.bond_start[g0], K1 = cq.bond_start[g1];
-      if (own_buffer.size() < 2 * static_cast<std::size_t>(K1 - K0) + 8)
-        own_buffer.resize(2 * static_cast<std::size_t>(K1 - K0) + 8);
-      Vec3* const own = own_buffer.data();
-      for (std::uint32_t k = K0; k < K1; k += 4) {
-        if (simd4::bond_step4(clump_bonds4, clump_consts4, k,
-                              static_cast<int>(std::min<std::uint32_t>(4, K1 - k)),
-                              own + 2 * (k - K0)))
-          any_broke = 1.0;
-      }
-      for (std::size_t g = g0; g < g1; ++g) {
-        Vec3 fg = cq.fext[g] + cq.mass[g] * gravity;
-        Vec3 tg = Vec3::Zero();
-        // contacts
-        for (std::uint32_t k = cq.pair_start[g]; k < cq.pair_start[g + 1]; ++k) {
-          const std::uint32_t a = cq.pa[k], b = cq.pb[k];
-          const SphereKin& A = cq.kin[a];
-          const SphereKin& B = cq.kin[b];
-          const Vec3 d = B.x - A.x;
-          const double ra = A.r, rb = B.r;
-          const double rsum = ra + rb;
-          const double dist2 = d.squaredNorm();
-          if (dist2 >= rsum * rsum) {
-            // apart: the pair forgets its history and its δ⁰
-            if (cq.plive[k]) {
-              cq.pshear[k].setZero();
-              cq.pref[k] = 0.0;
-              cq.pother[2 * cq.pslot[k]].setZero();
-              cq.pother[2 * cq.pslot[k] + 1].setZero();
-              cq.pfn[k] = 0.0;
-              cq.plive[k] = 0;
-            }
-            continue;
-          }
-          const double dist = std::sqrt(dist2);
-          const double overlap = rsum - dist;
-          // the law acts on δ − δ⁰ (docs/physics.md §2.1): a pair overlapping by no more
-          // than its reference overlap carries nothing, but keeps δ⁰
-          const double law_overlap = overlap - cq.pref[k];
-          if (law_overlap <= 0.0) {
-            cq.pshear[k].setZero();
-            cq.pother[2 * cq.pslot[k]].setZero();
-            cq.pother[2 * cq.pslot[k] + 1].setZero();
-            cq.pfn[k] = 0.0;
-            continue;
-          }
-          const Vec3 n = d / dist;
-          const Vec3 c = A.x + (ra - 0.5 * overlap) * n;
-          const Vec3 xa = c - A.xg, xb = c - B.xg;
-          const Vec3& wa = A.w;
-          const Vec3& wb = B.w;
-          const Vec3 v = (B.v + wb.cross(xb)) - (A.v + wa.cross(xa));
-          physics::ContactPair cp;
-          cp.ra = ra;
-          cp.rb = rb;
-          if (needs_meff)
-            cp.effective_mass = physics::effective_mass(A.inertial_mass, B.inertial_mass);
-          const double spin = 0.5 * (wa + wb).dot(n);
-          const auto r = law.pair_step(cp, n, law_overlap, v, spin, dt, cq.pshear[k]);
-          fg += r.force_on_a;
-          tg += xa.cross(r.force_on_a);
-          const std::uint32_t e = cq.pslot[k];
-          cq.pother[2 * e] = -r.force_on_a;
-          cq.pother[2 * e + 1] = -xb.cross(r.force_on_a);
-          cq.pfn[k] = r.normal_force;
-          cq.plive[k] = 1;
-          strain += r.strain_energy;
-          slip += r.slip_dissipation;
-          dash += r.dashpot_dissipation;
-          const double ratio = law_overlap / std::min(ra, rb);
-          if (ratio > worst) {
-            worst = ratio;
-            worst_k = static_cast<double>(k);
-          }
-        }
-        // parallel bonds: their own sides, computed above, in bond order
-        for (std::uint32_t k = cq.bond_start[g]; k < cq.bond_start[g + 1]; ++k) {
-          if (!cq.intact[k] || cq.broke[k]) continue;
-          fg += own[2 * (k - K0)];
-          tg += own[2 * (k - K0) + 1];
-        }
-        cq.force[g] = fg;
-        cq.torque[g] = tg;
-      }
-    }
-    double* p = &chunk_scratch_[chunk * W];
-    p[0] = strain;
-    p[1] = slip;
-    p[2] = dash;
-    p[3] = worst;
-    p[4] = worst_k;
-    p[5] = any_broke;
-  };
-  // The same pass for one-sphere grains (sphere index = grain index, the sphere at the
-  // centre of mass, so bond lever arms lie along n): the bonds go four at a time through
-  // simd4::bond_step4, the pairs one by one; both on raw pointers, so the compiler keeps
-  // them in registers (byte stores such as pair_live_ may alias anything and forced the
-  // vectors' data pointers to be reloaded for every interaction), and partner data comes
-  // from the packed kin_ mirror (position, radius, velocity, angular velocity).
-  struct SinglePass {
-    const GrainKin* __restrict kin;
-    const Vec3* __restrict fext;
-    const double* __restrict mass;
-    const std::uint8_t* __restrict fixed;
-    const std::uint32_t* __restrict pair_start, * __restrict pa, * __restrict pb, * __restrict pslot;
-    Vec3* __restrict pshear;
-    double* __restrict pref;
-    Vec3* __restrict pother;
-    double* __restrict pfn;
-    std::uint8_t* __restrict plive;
-    const std::uint32_t* __restrict bond_start;
-    const std::uint8_t* __restrict intact;
-    const std::uint8_t* __restrict broke;
-    Vec3* __restrict force;
-    Vec3* __restrict torque;
-  };
-  const SinglePass sp{kin_.data(),
-                      grain_fext_.data(),
-                      grain_mass_.data(),
-                      grain_fixed_.data(),
-                      pair_owner_start_.data(),
-                      pair_a_.data(),
-                      pair_b_.data(),
-                      pair_slot_.data(),
-                      pair_shear_.data(),
-                      pair_ref_overlap_.data(),
-                      pair_other_.data(),
-                      pair_fn_.data(),
-                      pair_live_.data(),
-                      bond_owner_start_.data(),
-                      bond_intact_.data(),
-                      bond_broke_.data(),
-                      grain_force_.data(),
-                      grain_torque_.data()};
+  // index, so in a serial run its entries are complete when it is reached). One template
+  // for both records (OwnedArrays): one-sphere grains read GrainKin per grain (the sphere
+  // is the grain: lever arms from the sphere's centre, the inertial mass from the grain's
+  // mass), clumps SphereKin per sphere (lever arms from the grain's centre, the inertial
+  // mass in the record). Every array as a raw __restrict pointer, and the constants copied
+  // into the pass: the byte stores (pair_live_, broke) may alias anything and otherwise
+  // force the compiler to reload every data pointer for every interaction.
   const double mass_scale = options_.density_scaling;
-  const simd4::BondArrays bonds4{kin_.data(),        bond_a_.data(),      bond_b_.data(),
-                                 bond_slot_.data(),  bond_intact_.data(), bond_sigma_c_.data(),
-                                 bond_tau_c_.data(), bond_radius_.data(), bond_state_.data(),
-                                 bond_other_.data(), bond_broke_.data()};
   const simd4::BondConstants consts4{dt, bond_law};
   const auto nbonds = static_cast<std::uint32_t>(bond_a_.size());
-  auto owned_single = [sp, bonds4, consts4, nbonds, dt, law, needs_meff, gravity, mass_scale, this](
-                          std::size_t chunk, std::size_t begin, std::size_t end) {
+  auto owned = [&]<class Kin>(const OwnedArrays<Kin>& arrays,
+                              const simd4::BondArraysOf<Kin>& bond_arrays, std::size_t chunk,
+                              std::size_t begin, std::size_t end) __attribute__((flatten)) {
+    constexpr bool clump = std::is_same_v<Kin, SphereKin>;
+    const OwnedArrays<Kin> q = arrays;
+    const simd4::BondArraysOf<Kin> bonds4 = bond_arrays;
+    const simd4::BondConstants c4 = consts4;
+    const Law lw = law;
+    const double h = dt, ms = mass_scale;
+    const bool meff = needs_meff;
+    const Vec3 grav = gravity;
+    const std::uint32_t nb = nbonds;
     double strain = 0.0, slip = 0.0, dash = 0.0, worst = 0.0, worst_k = 0.0, any_broke = 0.0;
     // the bonds of kBondBlock grains at a time, four by four (bond_kernel4.hpp); each
     // grain then sums its pairs and its bonds' own sides in order
@@ -972,83 +825,97 @@ void Simulation::compute_forces_with(const Law& law) {
     static thread_local std::vector<Vec3> own_buffer;
     for (std::size_t g0 = begin; g0 < end; g0 += kBondBlock) {
       const std::size_t g1 = std::min(end, g0 + kBondBlock);
-      const std::uint32_t K0 = sp.bond_start[g0], K1 = sp.bond_start[g1];
+      const std::uint32_t K0 = q.bond_start[g0], K1 = q.bond_start[g1];
       if (own_buffer.size() < 2 * static_cast<std::size_t>(K1 - K0) + 8)
         own_buffer.resize(2 * static_cast<std::size_t>(K1 - K0) + 8);
       Vec3* const own = own_buffer.data();
       for (std::uint32_t k = K0; k < K1; k += 4) {
-        // the partners and the slots of the bonds two groups ahead (at 200 000 grains
-        // they are cache misses)
-        for (std::uint32_t j = k + 8; j < std::min(k + 12, nbonds); ++j) {
-          const char* pa = reinterpret_cast<const char*>(&bonds4.kin[bonds4.a[j]]);
-          const char* pb = reinterpret_cast<const char*>(&bonds4.kin[bonds4.b[j]]);
-          __builtin_prefetch(pa);
-          __builtin_prefetch(pa + 64);
-          __builtin_prefetch(pb);
-          __builtin_prefetch(pb + 64);
-          const char* o = reinterpret_cast<const char*>(&bonds4.other[2 * bonds4.slot[j]]);
-          __builtin_prefetch(o, 1);
-          __builtin_prefetch(o + 47, 1);
+        if constexpr (!clump) {
+          // the partners and the slots of the bonds two groups ahead (at 200 000 grains
+          // they are cache misses)
+          for (std::uint32_t j = k + 8; j < std::min(k + 12, nb); ++j) {
+            const char* pa = reinterpret_cast<const char*>(&bonds4.kin[bonds4.a[j]]);
+            const char* pb = reinterpret_cast<const char*>(&bonds4.kin[bonds4.b[j]]);
+            __builtin_prefetch(pa);
+            __builtin_prefetch(pa + 64);
+            __builtin_prefetch(pb);
+            __builtin_prefetch(pb + 64);
+            const char* o = reinterpret_cast<const char*>(&bonds4.other[2 * bonds4.slot[j]]);
+            __builtin_prefetch(o, 1);
+            __builtin_prefetch(o + 47, 1);
+          }
         }
-        if (simd4::bond_step4(bonds4, consts4, k,
-                              static_cast<int>(std::min<std::uint32_t>(4, K1 - k)),
+        if (simd4::bond_step4(bonds4, c4, k, static_cast<int>(std::min<std::uint32_t>(4, K1 - k)),
                               own + 2 * (k - K0)))
           any_broke = 1.0;
       }
       for (std::size_t g = g0; g < g1; ++g) {
-        Vec3 fg = sp.fext[g] + sp.mass[g] * gravity;
+        Vec3 fg = q.fext[g] + q.mass[g] * grav;
         Vec3 tg = Vec3::Zero();
         // contacts
-        for (std::uint32_t k = sp.pair_start[g]; k < sp.pair_start[g + 1]; ++k) {
-          const std::uint32_t a = sp.pa[k], b = sp.pb[k];
-          const GrainKin& A = sp.kin[a];
-          const GrainKin& B = sp.kin[b];
+        for (std::uint32_t k = q.pair_start[g]; k < q.pair_start[g + 1]; ++k) {
+          const std::uint32_t a = q.pa[k], b = q.pb[k];
+          const Kin& A = q.kin[a];
+          const Kin& B = q.kin[b];
           const Vec3 d = B.x - A.x;
           const double ra = A.r, rb = B.r;
           const double rsum = ra + rb;
           const double dist2 = d.squaredNorm();
           if (dist2 >= rsum * rsum) {
-            if (sp.plive[k]) {
-              sp.pshear[k].setZero();
-              sp.pref[k] = 0.0;
-              sp.pother[2 * sp.pslot[k]].setZero();
-              sp.pother[2 * sp.pslot[k] + 1].setZero();
-              sp.pfn[k] = 0.0;
-              sp.plive[k] = 0;
+            // apart: the pair forgets its history and its δ⁰
+            if (q.plive[k]) {
+              q.pshear[k].setZero();
+              q.pref[k] = 0.0;
+              q.pother[2 * q.pslot[k]].setZero();
+              q.pother[2 * q.pslot[k] + 1].setZero();
+              q.pfn[k] = 0.0;
+              q.plive[k] = 0;
             }
             continue;
           }
           const double dist = std::sqrt(dist2);
           const double overlap = rsum - dist;
-          const double law_overlap = overlap - sp.pref[k];  // δ − δ⁰, as the clump path
+          // the law acts on δ − δ⁰ (docs/physics.md §2.1): a pair overlapping by no more
+          // than its reference overlap carries nothing, but keeps δ⁰
+          const double law_overlap = overlap - q.pref[k];
           if (law_overlap <= 0.0) {
-            sp.pshear[k].setZero();
-            sp.pother[2 * sp.pslot[k]].setZero();
-            sp.pother[2 * sp.pslot[k] + 1].setZero();
-            sp.pfn[k] = 0.0;
+            q.pshear[k].setZero();
+            q.pother[2 * q.pslot[k]].setZero();
+            q.pother[2 * q.pslot[k] + 1].setZero();
+            q.pfn[k] = 0.0;
             continue;
           }
           const Vec3 n = d / dist;
           const Vec3 c = A.x + (ra - 0.5 * overlap) * n;
-          const Vec3 xa = c - A.x, xb = c - B.x;
+          Vec3 xa, xb;  // lever arms from the grains' centres
+          if constexpr (clump) {
+            xa = c - A.xg;
+            xb = c - B.xg;
+          } else {
+            xa = c - A.x;
+            xb = c - B.x;
+          }
           const Vec3 v = (B.v + B.w.cross(xb)) - (A.v + A.w.cross(xa));
           physics::ContactPair cp;
           cp.ra = ra;
           cp.rb = rb;
-          if (needs_meff) {
-            cp.effective_mass =
-                physics::effective_mass(sp.fixed[a] ? 0.0 : sp.mass[a] * mass_scale,
-                                        sp.fixed[b] ? 0.0 : sp.mass[b] * mass_scale);
+          if (meff) {
+            if constexpr (clump) {
+              cp.effective_mass = physics::effective_mass(A.inertial_mass, B.inertial_mass);
+            } else {
+              cp.effective_mass = physics::effective_mass(q.fixed[a] ? 0.0 : q.mass[a] * ms,
+                                                          q.fixed[b] ? 0.0 : q.mass[b] * ms);
+            }
           }
           const double spin = 0.5 * (A.w + B.w).dot(n);
-          const auto r = law.pair_step(cp, n, law_overlap, v, spin, dt, sp.pshear[k]);
+          const auto r = lw.pair_step(cp, n, law_overlap, v, spin, h, q.pshear[k]);
           fg += r.force_on_a;
           tg += xa.cross(r.force_on_a);
-          const std::uint32_t e = sp.pslot[k];
-          sp.pother[2 * e] = -r.force_on_a;
-          sp.pother[2 * e + 1] = -xb.cross(r.force_on_a);
-          sp.pfn[k] = r.normal_force;
-          sp.plive[k] = 1;
+          const std::uint32_t e = q.pslot[k];
+          q.pother[2 * e] = -r.force_on_a;
+          q.pother[2 * e + 1] = -xb.cross(r.force_on_a);
+          q.pfn[k] = r.normal_force;
+          q.plive[k] = 1;
           strain += r.strain_energy;
           slip += r.slip_dissipation;
           dash += r.dashpot_dissipation;
@@ -1059,13 +926,13 @@ void Simulation::compute_forces_with(const Law& law) {
           }
         }
         // parallel bonds: their own sides, computed above, in bond order
-        for (std::uint32_t k = sp.bond_start[g]; k < sp.bond_start[g + 1]; ++k) {
-          if (!sp.intact[k] || sp.broke[k]) continue;
+        for (std::uint32_t k = q.bond_start[g]; k < q.bond_start[g + 1]; ++k) {
+          if (!q.intact[k] || q.broke[k]) continue;
           fg += own[2 * (k - K0)];
           tg += own[2 * (k - K0) + 1];
         }
-        sp.force[g] = fg;
-        sp.torque[g] = tg;
+        q.force[g] = fg;
+        q.torque[g] = tg;
       }
     }
     double* p = &chunk_scratch_[chunk * W];
@@ -1076,6 +943,36 @@ void Simulation::compute_forces_with(const Law& law) {
     p[4] = worst_k;
     p[5] = any_broke;
   };
+  const auto owned_arrays = [&]<class Kin>(const std::vector<Kin>& kin) {
+    return OwnedArrays<Kin>{kin.data(),
+                            grain_fext_.data(),
+                            grain_mass_.data(),
+                            grain_fixed_.data(),
+                            pair_owner_start_.data(),
+                            pair_a_.data(),
+                            pair_b_.data(),
+                            pair_slot_.data(),
+                            pair_shear_.data(),
+                            pair_ref_overlap_.data(),
+                            pair_other_.data(),
+                            pair_fn_.data(),
+                            pair_live_.data(),
+                            bond_owner_start_.data(),
+                            bond_intact_.data(),
+                            bond_broke_.data(),
+                            grain_force_.data(),
+                            grain_torque_.data()};
+  };
+  const auto bond_arrays = [&]<class Kin>(const std::vector<Kin>& kin) {
+    return simd4::BondArraysOf<Kin>{kin.data(),         bond_a_.data(),      bond_b_.data(),
+                                    bond_slot_.data(),  bond_intact_.data(), bond_sigma_c_.data(),
+                                    bond_tau_c_.data(), bond_radius_.data(), bond_state_.data(),
+                                    bond_other_.data(), bond_broke_.data()};
+  };
+  const auto single_arrays = owned_arrays(kin_);
+  const auto single_bonds = bond_arrays(kin_);
+  const auto clump_arrays = owned_arrays(sphere_kin_);
+  const auto clump_bonds = bond_arrays(sphere_kin_);
   const bool single = all_single_spheres_;
   // a chunk's work: the pairs and bonds its grains own, and the grains themselves
   const auto owned_work = [&](std::size_t c) {
@@ -1087,9 +984,9 @@ void Simulation::compute_forces_with(const Law& law) {
   parallel_chunks_balanced(ng, kGrainChunk, owned_work, force_costs_,
                            [&](std::size_t chunk, std::size_t begin, std::size_t end) {
                              if (single) {
-                               owned_single(chunk, begin, end);
+                               owned(single_arrays, single_bonds, chunk, begin, end);
                              } else {
-                               owned(chunk, begin, end);
+                               owned(clump_arrays, clump_bonds, chunk, begin, end);
                              }
                            });
   double contact_strain = 0.0, friction = 0.0, dashpot = 0.0;
