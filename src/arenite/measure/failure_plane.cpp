@@ -40,6 +40,19 @@ bool weighted_plane(const std::vector<Vec3>& p, const std::vector<double>& w, Ve
 
 }  // namespace
 
+bool ransac_candidate_plane(const std::vector<Vec3>& points, std::uint64_t& rng,
+                            std::size_t& anchor, Vec3& normal) {
+  const std::size_t n = points.size();
+  const std::size_t i = splitmix(rng) % n, j = splitmix(rng) % n, k = splitmix(rng) % n;
+  if (i == j || j == k || i == k) return false;
+  Vec3 nn = (points[j] - points[i]).cross(points[k] - points[i]);
+  const double len = nn.norm();
+  if (!(len > 0.0)) return false;
+  anchor = i;
+  normal = nn / len;
+  return true;
+}
+
 double plane_angle_to_horizontal_deg(const Vec3& normal) {
   const double nz = std::min(1.0, std::fabs(normal.normalized().z()));
   return std::acos(nz) * 180.0 / 3.14159265358979323846;
@@ -60,12 +73,9 @@ FailurePlane fit_failure_plane(const std::vector<Vec3>& positions, const PlaneFi
   std::size_t best_count = 0;
   Vec3 best_n = Vec3::UnitZ(), best_c = positions[0];
   for (int it = 0; it < o.ransac_iterations; ++it) {
-    const std::size_t i = splitmix(rng) % n, j = splitmix(rng) % n, k = splitmix(rng) % n;
-    if (i == j || j == k || i == k) continue;
-    Vec3 nn = (positions[j] - positions[i]).cross(positions[k] - positions[i]);
-    const double len = nn.norm();
-    if (!(len > 0.0)) continue;
-    nn /= len;
+    std::size_t i = 0;
+    Vec3 nn;
+    if (!ransac_candidate_plane(positions, rng, i, nn)) continue;
     std::size_t count = 0;
     for (const auto& p : positions)
       count += std::fabs((p - positions[i]).dot(nn)) <= o.inlier_distance_m;

@@ -40,6 +40,13 @@ struct FailurePlane {
 
 FailurePlane fit_failure_plane(const std::vector<Vec3>& positions, const PlaneFitOptions& options);
 
+/// One RANSAC candidate (the sample sequence of fit_failure_plane): three indices into
+/// `points` drawn from the splitmix64 sequence `rng` (which advances by three draws either
+/// way); false when two coincide or the three points are collinear, else `anchor` is the
+/// first index and `normal` the unit normal of the plane through the three.
+bool ransac_candidate_plane(const std::vector<Vec3>& points, std::uint64_t& rng,
+                            std::size_t& anchor, Vec3& normal);
+
 /// Dip of a plane with unit normal n: acos(|n_z|) in degrees.
 double plane_angle_to_horizontal_deg(const Vec3& normal);
 

@@ -80,13 +80,6 @@ Band make_band(const FailurePlane& plane) {
   return b;
 }
 
-std::uint64_t splitmix(std::uint64_t& s) {
-  std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
 std::size_t within(const std::vector<Vec3>& p, const Vec3& c, const Vec3& n, double w) {
   std::size_t k = 0;
   for (const auto& q : p) k += std::fabs((q - c).dot(n)) <= w;
@@ -112,12 +105,9 @@ Band find_band(const std::vector<Vec3>& loc, const std::vector<Vec3>& pop, doubl
   Vec3 best_n = Vec3::UnitZ(), best_c = loc[0];
   const double per_pop = static_cast<double>(n) / static_cast<double>(pop.size());
   for (int it = 0; it < iterations; ++it) {
-    const std::size_t i = splitmix(rng) % n, j = splitmix(rng) % n, k = splitmix(rng) % n;
-    if (i == j || j == k || i == k) continue;
-    Vec3 nn = (loc[j] - loc[i]).cross(loc[k] - loc[i]);
-    const double len = nn.norm();
-    if (!(len > 0.0)) continue;
-    nn /= len;
+    std::size_t i = 0;
+    Vec3 nn;
+    if (!ransac_candidate_plane(loc, rng, i, nn)) continue;
     // the score is at most the localised count: skip counting the population when that
     // cannot beat the best (the same choice, at a fraction of the cost)
     const double count = static_cast<double>(within(loc, loc[i], nn, w));
