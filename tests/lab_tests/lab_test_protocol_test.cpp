@@ -11,6 +11,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "arenite/io/checkpoint.hpp"
 #include "arenite/io/errors.hpp"
 #include "arenite/lab_tests/lab_test.hpp"
 #include "arenite/lab_tests/run_driver.hpp"
@@ -240,13 +241,8 @@ TEST(LabTestProtocol, TheGenericDriverRunsItAndResumesItBitwise) {
             0u);
 
   // the run stopped after its second checkpoint: later checkpoints and outputs gone
-  std::vector<fs::path> ckpts;
-  for (const auto& e : fs::directory_iterator(ro.out_dir / "checkpoints"))
-    if (e.path().extension() == ".arck") ckpts.push_back(e.path());
+  const auto ckpts = arenite::io::list_checkpoints(ro.out_dir);  // by increasing step
   ASSERT_GE(ckpts.size(), 4u);
-  std::sort(ckpts.begin(), ckpts.end(), [](const fs::path& a, const fs::path& b) {
-    return std::stoull(a.stem().string().substr(5)) < std::stoull(b.stem().string().substr(5));
-  });
   const fs::path cut = scratch() / "resumed";
   fs::create_directories(cut / "checkpoints");
   fs::copy_file(ckpts[1], cut / "checkpoints" / ckpts[1].filename());

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "arenite/io/checkpoint.hpp"
 #include "arenite/io/errors.hpp"
 #include "arenite/lab_tests/run_driver.hpp"
 #include "support/cli_scratch.hpp"
@@ -128,13 +129,8 @@ TEST(BrazilianRun, StrengthIsTwoPOverPiDtOfThePeakAndResumesBitwise) {
             0u);
 
   // resume from the second checkpoint: the same outputs
-  std::vector<fs::path> ckpts;
-  for (const auto& e : fs::directory_iterator(ro.out_dir / "checkpoints"))
-    if (e.path().extension() == ".arck") ckpts.push_back(e.path());
+  const auto ckpts = arenite::io::list_checkpoints(ro.out_dir);  // by increasing step
   ASSERT_GE(ckpts.size(), 3u);
-  std::sort(ckpts.begin(), ckpts.end(), [](const fs::path& a, const fs::path& b) {
-    return std::stoull(a.stem().string().substr(5)) < std::stoull(b.stem().string().substr(5));
-  });
   const fs::path cut = scratch() / "resumed";
   fs::create_directories(cut / "checkpoints");
   fs::copy_file(ckpts[1], cut / "checkpoints" / ckpts[1].filename());
@@ -182,13 +178,8 @@ TEST(BrazilianRun, CurvedJawsLoadAlongTheDiameterAndResumeBitwise) {
   const double p = r["peak_load_n"].get<double>();
   EXPECT_GT(p, 0.0);
   EXPECT_NEAR(r["tensile_strength_mpa"].get<double>(), 2 * p / (kPi * 0.038 * 0.019) * 1e-6, 1e-9);
-  std::vector<fs::path> ckpts;
-  for (const auto& e : fs::directory_iterator(ro.out_dir / "checkpoints"))
-    if (e.path().extension() == ".arck") ckpts.push_back(e.path());
+  const auto ckpts = arenite::io::list_checkpoints(ro.out_dir);  // by increasing step
   ASSERT_GE(ckpts.size(), 2u);
-  std::sort(ckpts.begin(), ckpts.end(), [](const fs::path& a, const fs::path& b) {
-    return std::stoull(a.stem().string().substr(5)) < std::stoull(b.stem().string().substr(5));
-  });
   const fs::path cut = scratch() / "jaws_resumed";
   fs::create_directories(cut / "checkpoints");
   fs::copy_file(ckpts[1], cut / "checkpoints" / ckpts[1].filename());
